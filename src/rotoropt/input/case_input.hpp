@@ -1,0 +1,120 @@
+// Case input: the TOML case file, parsed and validated into plain data (MODEL.md §1 units).
+// Stage 1 of the pipeline: nothing here knows about the later stages' algorithms.
+// Every key is documented in docs/input.md.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace rotoropt::input {
+
+enum class RootType { hingeless, articulated };
+enum class SectionKind { generic, boxbeam };
+enum class InflowModel { uniform, drees };
+enum class TrimType { propulsive, wind_tunnel, prescribed };
+
+// A spanwise distribution: one value (uniform) or values at the blade's `station`s, linear in between.
+struct Distribution {
+  std::vector<double> values;  // size 1: uniform; otherwise one per station
+};
+
+struct RotorInput {
+  int blades = 4;
+  double hub_offset = 0.0;   // e/R
+  double precone_deg = 0.0;  // β_p
+  RootType root = RootType::hingeless;
+  double flap_spring = 0.0;  // articulated: moment per radian / (m0 Ω² R³)
+  double lag_spring = 0.0;
+  double lag_damper = 0.0;   // articulated: moment per rad/s / (m0 Ω R³)
+};
+
+// [blade.properties]: the baseline (structural) section, nondimensional.
+struct BladeProperties {
+  std::vector<double> station;  // fractions of blade length, root 0 .. tip 1 (empty if all uniform)
+  Distribution mass, EIy, EIz, GJ, EA, km1, km2, kA, eg, eA, twist_deg;
+};
+
+// [blade.boxbeam]: single-cell box spar (Table 2, Eq. 16-18), dimensional (in, psi, lb/in^3, rpm).
+struct BoxBeamInput {
+  std::vector<double> b_s, h_s, t_b, t_h;  // per element (broadcast from a number), in
+  double youngs_modulus_psi = 0.0;         // E
+  double shear_modulus_psi = 0.0;          // G
+  double weight_density_lb_in3 = 0.0;      // ρ g
+  double rotor_speed_rpm = 0.0;            // Ω
+  double radius_in = 0.0;                  // R
+};
+
+// [design]: per-element values of the paper's design variables (MODEL.md §8), the initial design.
+struct DesignInput {
+  std::vector<double> m_ns;       // non-structural mass / m0
+  std::vector<double> y_ns;       // its chordwise offset ahead of the elastic axis / c
+  std::vector<double> y0;         // chordwise c.g. offset of the structural section / c (generic)
+  std::vector<double> EIy_scale;  // EI_y / EI_y^0 (generic)
+  std::vector<double> EIz_scale;
+  std::vector<double> GJ_scale;
+};
+
+struct BladeInput {
+  int elements = 5;
+  std::vector<double> element_edges;  // fractions of blade length, 0 .. 1, size elements + 1
+  SectionKind section = SectionKind::generic;
+  BladeProperties properties;
+  std::optional<BoxBeamInput> boxbeam;  // present iff section == boxbeam
+};
+
+struct AeroInput {
+  double lock_number = 5.5;
+  double solidity = 0.07;
+  double chord = 0.055;  // c/R
+  double cl_alpha = 6.283185307179586;
+  double cd0 = 0.01;
+  double cm0 = 0.0;
+  InflowModel inflow = InflowModel::uniform;
+};
+
+struct FlightInput {
+  double advance_ratio = 0.30;
+};
+
+struct TrimInput {
+  TrimType type = TrimType::propulsive;
+  double CW_over_sigma = 0.07;  // propulsive
+  double CT_over_sigma = 0.07;  // wind_tunnel
+  double fuselage_drag = 0.01;  // f / (π R²)
+  double cg_below_hub = 0.2;    // h / R
+  double theta0_deg = 8.0;      // prescribed value, or initial guess
+  double theta1c_deg = 0.0;
+  double theta1s_deg = 0.0;
+  double shaft_tilt_deg = 0.0;  // forward tilt positive
+  double inflow_ratio = 0.04;   // prescribed: λ, positive down, relative to the hub plane
+};
+
+struct AnalysisInput {
+  int modes = 8;             // response modes
+  int time_elements = 6;
+  int time_order = 4;        // polynomial order in each time element
+  int stability_modes = 6;
+  double structural_damping = 0.0;  // viscous damping ratio added to every mode
+  double tolerance = 1e-8;          // Newton convergence on the residual norms
+  int max_iterations = 50;
+};
+
+struct CaseInput {
+  std::string path;  // for messages
+  RotorInput rotor;
+  BladeInput blade;
+  DesignInput design;
+  std::optional<AeroInput> aero;      // required by `analyze`
+  std::optional<FlightInput> flight;  // required by `analyze`
+  std::optional<TrimInput> trim;      // required by `analyze`
+  AnalysisInput analysis;
+};
+
+// Parse and validate a case file. Throws rotoropt::InputError with one line
+// "<file>:<line>: <key>: <problem>" on any bad input.
+CaseInput read_case(const std::string& path);
+// Same, from a string (tests); `name` stands for the file name in messages.
+CaseInput parse_case(const std::string& toml_text, const std::string& name);
+
+}  // namespace rotoropt::input

@@ -1,0 +1,104 @@
+#include "rotoropt/section/design.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "rotoropt/section/distribution.hpp"
+
+namespace rotoropt::section {
+
+namespace {
+
+SectionProperties<double> element_mean_properties(const input::BladeInput& blade, int e) {
+  const auto& p = blade.properties;
+  const double a = blade.element_edges[e], b = blade.element_edges[e + 1];
+  auto mean = [&](const input::Distribution& d) { return mean_over(d, p.station, a, b); };
+  SectionProperties<double> s{};
+  if (blade.section == input::SectionKind::generic) {
+    s.mass = mean(p.mass);
+    s.EIy = mean(p.EIy);
+    s.EIz = mean(p.EIz);
+    s.GJ = mean(p.GJ);
+    s.EA = mean(p.EA);
+    s.kA = mean(p.kA);
+  }
+  s.km1 = mean(p.km1);
+  s.km2 = mean(p.km2);
+  s.eg = mean(p.eg);
+  s.eA = mean(p.eA);
+  return s;
+}
+
+}  // namespace
+
+SectionModel make_section_model(const input::CaseInput& c) {
+  SectionModel m;
+  m.kind = c.blade.section;
+  m.elements = c.blade.elements;
+  if (c.aero) m.chord = c.aero->chord;
+  for (int e = 0; e < m.elements; ++e) m.baseline.push_back(element_mean_properties(c.blade, e));
+  if (m.kind == input::SectionKind::boxbeam) {
+    const input::BoxBeamInput& bx = *c.blade.boxbeam;
+    m.box.E = bx.youngs_modulus_psi;
+    m.box.G = bx.shear_modulus_psi;
+    m.box.rho = bx.weight_density_lb_in3 / kGravityInPerS2;
+    m.box.omega = bx.rotor_speed_rpm * 2.0 * std::numbers::pi / 60.0;
+    m.box.radius = bx.radius_in;
+    // m0: the baseline spar mass per unit length, averaged over the span (MODEL.md §2).
+    double m0 = 0.0;
+    for (int e = 0; e < m.elements; ++e) {
+      const double len = c.blade.element_edges[e + 1] - c.blade.element_edges[e];
+      m0 += len * m.box.rho * 2.0 * (bx.b_s[e] * bx.t_b[e] + bx.h_s[e] * bx.t_h[e]);
+    }
+    m.box.m0 = m0;
+  }
+  return m;
+}
+
+Eigen::VectorXd initial_design(const input::CaseInput& c) {
+  const int n = c.blade.elements;
+  Eigen::VectorXd D(kDesignPerElement * n);
+  const input::DesignInput& d = c.design;
+  for (int e = 0; e < n; ++e) {
+    const int k = kDesignPerElement * e;
+    D[k + 0] = d.m_ns[e];
+    D[k + 1] = d.y_ns[e];
+    if (c.blade.section == input::SectionKind::generic) {
+      D[k + 2] = d.y0[e];
+      D[k + 3] = d.EIy_scale[e];
+      D[k + 4] = d.EIz_scale[e];
+      D[k + 5] = d.GJ_scale[e];
+    } else {
+      const input::BoxBeamInput& bx = *c.blade.boxbeam;
+      D[k + 2] = bx.b_s[e];
+      D[k + 3] = bx.h_s[e];
+      D[k + 4] = bx.t_b[e];
+      D[k + 5] = bx.t_h[e];
+    }
+  }
+  return D;
+}
+
+Eigen::VectorXd baseline_design(const input::CaseInput& c) {
+  Eigen::VectorXd D = initial_design(c);
+  for (int e = 0; e < c.blade.elements; ++e) {
+    D[kDesignPerElement * e + 0] = 0.0;  // no added non-structural mass
+    D[kDesignPerElement * e + 1] = 0.0;
+  }
+  return D;
+}
+
+std::vector<std::string> design_names(const SectionModel& model) {
+  static const char* generic[kDesignPerElement] = {"m_ns", "y_ns", "y0", "EIy_scale", "EIz_scale", "GJ_scale"};
+  static const char* box[kDesignPerElement] = {"m_ns", "y_ns", "b_s", "h_s", "t_b", "t_h"};
+  const char** names = model.kind == input::SectionKind::generic ? generic : box;
+  std::vector<std::string> out;
+  for (int e = 0; e < model.elements; ++e)
+    for (int j = 0; j < kDesignPerElement; ++j) out.push_back(fmt::format("{}[{}]", names[j], e + 1));
+  return out;
+}
+
+}  // namespace rotoropt::section

@@ -1,0 +1,92 @@
+#include "rotoropt/structure/modes.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <stdexcept>
+
+#include "rotoropt/core/assignment.hpp"
+
+namespace rotoropt::structure {
+
+char motion_letter(Motion m) {
+  switch (m) {
+    case Motion::lag: return 'L';
+    case Motion::flap: return 'F';
+    case Motion::torsion: return 'T';
+    default: return 'A';
+  }
+}
+
+int RotatingModes::find(const std::string& label) const {
+  for (std::size_t i = 0; i < info.size(); ++i)
+    if (info[i].label == label) return static_cast<int>(i);
+  return -1;
+}
+
+namespace {
+
+Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> solve_generalized(const Eigen::MatrixXd& K,
+                                                                            const Eigen::MatrixXd& M) {
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(K, M, Eigen::ComputeEigenvectors | Eigen::Ax_lBx);
+  if (es.info() != Eigen::Success) throw std::runtime_error("rotating modes: eigen-solution failed (mass matrix not positive definite?)");
+  return es;
+}
+
+}  // namespace
+
+RotatingModes rotating_modes(const BladeMesh& mesh, const StructuralMatrices<double>& sm) {
+  const int n = mesh.free_dofs;
+  const Eigen::MatrixXd K = 0.5 * (sm.K + sm.K.transpose());
+  const Eigen::MatrixXd M = 0.5 * (sm.M + sm.M.transpose());
+  const auto es = solve_generalized(K, M);
+  RotatingModes out;
+  out.omega2 = es.eigenvalues();
+  out.shapes = es.eigenvectors();  // M-normalised by the solver
+
+  // Uncoupled families: the eigenvectors of the diagonal blocks of each motion type.
+  Eigen::MatrixXd parents = Eigen::MatrixXd::Zero(n, n);
+  std::vector<Motion> parent_motion;
+  int col = 0;
+  for (int t = 0; t < 4; ++t) {
+    std::vector<int> idx;
+    for (int d = 0; d < n; ++d)
+      if (static_cast<int>(mesh.free_motion[d]) == t) idx.push_back(d);
+    if (idx.empty()) continue;
+    const int k = static_cast<int>(idx.size());
+    Eigen::MatrixXd Kb(k, k), Mb(k, k);
+    for (int i = 0; i < k; ++i)
+      for (int j = 0; j < k; ++j) Kb(i, j) = K(idx[i], idx[j]), Mb(i, j) = M(idx[i], idx[j]);
+    const auto eb = solve_generalized(Kb, Mb);
+    for (int j = 0; j < k; ++j, ++col) {
+      for (int i = 0; i < k; ++i) parents(idx[i], col) = eb.eigenvectors()(i, j);
+      parent_motion.push_back(static_cast<Motion>(t));
+    }
+  }
+  // Mass-weighted overlap of each coupled mode with each uncoupled parent; maximise the total.
+  const Eigen::MatrixXd overlap = (out.shapes.transpose() * M * parents).array().square();
+  const std::vector<int> match = solve_assignment(-overlap);
+
+  out.info.resize(n);
+  std::array<int, 4> count{};
+  for (int i = 0; i < n; ++i) {
+    ModeInfo& mi = out.info[i];
+    mi.motion = parent_motion[match[i]];
+    mi.order = ++count[static_cast<int>(mi.motion)];  // ascending frequency within the family
+    mi.label = fmt::format("{}{}", mi.order, motion_letter(mi.motion));
+    const double w2 = out.omega2[i];
+    mi.per_rev = w2 >= 0 ? std::sqrt(w2) : -std::sqrt(-w2);
+    const Eigen::VectorXd& phi = out.shapes.col(i);
+    double total = 0.0;
+    for (int d = 0; d < n; ++d)
+      for (int e = 0; e < n; ++e)
+        if (mesh.free_motion[d] == mesh.free_motion[e])
+          mi.energy_fraction[static_cast<int>(mesh.free_motion[d])] += phi[d] * M(d, e) * phi[e];
+    for (double f : mi.energy_fraction) total += f;
+    for (double& f : mi.energy_fraction) f /= total;
+  }
+  return out;
+}
+
+}  // namespace rotoropt::structure

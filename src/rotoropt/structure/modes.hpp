@@ -1,0 +1,35 @@
+// Rotating free vibration, Eq. (5): (K − ω² M) φ = 0 about the undeformed blade (MODEL.md §2).
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <string>
+#include <vector>
+
+#include "rotoropt/structure/blade_structure.hpp"
+
+namespace rotoropt::structure {
+
+struct ModeInfo {
+  std::string label;  // "1L", "1F", "1T", "1A", ...: family and order within the family
+  Motion motion = Motion::flap;
+  int order = 0;
+  double per_rev = 0.0;  // ω/Ω; negative means ω² < 0 (static divergence), value −√|ω²|
+  std::array<double, 4> energy_fraction{};  // kinetic-energy share in lag, flap, torsion, axial DOFs
+};
+
+struct RotatingModes {
+  Eigen::VectorXd omega2;  // ascending
+  Eigen::MatrixXd shapes;  // free DOFs × modes, mass-normalised: Φᵀ M Φ = I, Φᵀ K Φ = diag(ω²)
+  std::vector<ModeInfo> info;
+  int find(const std::string& label) const;  // index of the mode with this label, or -1
+};
+
+char motion_letter(Motion m);
+
+// All modes of the free-DOF system, labelled by a one-to-one match (largest total mass-weighted
+// overlap, Hungarian assignment) with the uncoupled lag, flap, torsion and axial modes; the order
+// within a family then follows ascending frequency.
+RotatingModes rotating_modes(const BladeMesh& mesh, const StructuralMatrices<double>& sm);
+
+}  // namespace rotoropt::structure

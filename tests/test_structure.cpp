@@ -1,0 +1,86 @@
+// Structural model and rotating modes against published numbers and closed forms (MODEL.md §10).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "rotoropt/section/design.hpp"
+#include "rotoropt/structure/blade_structure.hpp"
+#include "rotoropt/structure/modes.hpp"
+#include "test_support.hpp"
+
+using namespace rotoropt;
+
+namespace {
+
+structure::RotatingModes modes_of(const input::CaseInput& c) {
+  const auto mesh = structure::make_blade_mesh(c);
+  const auto model = section::make_section_model(c);
+  const Eigen::VectorXd D = section::initial_design(c);
+  const auto sec = section::element_sections<double>(model, D);
+  return structure::rotating_modes(mesh, structure::assemble_structure<double>(mesh, sec));
+}
+
+double freq(const structure::RotatingModes& m, const std::string& label) {
+  const int i = m.find(label);
+  EXPECT_GE(i, 0) << "no mode " << label;
+  return i >= 0 ? m.info[i].per_rev : 0.0;
+}
+
+}  // namespace
+
+// Hodges & Rutkowski (1981), Wright et al. (1982): uniform rotating cantilever, first three flap modes.
+TEST(RotatingBeam, HodgesRutkowskiFlapFrequencies) {
+  const double lambdas[] = {1, 2, 3, 4, 6, 8, 10, 12};
+  const double published[3][8] = {{3.6816, 4.1373, 4.7973, 5.5850, 7.3604, 9.2568, 11.2023, 13.1702},
+                                  {22.1810, 22.6149, 23.3203, 24.2733, 26.8091, 29.9954, 33.6404, 37.6031},
+                                  {61.8418, 62.2732, 62.9850, 63.9668, 66.6839, 70.2930, 74.6493, 79.6145}};
+  for (int k = 0; k < 8; ++k) {
+    const double lam = lambdas[k];
+    // Stiff lag, torsion and axial so the first three flap modes are the family F.
+    const auto c = test::uniform_case(20, 1.0, 1.0 / (lam * lam), 50.0 / (lam * lam), 1.0, 1e4, 0.01, 0.02, 0.0);
+    const auto m = modes_of(c);
+    for (int j = 0; j < 3; ++j) {
+      const double got = freq(m, std::to_string(j + 1) + "F") * lam;
+      EXPECT_NEAR(got / published[j][k] - 1.0, 0.0, 5e-4) << "lambda " << lam << " mode " << j + 1 << ": " << got;
+    }
+  }
+}
+
+// ω_T² = ω_NR² + (k_m2² − k_m1²)/k_m², ω_NR = (π/2) √(GJ / (m k_m²)), with k_A = 0.
+TEST(RotatingBeam, TorsionClosedForm) {
+  const double GJ = 0.00615, km1 = 0.0132, km2 = 0.0247;
+  const auto c = test::uniform_case(20, 1.0, 0.0108, 0.0268, GJ, 1e4, km1, km2, 0.0);
+  const double km_sq = km1 * km1 + km2 * km2;
+  const double wnr = std::numbers::pi / 2 * std::sqrt(GJ / km_sq);
+  const double expected = std::sqrt(wnr * wnr + (km2 * km2 - km1 * km1) / km_sq);
+  EXPECT_NEAR(freq(modes_of(c), "1T") / expected - 1.0, 0.0, 2e-3);
+}
+
+TEST(GenericBlade, BaselineFrequencies) {
+  const auto m = modes_of(test::generic_case(5));
+  EXPECT_NEAR(freq(m, "1F") / 1.13 - 1.0, 0.0, 0.01);
+  EXPECT_NEAR(freq(m, "1L") / 0.70 - 1.0, 0.0, 0.01);
+  EXPECT_NEAR(freq(m, "1T") / 4.47 - 1.0, 0.0, 0.01);
+}
+
+TEST(GenericBlade, FiveAndTwentyElementsAgree) {
+  const auto m5 = modes_of(test::generic_case(5));
+  const auto m20 = modes_of(test::generic_case(20));
+  for (int i = 0; i < 6; ++i) {
+    const std::string label = m5.info[i].label;
+    EXPECT_NEAR(freq(m5, label) / freq(m20, label) - 1.0, 0.0, 5e-3) << label;
+  }
+}
+
+TEST(GenericBlade, ModesAreMassOrthonormal) {
+  const auto c = test::generic_case(5);
+  const auto mesh = structure::make_blade_mesh(c);
+  const auto sec = section::element_sections<double>(section::make_section_model(c), section::initial_design(c));
+  const auto sm = structure::assemble_structure<double>(mesh, sec);
+  const auto m = structure::rotating_modes(mesh, sm);
+  const Eigen::MatrixXd G = m.shapes.transpose() * sm.M * m.shapes;
+  EXPECT_LT((G - Eigen::MatrixXd::Identity(G.rows(), G.cols())).cwiseAbs().maxCoeff(), 1e-9);
+  const Eigen::MatrixXd Kg = m.shapes.transpose() * sm.K * m.shapes;
+  EXPECT_LT((Kg - Eigen::MatrixXd(m.omega2.asDiagonal())).cwiseAbs().maxCoeff(), 1e-8 * m.omega2.cwiseAbs().maxCoeff());
+}

@@ -1,0 +1,52 @@
+// Helpers for tests: cases built in code, independent of the case-file parser.
+#pragma once
+
+#include <cmath>
+#include <string>
+
+#include "rotoropt/input/case_input.hpp"
+
+namespace rotoropt::test {
+
+// A uniform blade with the given properties, `elements` equal elements, no design additions.
+inline input::CaseInput uniform_case(int elements, double mass, double EIy, double EIz, double GJ, double EA,
+                                     double km1, double km2, double kA, double eg = 0.0, double eA = 0.0) {
+  input::CaseInput c;
+  c.path = "<test>";
+  c.rotor.blades = 4;
+  c.blade.elements = elements;
+  for (int e = 0; e <= elements; ++e) c.blade.element_edges.push_back(double(e) / elements);
+  auto& p = c.blade.properties;
+  p.mass.values = {mass};
+  p.EIy.values = {EIy};
+  p.EIz.values = {EIz};
+  p.GJ.values = {GJ};
+  p.EA.values = {EA};
+  p.km1.values = {km1};
+  p.km2.values = {km2};
+  p.kA.values = {kA};
+  p.eg.values = {eg};
+  p.eA.values = {eA};
+  p.twist_deg.values = {0.0};
+  auto fill = [&](std::vector<double>& v, double x) { v.assign(elements, x); };
+  fill(c.design.m_ns, 0.0);
+  fill(c.design.y_ns, 0.0);
+  fill(c.design.y0, 0.0);
+  fill(c.design.EIy_scale, 1.0);
+  fill(c.design.EIz_scale, 1.0);
+  fill(c.design.GJ_scale, 1.0);
+  return c;
+}
+
+// The generic blade of Table 1 with the paper's initial design (1 % m0 at +0.05c), MODEL.md §2, §8.
+inline input::CaseInput generic_case(int elements = 5) {
+  input::CaseInput c = uniform_case(elements, 1.0, 0.0108, 0.0268, 0.00615, 1.0e4, 0.0132, 0.0247, 0.029);
+  c.design.m_ns.assign(elements, 0.01);
+  c.design.y_ns.assign(elements, 0.05);
+  c.aero = input::AeroInput{};
+  return c;
+}
+
+inline std::string source_path(const std::string& rel) { return std::string(ROTOROPT_SOURCE_DIR) + "/" + rel; }
+
+}  // namespace rotoropt::test
