@@ -2,7 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <numbers>
+#include <set>
 
 #include "rotoropt/section/design.hpp"
 #include "rotoropt/structure/blade_structure.hpp"
@@ -38,11 +40,13 @@ TEST(RotatingBeam, HodgesRutkowskiFlapFrequencies) {
   for (int k = 0; k < 8; ++k) {
     const double lam = lambdas[k];
     // Stiff lag, torsion and axial so the first three flap modes are the family F.
-    const auto c = test::uniform_case(20, 1.0, 1.0 / (lam * lam), 50.0 / (lam * lam), 1.0, 1e4, 0.01, 0.02, 0.0);
+    const auto c =
+        test::uniform_case(20, 1.0, 1.0 / (lam * lam), 50.0 / (lam * lam), 1.0, 1e4, 0.01, 0.02, 0.0);
     const auto m = modes_of(c);
     for (int j = 0; j < 3; ++j) {
       const double got = freq(m, std::to_string(j + 1) + "F") * lam;
-      EXPECT_NEAR(got / published[j][k] - 1.0, 0.0, 5e-4) << "lambda " << lam << " mode " << j + 1 << ": " << got;
+      EXPECT_NEAR(got / published[j][k] - 1.0, 0.0, 5e-4)
+          << "lambda " << lam << " mode " << j + 1 << ": " << got;
     }
   }
 }
@@ -57,11 +61,31 @@ TEST(RotatingBeam, TorsionClosedForm) {
   EXPECT_NEAR(freq(modes_of(c), "1T") / expected - 1.0, 0.0, 2e-3);
 }
 
-TEST(GenericBlade, BaselineFrequencies) {
+// Paper: 1.13/rev flap, 0.70/rev lag, 4.47/rev torsion (MODEL.md §10).
+TEST(GenericBlade, BaselineFlapAndLagFrequencies) {
   const auto m = modes_of(test::generic_case(5));
   EXPECT_NEAR(freq(m, "1F") / 1.13 - 1.0, 0.0, 0.01);
   EXPECT_NEAR(freq(m, "1L") / 0.70 - 1.0, 0.0, 0.01);
-  EXPECT_NEAR(freq(m, "1T") / 4.47 - 1.0, 0.0, 0.01);
+}
+
+// The paper's 4.47/rev is the torsion frequency without tension–torsion: with k_A = 0 we match it.
+TEST(GenericBlade, TorsionWithoutTensionTorsionMatchesPaper) {
+  auto c = test::generic_case(5);
+  c.blade.properties.kA.values = {0.0};
+  EXPECT_NEAR(freq(modes_of(c), "1T") / 4.47 - 1.0, 0.0, 0.005);
+}
+
+// With k_A = 0.029 the tension T(x) = (1 − x²)/2 stiffens torsion by T k_A² φ'². Rayleigh with the
+// uniform-blade torsion mode sin(πx/2): Δω² = k_A² (π/2)² ∫(1 − x²) cos²(πx/2) dx / k_m²
+// = k_A² (π²/4)(1/2 − 1/6 + 1/π²) / k_m²  (first order in the stiffening).
+TEST(GenericBlade, TensionTorsionRaisesTorsionFrequencyAsRayleighPredicts) {
+  auto c = test::uniform_case(20, 1.0, 0.0108, 0.0268, 0.00615, 1e4, 0.0132, 0.0247, 0.029);
+  auto c0 = c;
+  c0.blade.properties.kA.values = {0.0};
+  const double kA = 0.029, km_sq = 0.0132 * 0.0132 + 0.0247 * 0.0247, pi = std::numbers::pi;
+  const double dw2 = kA * kA * (pi * pi / 4) * (0.5 - 1.0 / 6.0 + 1.0 / (pi * pi)) / km_sq;
+  const double w0 = freq(modes_of(c0), "1T");
+  EXPECT_NEAR(freq(modes_of(c), "1T") / std::sqrt(w0 * w0 + dw2) - 1.0, 0.0, 1e-3);
 }
 
 TEST(GenericBlade, FiveAndTwentyElementsAgree) {
@@ -76,11 +100,32 @@ TEST(GenericBlade, FiveAndTwentyElementsAgree) {
 TEST(GenericBlade, ModesAreMassOrthonormal) {
   const auto c = test::generic_case(5);
   const auto mesh = structure::make_blade_mesh(c);
-  const auto sec = section::element_sections<double>(section::make_section_model(c), section::initial_design(c));
+  const auto sec =
+      section::element_sections<double>(section::make_section_model(c), section::initial_design(c));
   const auto sm = structure::assemble_structure<double>(mesh, sec);
   const auto m = structure::rotating_modes(mesh, sm);
   const Eigen::MatrixXd G = m.shapes.transpose() * sm.M * m.shapes;
   EXPECT_LT((G - Eigen::MatrixXd::Identity(G.rows(), G.cols())).cwiseAbs().maxCoeff(), 1e-9);
   const Eigen::MatrixXd Kg = m.shapes.transpose() * sm.K * m.shapes;
-  EXPECT_LT((Kg - Eigen::MatrixXd(m.omega2.asDiagonal())).cwiseAbs().maxCoeff(), 1e-8 * m.omega2.cwiseAbs().maxCoeff());
+  EXPECT_LT((Kg - Eigen::MatrixXd(m.omega2.asDiagonal())).cwiseAbs().maxCoeff(),
+            1e-8 * m.omega2.cwiseAbs().maxCoeff());
+}
+
+// Labels stay attached to the same physical mode while a strong flap–torsion coupling (c.g. far
+// ahead of the elastic axis, torsion brought down near 2F) grows: no label jumps between steps.
+TEST(ModeLabels, FollowModesThroughStrongCoupling) {
+  std::map<std::string, double> previous;
+  for (int k = 0; k <= 20; ++k) {
+    const double eg = 0.01 * k / 20.0;  // up to 0.18 c ahead of the elastic axis
+    auto c = test::uniform_case(10, 1.0, 0.0108, 0.0268, 0.0018, 1e4, 0.008, 0.0247, 0.0, eg);
+    const auto m = modes_of(c);
+    std::set<std::string> seen;
+    for (int i = 0; i < 8; ++i) {
+      EXPECT_TRUE(seen.insert(m.info[i].label).second) << "duplicate label " << m.info[i].label;
+      if (k > 0 && previous.count(m.info[i].label)) {
+        EXPECT_NEAR(m.info[i].per_rev, previous[m.info[i].label], 0.15) << m.info[i].label << " at eg " << eg;
+      }
+    }
+    for (int i = 0; i < 8; ++i) previous[m.info[i].label] = m.info[i].per_rev;
+  }
 }

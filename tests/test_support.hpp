@@ -47,6 +47,34 @@ inline input::CaseInput generic_case(int elements = 5) {
   return c;
 }
 
-inline std::string source_path(const std::string& rel) { return std::string(ROTOROPT_SOURCE_DIR) + "/" + rel; }
+inline std::string source_path(const std::string& rel) {
+  return std::string(ROTOROPT_SOURCE_DIR) + "/" + rel;
+}
+
+}  // namespace rotoropt::test
+
+namespace rotoropt::test {
+
+// The box-beam blade of Table 2 with the initial design (MODEL.md §2, §8) and the torsional
+// radii of gyration chosen for 4.25/rev (docs/model.md).
+inline input::CaseInput boxbeam_case(int elements = 5) {
+  input::CaseInput c = generic_case(elements);
+  c.blade.section = input::SectionKind::boxbeam;
+  input::BoxBeamInput b;
+  b.b_s.assign(elements, 3.0);
+  b.h_s.assign(elements, 1.2);
+  b.t_b.assign(elements, 0.3);
+  b.t_h.assign(elements, 0.3);
+  b.youngs_modulus_psi = 10.5e6;
+  b.shear_modulus_psi = 2.6e6;
+  b.weight_density_lb_in3 = 0.08;
+  b.rotor_speed_rpm = 360.0;
+  b.radius_in = 193.0;
+  c.blade.boxbeam = b;
+  c.blade.properties.km1.values = {0.01212};
+  c.blade.properties.km2.values = {0.02267};
+  c.aero->chord = 10.6 / 193.0;
+  return c;
+}
 
 }  // namespace rotoropt::test

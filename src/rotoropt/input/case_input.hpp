@@ -26,7 +26,7 @@ struct RotorInput {
   RootType root = RootType::hingeless;
   double flap_spring = 0.0;  // articulated: moment per radian / (m0 Ω² R³)
   double lag_spring = 0.0;
-  double lag_damper = 0.0;   // articulated: moment per rad/s / (m0 Ω R³)
+  double lag_damper = 0.0;  // articulated: moment per rad/s / (m0 Ω R³)
 };
 
 // [blade.properties]: the baseline (structural) section, nondimensional.
@@ -91,9 +91,9 @@ struct TrimInput {
 };
 
 struct AnalysisInput {
-  int modes = 8;             // response modes
+  int modes = 8;  // response modes
   int time_elements = 6;
-  int time_order = 4;        // polynomial order in each time element
+  int time_order = 4;  // polynomial order in each time element
   int stability_modes = 6;
   double structural_damping = 0.0;  // viscous damping ratio added to every mode
   double tolerance = 1e-8;          // Newton convergence on the residual norms

@@ -11,12 +11,12 @@ namespace rotoropt::section {
 inline constexpr double kGravityInPerS2 = 386.08858;  // g, in/s², to turn weight density into mass density
 
 struct BoxBeamConstants {
-  double E = 0.0;            // psi
-  double G = 0.0;            // psi
-  double rho = 0.0;          // mass density, lb·s²/in⁴
-  double omega = 0.0;        // rad/s
-  double radius = 0.0;       // in
-  double m0 = 0.0;           // reference mass per unit length, lb·s²/in²
+  double E = 0.0;       // psi
+  double G = 0.0;       // psi
+  double rho = 0.0;     // mass density, lb·s²/in⁴
+  double omega = 0.0;   // rad/s
+  double radius = 0.0;  // in
+  double m0 = 0.0;      // reference mass per unit length, lb·s²/in²
   // Scales that make the dimensional quantities nondimensional.
   double mass_scale() const { return m0; }
   double bending_scale() const { return m0 * omega * omega * std::pow(radius, 4); }
@@ -30,13 +30,14 @@ struct BoxBeamDimensional {
 };
 
 template <class T>
-BoxBeamDimensional<T> box_beam_dimensional(double E, double G, const T& b, const T& h, const T& tb, const T& th) {
+BoxBeamDimensional<T> box_beam_dimensional(double E, double G, const T& b, const T& h, const T& tb,
+                                           const T& th) {
   BoxBeamDimensional<T> d;
-  d.EIy = E * h * h / 6.0 * (3.0 * b * tb + h * th);                 // Eq. (16a)
-  d.EIz = E * b * b / 6.0 * (b * tb + 3.0 * h * th);                 // Eq. (16b)
-  d.GJ = G * 2.0 * b * b * h * h * tb * th / (b * th + h * tb);      // Eq. (16c), Bredt, Eq. (17)
-  d.area = 2.0 * (b * tb + h * th);                                  // Eq. (18)
-  d.EA = E * d.area;                                                 // Eq. (16d)
+  d.EIy = E * h * h / 6.0 * (3.0 * b * tb + h * th);             // Eq. (16a)
+  d.EIz = E * b * b / 6.0 * (b * tb + 3.0 * h * th);             // Eq. (16b)
+  d.GJ = G * 2.0 * b * b * h * h * tb * th / (b * th + h * tb);  // Eq. (16c), Bredt, Eq. (17)
+  d.area = 2.0 * (b * tb + h * th);                              // Eq. (18)
+  d.EA = E * d.area;                                             // Eq. (16d)
   return d;
 }
 

@@ -8,7 +8,8 @@ double value_at(const input::Distribution& d, const std::vector<double>& station
   if (d.values.size() == 1) return d.values[0];
   s = std::clamp(s, station.front(), station.back());
   const auto it = std::upper_bound(station.begin(), station.end(), s);
-  const std::size_t j = std::min<std::size_t>(std::max<std::ptrdiff_t>(it - station.begin(), 1), station.size() - 1);
+  const std::size_t j =
+      std::min<std::size_t>(std::max<std::ptrdiff_t>(it - station.begin(), 1), station.size() - 1);
   const double t = (s - station[j - 1]) / (station[j] - station[j - 1]);
   return d.values[j - 1] + t * (d.values[j] - d.values[j - 1]);
 }
@@ -22,7 +23,8 @@ double mean_over(const input::Distribution& d, const std::vector<double>& statio
   pts.push_back(b);
   double integral = 0.0;
   for (std::size_t i = 1; i < pts.size(); ++i)
-    integral += 0.5 * (value_at(d, station, pts[i - 1]) + value_at(d, station, pts[i])) * (pts[i] - pts[i - 1]);
+    integral +=
+        0.5 * (value_at(d, station, pts[i - 1]) + value_at(d, station, pts[i])) * (pts[i] - pts[i - 1]);
   return integral / (b - a);
 }
 

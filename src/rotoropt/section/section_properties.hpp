@@ -27,16 +27,26 @@ struct SectionProperties {
   T& operator[](int i) { return const_cast<T&>(static_cast<const SectionProperties&>(*this)[i]); }
   const T& operator[](int i) const {
     switch (i) {
-      case 0: return mass;
-      case 1: return EIy;
-      case 2: return EIz;
-      case 3: return GJ;
-      case 4: return EA;
-      case 5: return km1;
-      case 6: return km2;
-      case 7: return kA;
-      case 8: return eg;
-      default: return eA;
+      case 0:
+        return mass;
+      case 1:
+        return EIy;
+      case 2:
+        return EIz;
+      case 3:
+        return GJ;
+      case 4:
+        return EA;
+      case 5:
+        return km1;
+      case 6:
+        return km2;
+      case 7:
+        return kA;
+      case 8:
+        return eg;
+      default:
+        return eA;
     }
   }
 

@@ -117,7 +117,8 @@ ElementMatrices<T> beam_element_matrices(const ElementGeometry& g, const RotorGe
     const double c = std::cos(th), sn = std::sin(th);
     const FieldRows f = field_rows(xi, l);
     // T(x) = T(x1) + m cβ [e (x1 − x) + cβ (x1² − x²)/2]
-    const T tension = tension_outboard + s.mass * cb * (rotor.hub_offset * (g.x1 - x) + 0.5 * cb * (g.x1 * g.x1 - x * x));
+    const T tension =
+        tension_outboard + s.mass * cb * (rotor.hub_offset * (g.x1 - x) + 0.5 * cb * (g.x1 * g.x1 - x * x));
     ElementMatrix<T>& K = out.K;
     ElementMatrix<T>& M = out.M;
     const T W(wq);

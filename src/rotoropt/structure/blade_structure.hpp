@@ -49,7 +49,8 @@ struct StructuralMatrices {
 
 // Assemble K and M of Eq. (5) over the free DOFs, with the root springs of an articulated root.
 template <class T>
-StructuralMatrices<T> assemble_structure(const BladeMesh& mesh, const std::vector<section::SectionProperties<T>>& sec) {
+StructuralMatrices<T> assemble_structure(const BladeMesh& mesh,
+                                         const std::vector<section::SectionProperties<T>>& sec) {
   const int n = mesh.free_dofs;
   StructuralMatrices<T> out;
   out.K = MatrixX<T>::Zero(n, n);

@@ -1,9 +1,9 @@
 #include "rotoropt/structure/modes.hpp"
 
+#include <fmt/format.h>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <stdexcept>
 
 #include "rotoropt/core/assignment.hpp"
@@ -12,10 +12,14 @@ namespace rotoropt::structure {
 
 char motion_letter(Motion m) {
   switch (m) {
-    case Motion::lag: return 'L';
-    case Motion::flap: return 'F';
-    case Motion::torsion: return 'T';
-    default: return 'A';
+    case Motion::lag:
+      return 'L';
+    case Motion::flap:
+      return 'F';
+    case Motion::torsion:
+      return 'T';
+    default:
+      return 'A';
   }
 }
 
@@ -29,8 +33,10 @@ namespace {
 
 Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> solve_generalized(const Eigen::MatrixXd& K,
                                                                             const Eigen::MatrixXd& M) {
-  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(K, M, Eigen::ComputeEigenvectors | Eigen::Ax_lBx);
-  if (es.info() != Eigen::Success) throw std::runtime_error("rotating modes: eigen-solution failed (mass matrix not positive definite?)");
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(K, M,
+                                                               Eigen::ComputeEigenvectors | Eigen::Ax_lBx);
+  if (es.info() != Eigen::Success)
+    throw std::runtime_error("rotating modes: eigen-solution failed (mass matrix not positive definite?)");
   return es;
 }
 
@@ -87,6 +93,19 @@ RotatingModes rotating_modes(const BladeMesh& mesh, const StructuralMatrices<dou
     for (double& f : mi.energy_fraction) f /= total;
   }
   return out;
+}
+
+}  // namespace rotoropt::structure
+
+namespace rotoropt::structure {
+
+StructureResult analyze_structure(const BladeMesh& mesh,
+                                  const std::vector<section::SectionProperties<double>>& sec) {
+  StructureResult r;
+  r.matrices = assemble_structure<double>(mesh, sec);
+  r.modes = rotating_modes(mesh, r.matrices);
+  r.autorotation_inertia = autorotation_inertia<double>(mesh, sec);
+  return r;
 }
 
 }  // namespace rotoropt::structure

@@ -33,3 +33,16 @@ char motion_letter(Motion m);
 RotatingModes rotating_modes(const BladeMesh& mesh, const StructuralMatrices<double>& sm);
 
 }  // namespace rotoropt::structure
+
+namespace rotoropt::structure {
+
+// The structure stage as one function: matrices, modes and autorotational inertia for a design.
+struct StructureResult {
+  StructuralMatrices<double> matrices;
+  RotatingModes modes;
+  double autorotation_inertia = 0.0;  // ∫ m r² dx / (m0 R³)
+};
+StructureResult analyze_structure(const BladeMesh& mesh,
+                                  const std::vector<section::SectionProperties<double>>& sec);
+
+}  // namespace rotoropt::structure

@@ -33,7 +33,8 @@ inline ShapeAt shape_at(double xi, double l) {
   s.L << -4.5 * (x - a) * (x - b) * (x - 1), 13.5 * x * (x - b) * (x - 1), -13.5 * x * (x - a) * (x - 1),
       4.5 * x * (x - a) * (x - b);
   s.dL << -4.5 * ((x - b) * (x - 1) + (x - a) * (x - 1) + (x - a) * (x - b)),
-      13.5 * ((x - b) * (x - 1) + x * (x - 1) + x * (x - b)), -13.5 * ((x - a) * (x - 1) + x * (x - 1) + x * (x - a)),
+      13.5 * ((x - b) * (x - 1) + x * (x - 1) + x * (x - b)),
+      -13.5 * ((x - a) * (x - 1) + x * (x - 1) + x * (x - a)),
       4.5 * ((x - a) * (x - b) + x * (x - b) + x * (x - a));
   s.dL /= l;
   return s;

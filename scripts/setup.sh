@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Install what rotoropt needs on a fresh Debian 12 machine (run as root). Idempotent.
+set -euo pipefail
+PACKAGES=(build-essential cmake pkg-config clang-format
+  libeigen3-dev libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libfmt-dev
+  libnlopt-cxx-dev libsqlite3-dev libgtest-dev libgmock-dev libbenchmark-dev python3-matplotlib)
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update
+  apt-get install -y --no-install-recommends "${missing[@]}"
+fi

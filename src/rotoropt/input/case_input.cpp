@@ -1,0 +1,658 @@
+// Case input: the TOML case file, parsed and validated into plain data. Every key is documented in
+// docs/input.md. Each error is one line "<file>:<line>: <dotted.key>: <problem>" (":<line>" omitted
+// when toml++ does not know it), thrown as rotoropt::InputError.
+#include "rotoropt/input/case_input.hpp"
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <climits>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <vector>
+
+#include "rotoropt/core/errors.hpp"
+
+namespace rotoropt::input {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kMaxElements = 100;
+
+// ---------------------------------------------------------------------------------------------
+// Messages
+
+std::string one_line(std::string s) {
+  std::replace_if(
+      s.begin(), s.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
+  return s;
+}
+
+std::string_view type_name(const toml::node& node) {
+  switch (node.type()) {
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a float";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::date:
+      return "a date";
+    case toml::node_type::time:
+      return "a time";
+    case toml::node_type::date_time:
+      return "a date-time";
+    case toml::node_type::none:
+      break;
+  }
+  return "nothing";
+}
+
+// A read-only view of one TOML table with its dotted name ("" for the document root).
+struct TableView {
+  std::string_view file;
+  const toml::table* table = nullptr;
+  std::string name;
+
+  const toml::node* find(std::string_view key) const { return table->get(key); }
+  std::string path(std::string_view key) const {
+    return name.empty() ? std::string(key) : fmt::format("{}.{}", name, key);
+  }
+  // The node whose line locates a problem with the table as a whole (none for the root).
+  const toml::node* where() const { return name.empty() ? nullptr : table; }
+
+  [[noreturn]] void fail(const toml::node* at, std::string_view dotted_key, std::string_view problem) const {
+    const auto line = at != nullptr ? at->source().begin.line : 0u;
+    std::string msg = line > 0 ? fmt::format("{}:{}: ", file, line) : fmt::format("{}: ", file);
+    if (!dotted_key.empty()) msg += fmt::format("{}: ", dotted_key);
+    msg += problem;
+    throw InputError(one_line(std::move(msg)));
+  }
+  [[noreturn]] void missing(std::string_view key, std::string_view why = {}) const {
+    fail(where(), path(key),
+         why.empty() ? "missing required key" : fmt::format("missing required key ({})", why));
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+// Value ranges
+
+// An interval of allowed real values; an infinite bound is no bound.
+struct Range {
+  double lo = -kInf;
+  double hi = kInf;
+  bool lo_closed = false;
+  bool hi_closed = false;
+
+  bool contains(double v) const { return (lo_closed ? v >= lo : v > lo) && (hi_closed ? v <= hi : v < hi); }
+  std::string describe() const {
+    if (std::isinf(hi)) {
+      if (lo == 0.0 && !lo_closed) return "must be positive";
+      return fmt::format("must be {} {}", lo_closed ? ">=" : ">", lo);
+    }
+    if (std::isinf(lo)) return fmt::format("must be {} {}", hi_closed ? "<=" : "<", hi);
+    return fmt::format("must be in {}{}, {}{}", lo_closed ? '[' : '(', lo, hi, hi_closed ? ']' : ')');
+  }
+};
+
+constexpr Range kAny{};
+constexpr Range kPositive{0.0, kInf, false, false};
+constexpr Range kNonNegative{0.0, kInf, true, false};
+constexpr Range kUnitHalfOpen{0.0, 1.0, true, false};  // [0, 1)
+
+// A closed interval of allowed integers.
+struct IntRange {
+  std::int64_t lo = 1;
+  std::int64_t hi = INT_MAX;
+
+  std::string describe(std::int64_t v) const {
+    if (hi == INT_MAX && v < lo) return fmt::format("must be >= {}", lo);
+    return fmt::format("must be between {} and {}", lo, hi);
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+// Helpers: one key of one table
+
+// The number in `node` (TOML integer or float), finite and within `range`.
+double as_number(const TableView& t, const toml::node& node, std::string_view key, Range range) {
+  double v = 0.0;
+  if (const auto* i = node.as_integer()) {
+    v = static_cast<double>(i->get());
+  } else if (const auto* f = node.as_floating_point()) {
+    v = f->get();
+  } else {
+    t.fail(&node, key, fmt::format("expected a number, got {}", type_name(node)));
+  }
+  if (!std::isfinite(v)) t.fail(&node, key, fmt::format("must be finite (got {})", v));
+  if (!range.contains(v)) t.fail(&node, key, fmt::format("{} (got {})", range.describe(), v));
+  return v;
+}
+
+std::optional<double> find_number(const TableView& t, std::string_view key, Range range) {
+  const toml::node* node = t.find(key);
+  if (node == nullptr) return std::nullopt;
+  return as_number(t, *node, t.path(key), range);
+}
+
+// An optional number with its default.
+double get_number(const TableView& t, std::string_view key, Range range, double fallback) {
+  return find_number(t, key, range).value_or(fallback);
+}
+
+double require_number(const TableView& t, std::string_view key, Range range) {
+  if (auto v = find_number(t, key, range)) return *v;
+  t.missing(key);
+}
+
+std::optional<int> find_int(const TableView& t, std::string_view key, IntRange range) {
+  const toml::node* node = t.find(key);
+  if (node == nullptr) return std::nullopt;
+  const auto* i = node->as_integer();
+  if (i == nullptr) t.fail(node, t.path(key), fmt::format("expected an integer, got {}", type_name(*node)));
+  const std::int64_t v = i->get();
+  if (v < range.lo || v > range.hi)
+    t.fail(node, t.path(key), fmt::format("{} (got {})", range.describe(v), v));
+  return static_cast<int>(v);
+}
+
+int get_int(const TableView& t, std::string_view key, IntRange range, int fallback) {
+  return find_int(t, key, range).value_or(fallback);
+}
+
+int require_int(const TableView& t, std::string_view key, IntRange range) {
+  if (auto v = find_int(t, key, range)) return *v;
+  t.missing(key);
+}
+
+template <class E>
+struct EnumName {
+  std::string_view name;
+  E value;
+};
+
+template <class E, std::size_t N>
+std::optional<E> get_string_enum(const TableView& t, std::string_view key, const EnumName<E> (&names)[N]) {
+  const toml::node* node = t.find(key);
+  if (node == nullptr) return std::nullopt;
+  const auto* s = node->as_string();
+  if (s == nullptr) t.fail(node, t.path(key), fmt::format("expected a string, got {}", type_name(*node)));
+  std::string choices;
+  for (const auto& n : names) {
+    if (n.name == s->get()) return n.value;
+    choices += fmt::format("{}\"{}\"", choices.empty() ? "" : ", ", n.name);
+  }
+  t.fail(node, t.path(key), fmt::format("must be one of {} (got \"{}\")", choices, s->get()));
+}
+
+template <class E, std::size_t N>
+E require_string_enum(const TableView& t, std::string_view key, const EnumName<E> (&names)[N]) {
+  if (auto v = get_string_enum(t, key, names)) return *v;
+  t.missing(key);
+}
+
+// A number or an array of numbers, with the node of each value (for messages).
+struct Numbers {
+  std::string key;  // dotted
+  std::vector<double> values;
+  std::vector<const toml::node*> nodes;
+  bool is_array = false;
+
+  std::string key_at(std::size_t i) const { return is_array ? fmt::format("{}[{}]", key, i) : key; }
+};
+
+Numbers read_numbers(const TableView& t, const toml::node& node, std::string key, Range range,
+                     bool allow_scalar) {
+  Numbers out{std::move(key), {}, {}, node.is_array()};
+  if (const auto* arr = node.as_array()) {
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+      const toml::node& e = (*arr)[i];
+      out.values.push_back(as_number(t, e, out.key_at(i), range));
+      out.nodes.push_back(&e);
+    }
+  } else if (allow_scalar && node.is_number()) {
+    out.values.push_back(as_number(t, node, out.key, range));
+    out.nodes.push_back(&node);
+  } else {
+    t.fail(&node, out.key,
+           fmt::format("expected {}an array of numbers, got {}", allow_scalar ? "a number or " : "",
+                       type_name(node)));
+  }
+  return out;
+}
+
+// A strictly increasing array of numbers from exactly 0 to exactly 1 (station, element_edges).
+std::vector<double> read_grid(const TableView& t, std::string_view key) {
+  const Numbers g = read_numbers(t, *t.find(key), t.path(key), kAny, false);
+  const auto& v = g.values;
+  const auto where = [&](std::size_t i) { return i < g.nodes.size() ? g.nodes[i] : t.find(key); };
+  if (v.size() < 2) t.fail(where(0), g.key, fmt::format("must have at least 2 values (got {})", v.size()));
+  if (v.front() != 0.0) t.fail(where(0), g.key_at(0), fmt::format("must be 0 (got {})", v.front()));
+  for (std::size_t i = 1; i < v.size(); ++i) {
+    if (!(v[i] > v[i - 1]))
+      t.fail(where(i), g.key_at(i),
+             fmt::format("must be strictly increasing (got {} after {})", v[i], v[i - 1]));
+  }
+  if (v.back() != 1.0)
+    t.fail(where(v.size() - 1), g.key_at(v.size() - 1), fmt::format("must be 1 (got {})", v.back()));
+  return v;
+}
+
+// A number (uniform) or an array of values at the `n_station` stations.
+std::optional<Distribution> get_distribution(const TableView& t, std::string_view key, Range range,
+                                             std::size_t n_station) {
+  const toml::node* node = t.find(key);
+  if (node == nullptr) return std::nullopt;
+  Numbers d = read_numbers(t, *node, t.path(key), range, true);
+  if (d.is_array && d.values.size() != n_station)
+    t.fail(node, d.key,
+           fmt::format("expected {} values (one per station), got {}", n_station, d.values.size()));
+  return Distribution{std::move(d.values)};
+}
+
+// A number (every element) or an array of one value per element; broadcast to `elements` values.
+std::optional<Numbers> get_per_element(const TableView& t, std::string_view key, Range range, int elements) {
+  const toml::node* node = t.find(key);
+  if (node == nullptr) return std::nullopt;
+  Numbers p = read_numbers(t, *node, t.path(key), range, true);
+  const auto n = static_cast<std::size_t>(elements);
+  if (p.is_array && p.values.size() != n)
+    t.fail(node, p.key, fmt::format("expected {} values (one per element), got {}", n, p.values.size()));
+  if (!p.is_array) {
+    p.values.assign(n, p.values.front());
+    p.nodes.assign(n, p.nodes.front());
+  }
+  return p;
+}
+
+Numbers require_per_element(const TableView& t, std::string_view key, Range range, int elements) {
+  if (auto p = get_per_element(t, key, range, elements)) return std::move(*p);
+  t.missing(key);
+}
+
+void check_unknown_keys(const TableView& t, const std::vector<std::string_view>& known) {
+  for (auto&& [k, node] : *t.table) {
+    if (std::find(known.begin(), known.end(), k.str()) != known.end()) continue;
+    std::string list;
+    for (auto name : known) list += fmt::format("{}{}", list.empty() ? "" : ", ", name);
+    t.fail(&node, t.path(k.str()),
+           fmt::format("unknown {} (known keys: {})", node.is_table() ? "table" : "key", list));
+  }
+}
+
+std::optional<TableView> find_table(const TableView& parent, std::string_view key) {
+  const toml::node* node = parent.find(key);
+  if (node == nullptr) return std::nullopt;
+  const auto* tbl = node->as_table();
+  if (tbl == nullptr)
+    parent.fail(node, parent.path(key), fmt::format("expected a table, got {}", type_name(*node)));
+  return TableView{parent.file, tbl, parent.path(key)};
+}
+
+TableView require_table(const TableView& parent, std::string_view key, std::string_view why = {}) {
+  if (auto t = find_table(parent, key)) return *t;
+  parent.fail(parent.where(), parent.path(key),
+              why.empty() ? "missing required table" : fmt::format("missing required table ({})", why));
+}
+
+// Optional keys whose defaults are the struct's own member initializers.
+template <class S>
+struct RealKey {
+  std::string_view key;
+  Range range;
+  double S::*field;
+};
+template <class S>
+struct IntKey {
+  std::string_view key;
+  IntRange range;
+  int S::*field;
+};
+
+template <class S, std::size_t N>
+void read_optional(const TableView& t, S& s, const RealKey<S> (&keys)[N]) {
+  for (const auto& k : keys) s.*k.field = get_number(t, k.key, k.range, s.*k.field);
+}
+template <class S, std::size_t N>
+void read_optional(const TableView& t, S& s, const IntKey<S> (&keys)[N]) {
+  for (const auto& k : keys) s.*k.field = get_int(t, k.key, k.range, s.*k.field);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The schema
+
+constexpr EnumName<RootType> kRootNames[] = {{"hingeless", RootType::hingeless},
+                                             {"articulated", RootType::articulated}};
+constexpr EnumName<SectionKind> kSectionNames[] = {{"generic", SectionKind::generic},
+                                                   {"boxbeam", SectionKind::boxbeam}};
+constexpr EnumName<InflowModel> kInflowNames[] = {{"uniform", InflowModel::uniform},
+                                                  {"drees", InflowModel::drees}};
+constexpr EnumName<TrimType> kTrimNames[] = {{"propulsive", TrimType::propulsive},
+                                             {"wind_tunnel", TrimType::wind_tunnel},
+                                             {"prescribed", TrimType::prescribed}};
+
+RotorInput read_rotor(const TableView& t) {
+  check_unknown_keys(
+      t, {"blades", "hub_offset", "precone_deg", "root", "flap_spring", "lag_spring", "lag_damper"});
+  RotorInput r;
+  r.blades = require_int(t, "blades", {1, INT_MAX});
+  r.hub_offset = get_number(t, "hub_offset", kUnitHalfOpen, r.hub_offset);
+  r.precone_deg = get_number(t, "precone_deg", {-30.0, 30.0, false, false}, r.precone_deg);
+  r.root = require_string_enum(t, "root", kRootNames);
+  constexpr RealKey<RotorInput> kHinge[] = {{"flap_spring", kNonNegative, &RotorInput::flap_spring},
+                                            {"lag_spring", kNonNegative, &RotorInput::lag_spring},
+                                            {"lag_damper", kNonNegative, &RotorInput::lag_damper}};
+  read_optional(t, r, kHinge);
+  if (r.root == RootType::hingeless) {
+    for (const auto& k : kHinge) {
+      if (r.*k.field != 0.0)
+        t.fail(t.find(k.key), t.path(k.key),
+               fmt::format("only allowed with root = \"articulated\" (got {})", r.*k.field));
+    }
+  }
+  return r;
+}
+
+enum class Need { required, optional, forbidden };
+
+struct PropertyKey {
+  std::string_view key;
+  Range range;
+  Need generic;  // with section = "generic"
+  Need boxbeam;  // with section = "boxbeam"
+  double fallback;
+  Distribution BladeProperties::*field;
+};
+
+constexpr PropertyKey kProperties[] = {
+    {"mass", kPositive, Need::required, Need::forbidden, 0.0, &BladeProperties::mass},
+    {"EIy", kPositive, Need::required, Need::forbidden, 0.0, &BladeProperties::EIy},
+    {"EIz", kPositive, Need::required, Need::forbidden, 0.0, &BladeProperties::EIz},
+    {"GJ", kPositive, Need::required, Need::forbidden, 0.0, &BladeProperties::GJ},
+    {"EA", kPositive, Need::required, Need::forbidden, 0.0, &BladeProperties::EA},
+    {"km1", kNonNegative, Need::required, Need::required, 0.0, &BladeProperties::km1},
+    {"km2", kPositive, Need::required, Need::required, 0.0, &BladeProperties::km2},
+    {"kA", kNonNegative, Need::optional, Need::forbidden, 0.0, &BladeProperties::kA},
+    {"eg", kAny, Need::optional, Need::optional, 0.0, &BladeProperties::eg},
+    {"eA", kAny, Need::optional, Need::optional, 0.0, &BladeProperties::eA},
+    {"twist_deg", kAny, Need::optional, Need::optional, 0.0, &BladeProperties::twist_deg},
+};
+
+BladeProperties read_properties(const TableView& t, SectionKind section) {
+  std::vector<std::string_view> known{"station"};
+  for (const auto& p : kProperties) known.push_back(p.key);
+  check_unknown_keys(t, known);
+
+  const toml::node* first_array = nullptr;
+  std::string_view first_array_key;
+  for (const auto& p : kProperties) {
+    const toml::node* node = t.find(p.key);
+    if (node == nullptr) continue;
+    if ((section == SectionKind::generic ? p.generic : p.boxbeam) == Need::forbidden)
+      t.fail(node, t.path(p.key), "not allowed with section = \"boxbeam\" (it follows from [blade.boxbeam])");
+    if (node->is_array() && first_array == nullptr) {
+      first_array = node;
+      first_array_key = p.key;
+    }
+  }
+
+  BladeProperties out;
+  if (t.find("station") != nullptr) out.station = read_grid(t, "station");
+  if (first_array != nullptr && out.station.empty())
+    t.missing("station", fmt::format("{} is an array", t.path(first_array_key)));
+
+  for (const auto& p : kProperties) {
+    const Need need = section == SectionKind::generic ? p.generic : p.boxbeam;
+    if (need == Need::forbidden) continue;  // left empty: the structural code derives it
+    auto d = get_distribution(t, p.key, p.range, out.station.size());
+    if (!d && need == Need::required) t.missing(p.key);
+    out.*p.field = d ? std::move(*d) : Distribution{{p.fallback}};
+  }
+  if (first_array == nullptr) out.station.clear();  // all uniform: stations play no part
+  return out;
+}
+
+BoxBeamInput read_boxbeam(const TableView& t, int elements) {
+  check_unknown_keys(t, {"b_s", "h_s", "t_b", "t_h", "E", "G", "weight_density", "rpm", "radius"});
+  BoxBeamInput bb;
+  const Numbers b_s = require_per_element(t, "b_s", kPositive, elements);
+  const Numbers h_s = require_per_element(t, "h_s", kPositive, elements);
+  const Numbers t_b = require_per_element(t, "t_b", kPositive, elements);
+  const Numbers t_h = require_per_element(t, "t_h", kPositive, elements);
+  // Each wall pair must leave a hollow: 2 t_b < h_s and 2 t_h < b_s.
+  const auto check_wall = [&](const Numbers& wall, const Numbers& side, std::string_view wall_name,
+                              std::string_view side_name) {
+    for (std::size_t i = 0; i < wall.values.size(); ++i) {
+      if (2.0 * wall.values[i] < side.values[i]) continue;
+      const std::string at = wall.is_array || side.is_array ? fmt::format(" at element {}", i) : "";
+      t.fail(wall.nodes[i], wall.key_at(i),
+             fmt::format("must satisfy 2*{} < {} (got {} = {}, {} = {}{})", wall_name, side_name, wall_name,
+                         wall.values[i], side_name, side.values[i], at));
+    }
+  };
+  check_wall(t_b, h_s, "t_b", "h_s");
+  check_wall(t_h, b_s, "t_h", "b_s");
+  bb.b_s = b_s.values;
+  bb.h_s = h_s.values;
+  bb.t_b = t_b.values;
+  bb.t_h = t_h.values;
+  bb.youngs_modulus_psi = require_number(t, "E", kPositive);
+  bb.shear_modulus_psi = require_number(t, "G", kPositive);
+  bb.weight_density_lb_in3 = require_number(t, "weight_density", kPositive);
+  bb.rotor_speed_rpm = require_number(t, "rpm", kPositive);
+  bb.radius_in = require_number(t, "radius", kPositive);
+  return bb;
+}
+
+BladeInput read_blade(const TableView& t) {
+  check_unknown_keys(t, {"elements", "element_edges", "section", "properties", "boxbeam"});
+  BladeInput b;
+  b.section = get_string_enum(t, "section", kSectionNames).value_or(SectionKind::generic);
+
+  const std::optional<int> elements = find_int(t, "elements", {1, kMaxElements});
+  if (t.find("element_edges") != nullptr) {
+    b.element_edges = read_grid(t, "element_edges");
+    const auto n = static_cast<std::int64_t>(b.element_edges.size()) - 1;
+    if (n > kMaxElements)
+      t.fail(t.find("element_edges"), t.path("element_edges"),
+             fmt::format("must define 1 to {} elements (got {})", kMaxElements, n));
+    if (elements && *elements != n)
+      t.fail(t.find("elements"), t.path("elements"),
+             fmt::format("disagrees with {} ({} here, {} elements there)", t.path("element_edges"), *elements,
+                         n));
+    b.elements = static_cast<int>(n);
+  } else if (elements) {
+    b.elements = *elements;
+    for (int i = 0; i <= b.elements; ++i) b.element_edges.push_back(static_cast<double>(i) / b.elements);
+  } else {
+    t.missing("elements", fmt::format("give it or {}", t.path("element_edges")));
+  }
+
+  const std::optional<TableView> box = find_table(t, "boxbeam");
+  if (box && b.section != SectionKind::boxbeam)
+    t.fail(box->table, box->name, "only allowed with section = \"boxbeam\" (the section is \"generic\")");
+
+  b.properties = read_properties(require_table(t, "properties"), b.section);
+  if (b.section == SectionKind::boxbeam)
+    b.boxbeam = read_boxbeam(box ? *box : require_table(t, "boxbeam", "section = \"boxbeam\""), b.elements);
+  return b;
+}
+
+struct DesignKey {
+  std::string_view key;
+  Range range;
+  double fallback;
+  bool generic_only;  // with section = "boxbeam" it must keep the default
+  std::vector<double> DesignInput::*field;
+};
+
+constexpr DesignKey kDesign[] = {
+    {"m_ns", kNonNegative, 0.0, false, &DesignInput::m_ns},
+    {"y_ns", kAny, 0.0, false, &DesignInput::y_ns},
+    {"y0", kAny, 0.0, true, &DesignInput::y0},
+    {"EIy_scale", kPositive, 1.0, true, &DesignInput::EIy_scale},
+    {"EIz_scale", kPositive, 1.0, true, &DesignInput::EIz_scale},
+    {"GJ_scale", kPositive, 1.0, true, &DesignInput::GJ_scale},
+};
+
+// `t` is absent when the case has no [design] table: every key takes its default.
+DesignInput read_design(const std::optional<TableView>& t, const BladeInput& blade) {
+  if (t) {
+    std::vector<std::string_view> known;
+    for (const auto& d : kDesign) known.push_back(d.key);
+    check_unknown_keys(*t, known);
+  }
+  DesignInput out;
+  for (const auto& d : kDesign) {
+    std::optional<Numbers> v = t ? get_per_element(*t, d.key, d.range, blade.elements) : std::nullopt;
+    if (!v) {
+      out.*d.field = std::vector<double>(static_cast<std::size_t>(blade.elements), d.fallback);
+      continue;
+    }
+    if (d.generic_only && blade.section == SectionKind::boxbeam) {
+      for (std::size_t i = 0; i < v->values.size(); ++i) {
+        if (v->values[i] != d.fallback)
+          t->fail(v->nodes[i], v->key_at(i),
+                  fmt::format("only allowed with section = \"generic\"; must be {} for \"boxbeam\" (got {})",
+                              d.fallback, v->values[i]));
+      }
+    }
+    out.*d.field = std::move(v->values);
+  }
+  return out;
+}
+
+AeroInput read_aero(const TableView& t) {
+  check_unknown_keys(t, {"lock_number", "solidity", "chord", "cl_alpha", "cd0", "cm0", "inflow"});
+  AeroInput a;
+  a.lock_number = require_number(t, "lock_number", kPositive);
+  a.solidity = require_number(t, "solidity", kPositive);
+  a.chord = require_number(t, "chord", kPositive);
+  constexpr RealKey<AeroInput> kOptional[] = {{"cl_alpha", kPositive, &AeroInput::cl_alpha},
+                                              {"cd0", kNonNegative, &AeroInput::cd0},
+                                              {"cm0", kAny, &AeroInput::cm0}};
+  read_optional(t, a, kOptional);
+  a.inflow = get_string_enum(t, "inflow", kInflowNames).value_or(a.inflow);
+  return a;
+}
+
+FlightInput read_flight(const TableView& t) {
+  check_unknown_keys(t, {"advance_ratio"});
+  FlightInput f;
+  f.advance_ratio = require_number(t, "advance_ratio", kUnitHalfOpen);
+  return f;
+}
+
+TrimInput read_trim(const TableView& t) {
+  check_unknown_keys(t, {"type", "CW_over_sigma", "CT_over_sigma", "fuselage_drag", "cg_below_hub",
+                         "theta0_deg", "theta1c_deg", "theta1s_deg", "shaft_tilt_deg", "inflow_ratio"});
+  TrimInput tr;
+  tr.type = require_string_enum(t, "type", kTrimNames);
+  const std::optional<double> cw = find_number(t, "CW_over_sigma", kPositive);
+  const std::optional<double> ct = find_number(t, "CT_over_sigma", kPositive);
+  // The target each trim type needs, and the one that would contradict it.
+  const auto need = [&](const std::optional<double>& v, std::string_view key, std::string_view type) {
+    if (!v) t.missing(key, fmt::format("type = \"{}\"", type));
+  };
+  const auto forbid = [&](const std::optional<double>& v, std::string_view key, std::string_view type) {
+    if (v) t.fail(t.find(key), t.path(key), fmt::format("not allowed with type = \"{}\"", type));
+  };
+  if (tr.type == TrimType::propulsive) {
+    need(cw, "CW_over_sigma", "propulsive");
+    forbid(ct, "CT_over_sigma", "propulsive");
+  } else if (tr.type == TrimType::wind_tunnel) {
+    need(ct, "CT_over_sigma", "wind_tunnel");
+    forbid(cw, "CW_over_sigma", "wind_tunnel");
+  }
+  tr.CW_over_sigma = cw.value_or(tr.CW_over_sigma);
+  tr.CT_over_sigma = ct.value_or(tr.CT_over_sigma);
+  constexpr RealKey<TrimInput> kOptional[] = {{"fuselage_drag", kNonNegative, &TrimInput::fuselage_drag},
+                                              {"cg_below_hub", kAny, &TrimInput::cg_below_hub},
+                                              {"theta0_deg", kAny, &TrimInput::theta0_deg},
+                                              {"theta1c_deg", kAny, &TrimInput::theta1c_deg},
+                                              {"theta1s_deg", kAny, &TrimInput::theta1s_deg},
+                                              {"shaft_tilt_deg", kAny, &TrimInput::shaft_tilt_deg},
+                                              {"inflow_ratio", kAny, &TrimInput::inflow_ratio}};
+  read_optional(t, tr, kOptional);
+  return tr;
+}
+
+AnalysisInput read_analysis(const TableView& t) {
+  check_unknown_keys(t, {"modes", "time_elements", "time_order", "stability_modes", "structural_damping",
+                         "tolerance", "max_iterations"});
+  AnalysisInput a;
+  constexpr IntKey<AnalysisInput> kInts[] = {
+      {"modes", {1, 40}, &AnalysisInput::modes},
+      {"time_elements", {1, 100}, &AnalysisInput::time_elements},
+      {"time_order", {1, 8}, &AnalysisInput::time_order},
+      {"stability_modes", {1, 40}, &AnalysisInput::stability_modes},
+      {"max_iterations", {1, INT_MAX}, &AnalysisInput::max_iterations}};
+  constexpr RealKey<AnalysisInput> kReals[] = {
+      {"structural_damping", kUnitHalfOpen, &AnalysisInput::structural_damping},
+      {"tolerance", kPositive, &AnalysisInput::tolerance}};
+  read_optional(t, a, kInts);
+  read_optional(t, a, kReals);
+  return a;
+}
+
+}  // namespace
+
+CaseInput parse_case(const std::string& toml_text, const std::string& name) {
+  toml::table root;
+  try {
+    root = toml::parse(std::string_view{toml_text}, std::string_view{name});
+  } catch (const toml::parse_error& e) {
+    const auto line = e.source().begin.line;
+    const std::string where = line > 0 ? fmt::format("{}:{}", name, line) : name;
+    throw InputError(one_line(fmt::format("{}: {}", where, e.description())));
+  }
+
+  const TableView top{name, &root, ""};
+  check_unknown_keys(top, {"rotor", "blade", "design", "aero", "flight", "trim", "analysis"});
+  CaseInput c;
+  c.path = name;
+  c.rotor = read_rotor(require_table(top, "rotor"));
+  c.blade = read_blade(require_table(top, "blade"));
+  c.design = read_design(find_table(top, "design"), c.blade);
+  if (auto t = find_table(top, "aero")) c.aero = read_aero(*t);
+  if (auto t = find_table(top, "flight")) c.flight = read_flight(*t);
+  if (auto t = find_table(top, "trim")) c.trim = read_trim(*t);
+  if (auto t = find_table(top, "analysis")) c.analysis = read_analysis(*t);
+  return c;
+}
+
+CaseInput read_case(const std::string& path) {
+  const auto cannot_read = [&](const std::string& why) {
+    return InputError(one_line(fmt::format("{}: cannot read file ({})", path, why)));
+  };
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw cannot_read("it is a directory");
+  errno = 0;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    const int err = errno;
+    throw cannot_read(err != 0 ? std::generic_category().message(err) : "cannot open");
+  }
+  std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  if (in.bad()) throw cannot_read("read error");
+  return parse_case(text, path);
+}
+
+}  // namespace rotoropt::input

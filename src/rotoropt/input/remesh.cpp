@@ -1,0 +1,45 @@
+#include "rotoropt/input/remesh.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+
+#include "rotoropt/core/errors.hpp"
+
+namespace rotoropt::input {
+
+namespace {
+void rebroadcast(std::vector<double>& v, int elements, const CaseInput& c, const char* key) {
+  if (v.empty()) return;
+  if (std::any_of(v.begin(), v.end(), [&](double x) { return x != v.front(); }))
+    throw InputError(fmt::format("{}: {}: --elements needs a uniform value (the case gives one per element)",
+                                 c.path, key));
+  v.assign(elements, v.front());
+}
+}  // namespace
+
+CaseInput with_elements(const CaseInput& c, int elements) {
+  if (elements < 1 || elements > 100)
+    throw InputError(fmt::format("{}: --elements: must be between 1 and 100 (got {})", c.path, elements));
+  CaseInput out = c;
+  out.blade.elements = elements;
+  out.blade.element_edges.clear();
+  for (int e = 0; e <= elements; ++e) out.blade.element_edges.push_back(double(e) / elements);
+  DesignInput& d = out.design;
+  rebroadcast(d.m_ns, elements, c, "design.m_ns");
+  rebroadcast(d.y_ns, elements, c, "design.y_ns");
+  rebroadcast(d.y0, elements, c, "design.y0");
+  rebroadcast(d.EIy_scale, elements, c, "design.EIy_scale");
+  rebroadcast(d.EIz_scale, elements, c, "design.EIz_scale");
+  rebroadcast(d.GJ_scale, elements, c, "design.GJ_scale");
+  if (out.blade.boxbeam) {
+    BoxBeamInput& b = *out.blade.boxbeam;
+    rebroadcast(b.b_s, elements, c, "blade.boxbeam.b_s");
+    rebroadcast(b.h_s, elements, c, "blade.boxbeam.h_s");
+    rebroadcast(b.t_b, elements, c, "blade.boxbeam.t_b");
+    rebroadcast(b.t_h, elements, c, "blade.boxbeam.t_h");
+  }
+  return out;
+}
+
+}  // namespace rotoropt::input

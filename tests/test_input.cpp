@@ -1,0 +1,483 @@
+// Case input (src/rotoropt/input): valid cases parse to the right values; every kind of bad input
+// throws InputError with one line naming the file, the dotted key and the problem.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstddef>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <numbers>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "rotoropt/core/errors.hpp"
+#include "rotoropt/input/case_input.hpp"
+
+namespace {
+
+using rotoropt::InputError;
+using namespace rotoropt::input;
+
+const std::string kFile = "cases/test.toml";
+
+// A complete generic case using every table.
+const std::string kGeneric = R"(# generic test case
+[rotor]
+blades = 4
+hub_offset = 0.05
+precone_deg = 2.5
+root = "articulated"
+flap_spring = 0.1
+lag_spring = 0.2
+lag_damper = 0.003
+
+[blade]
+elements = 4
+section = "generic"
+
+[blade.properties]
+station = [0.0, 0.5, 1.0]
+mass = 1
+EIy = [0.0108, 0.0100, 0.0090]
+EIz = 0.0268
+GJ = 0.00615
+EA = 1.0e4
+km1 = 0.0132
+km2 = 0.0247
+kA = 0.029
+twist_deg = [0.0, -4.0, -8.0]
+
+[design]
+m_ns = [0.0, 0.0, 0.01, 0.02]
+y_ns = 0.05
+EIy_scale = 1.2
+
+[aero]
+lock_number = 5.5
+solidity = 0.07
+chord = 0.055
+inflow = "drees"
+
+[flight]
+advance_ratio = 0.3
+
+[trim]
+type = "propulsive"
+CW_over_sigma = 0.08
+theta0_deg = 10
+
+[analysis]
+modes = 10
+tolerance = 1e-6
+)";
+
+// A complete box-beam case with explicit element edges.
+const std::string kBoxbeam = R"([rotor]
+blades = 3
+root = "hingeless"
+
+[blade]
+element_edges = [0.0, 0.25, 0.6, 1.0]
+section = "boxbeam"
+
+[blade.properties]
+km1 = 0.0
+km2 = 0.0247
+
+[blade.boxbeam]
+b_s = [3.0, 2.8, 2.5]
+h_s = 1.2
+t_b = 0.3
+t_h = [0.3, 0.25, 0.2]
+E = 10.5e6
+G = 2.6e6
+weight_density = 0.1
+rpm = 360
+radius = 193.0
+
+[design]
+m_ns = 0.01
+y0 = 0.0
+EIy_scale = 1.0
+)";
+
+// `text` with the first `from` replaced by `to` (the test fails if `from` is absent).
+std::string replace(std::string text, std::string_view from, std::string_view to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << "test bug: \"" << from << "\" not in the case";
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+// The 1-based line of `text` holding the first `fragment`.
+int line_of(const std::string& text, std::string_view fragment) {
+  const auto at = text.find(fragment);
+  EXPECT_NE(at, std::string::npos) << "test bug: \"" << fragment << "\" not in the case";
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+}
+
+// Checks that `parse` throws InputError whose message is one line starting with the file name and
+// containing every fragment.
+template <class F>
+testing::AssertionResult throws_input_error(F&& parse, const std::string& file,
+                                            std::initializer_list<std::string_view> fragments) {
+  try {
+    parse();
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    if (msg.find('\n') != std::string::npos) return testing::AssertionFailure() << "not one line: " << msg;
+    if (msg.rfind(file + ":", 0) != 0)
+      return testing::AssertionFailure() << "does not start with \"" << file << ":\": " << msg;
+    for (auto f : fragments) {
+      if (msg.find(f) == std::string::npos)
+        return testing::AssertionFailure() << "message \"" << msg << "\" lacks \"" << f << "\"";
+    }
+    return testing::AssertionSuccess() << msg;
+  } catch (const std::exception& e) {
+    return testing::AssertionFailure() << "threw something other than InputError: " << e.what();
+  }
+  return testing::AssertionFailure() << "did not throw";
+}
+
+testing::AssertionResult rejects(const std::string& text, std::initializer_list<std::string_view> fragments) {
+  return throws_input_error([&] { parse_case(text, kFile); }, kFile, fragments);
+}
+
+std::string at_line(int line) {
+  return kFile + ":" + std::to_string(line) + ":";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Valid cases
+
+TEST(CaseInput, GenericCaseParses) {
+  const CaseInput c = parse_case(kGeneric, kFile);
+  EXPECT_EQ(c.path, kFile);
+
+  EXPECT_EQ(c.rotor.blades, 4);
+  EXPECT_DOUBLE_EQ(c.rotor.hub_offset, 0.05);
+  EXPECT_DOUBLE_EQ(c.rotor.precone_deg, 2.5);
+  EXPECT_EQ(c.rotor.root, RootType::articulated);
+  EXPECT_DOUBLE_EQ(c.rotor.flap_spring, 0.1);
+  EXPECT_DOUBLE_EQ(c.rotor.lag_spring, 0.2);
+  EXPECT_DOUBLE_EQ(c.rotor.lag_damper, 0.003);
+
+  const BladeInput& b = c.blade;
+  EXPECT_EQ(b.elements, 4);
+  EXPECT_EQ(b.element_edges, (std::vector<double>{0.0, 0.25, 0.5, 0.75, 1.0}));
+  EXPECT_EQ(b.section, SectionKind::generic);
+  EXPECT_FALSE(b.boxbeam.has_value());
+
+  const BladeProperties& p = b.properties;
+  EXPECT_EQ(p.station, (std::vector<double>{0.0, 0.5, 1.0}));
+  EXPECT_EQ(p.mass.values, (std::vector<double>{1.0}));  // integer accepted as a float
+  EXPECT_EQ(p.EIy.values, (std::vector<double>{0.0108, 0.0100, 0.0090}));
+  EXPECT_EQ(p.EIz.values, (std::vector<double>{0.0268}));
+  EXPECT_EQ(p.GJ.values, (std::vector<double>{0.00615}));
+  EXPECT_EQ(p.EA.values, (std::vector<double>{1.0e4}));
+  EXPECT_EQ(p.km1.values, (std::vector<double>{0.0132}));
+  EXPECT_EQ(p.km2.values, (std::vector<double>{0.0247}));
+  EXPECT_EQ(p.kA.values, (std::vector<double>{0.029}));
+  EXPECT_EQ(p.eg.values, (std::vector<double>{0.0}));  // defaults
+  EXPECT_EQ(p.eA.values, (std::vector<double>{0.0}));
+  EXPECT_EQ(p.twist_deg.values, (std::vector<double>{0.0, -4.0, -8.0}));
+
+  // Per-element design values broadcast to `elements`; absent keys take their defaults.
+  EXPECT_EQ(c.design.m_ns, (std::vector<double>{0.0, 0.0, 0.01, 0.02}));
+  EXPECT_EQ(c.design.y_ns, (std::vector<double>(4, 0.05)));
+  EXPECT_EQ(c.design.y0, (std::vector<double>(4, 0.0)));
+  EXPECT_EQ(c.design.EIy_scale, (std::vector<double>(4, 1.2)));
+  EXPECT_EQ(c.design.EIz_scale, (std::vector<double>(4, 1.0)));
+  EXPECT_EQ(c.design.GJ_scale, (std::vector<double>(4, 1.0)));
+
+  ASSERT_TRUE(c.aero.has_value());
+  EXPECT_DOUBLE_EQ(c.aero->lock_number, 5.5);
+  EXPECT_DOUBLE_EQ(c.aero->solidity, 0.07);
+  EXPECT_DOUBLE_EQ(c.aero->chord, 0.055);
+  EXPECT_DOUBLE_EQ(c.aero->cl_alpha, 2.0 * std::numbers::pi);
+  EXPECT_DOUBLE_EQ(c.aero->cd0, 0.01);
+  EXPECT_DOUBLE_EQ(c.aero->cm0, 0.0);
+  EXPECT_EQ(c.aero->inflow, InflowModel::drees);
+
+  ASSERT_TRUE(c.flight.has_value());
+  EXPECT_DOUBLE_EQ(c.flight->advance_ratio, 0.3);
+
+  ASSERT_TRUE(c.trim.has_value());
+  EXPECT_EQ(c.trim->type, TrimType::propulsive);
+  EXPECT_DOUBLE_EQ(c.trim->CW_over_sigma, 0.08);
+  EXPECT_DOUBLE_EQ(c.trim->fuselage_drag, 0.01);
+  EXPECT_DOUBLE_EQ(c.trim->cg_below_hub, 0.2);
+  EXPECT_DOUBLE_EQ(c.trim->theta0_deg, 10.0);
+  EXPECT_DOUBLE_EQ(c.trim->theta1c_deg, 0.0);
+  EXPECT_DOUBLE_EQ(c.trim->theta1s_deg, 0.0);
+  EXPECT_DOUBLE_EQ(c.trim->shaft_tilt_deg, 0.0);
+  EXPECT_DOUBLE_EQ(c.trim->inflow_ratio, 0.04);
+
+  EXPECT_EQ(c.analysis.modes, 10);
+  EXPECT_EQ(c.analysis.time_elements, 6);
+  EXPECT_EQ(c.analysis.time_order, 4);
+  EXPECT_EQ(c.analysis.stability_modes, 6);
+  EXPECT_DOUBLE_EQ(c.analysis.structural_damping, 0.0);
+  EXPECT_DOUBLE_EQ(c.analysis.tolerance, 1e-6);
+  EXPECT_EQ(c.analysis.max_iterations, 50);
+}
+
+TEST(CaseInput, BoxbeamCaseParses) {
+  const CaseInput c = parse_case(kBoxbeam, kFile);
+  EXPECT_EQ(c.rotor.blades, 3);
+  EXPECT_EQ(c.rotor.root, RootType::hingeless);
+  EXPECT_DOUBLE_EQ(c.rotor.hub_offset, 0.0);
+  EXPECT_DOUBLE_EQ(c.rotor.precone_deg, 0.0);
+
+  const BladeInput& b = c.blade;
+  EXPECT_EQ(b.elements, 3);
+  EXPECT_EQ(b.element_edges, (std::vector<double>{0.0, 0.25, 0.6, 1.0}));
+  EXPECT_EQ(b.section, SectionKind::boxbeam);
+  // Only the aerodynamic/inertial section keys are read; the rest come from the box.
+  EXPECT_TRUE(b.properties.station.empty());
+  EXPECT_TRUE(b.properties.mass.values.empty());
+  EXPECT_TRUE(b.properties.EIy.values.empty());
+  EXPECT_TRUE(b.properties.EA.values.empty());
+  EXPECT_EQ(b.properties.km1.values, (std::vector<double>{0.0}));
+  EXPECT_EQ(b.properties.km2.values, (std::vector<double>{0.0247}));
+  EXPECT_TRUE(b.properties.kA.values.empty());  // follows from the box walls
+
+  ASSERT_TRUE(b.boxbeam.has_value());
+  const BoxBeamInput& bb = *b.boxbeam;
+  EXPECT_EQ(bb.b_s, (std::vector<double>{3.0, 2.8, 2.5}));
+  EXPECT_EQ(bb.h_s, (std::vector<double>(3, 1.2)));
+  EXPECT_EQ(bb.t_b, (std::vector<double>(3, 0.3)));
+  EXPECT_EQ(bb.t_h, (std::vector<double>{0.3, 0.25, 0.2}));
+  EXPECT_DOUBLE_EQ(bb.youngs_modulus_psi, 10.5e6);
+  EXPECT_DOUBLE_EQ(bb.shear_modulus_psi, 2.6e6);
+  EXPECT_DOUBLE_EQ(bb.weight_density_lb_in3, 0.1);
+  EXPECT_DOUBLE_EQ(bb.rotor_speed_rpm, 360.0);
+  EXPECT_DOUBLE_EQ(bb.radius_in, 193.0);
+
+  EXPECT_EQ(c.design.m_ns, (std::vector<double>(3, 0.01)));
+  EXPECT_EQ(c.design.y0, (std::vector<double>(3, 0.0)));
+  EXPECT_EQ(c.design.EIy_scale, (std::vector<double>(3, 1.0)));
+
+  EXPECT_FALSE(c.aero.has_value());
+  EXPECT_FALSE(c.flight.has_value());
+  EXPECT_FALSE(c.trim.has_value());
+  EXPECT_EQ(c.analysis.modes, 8);
+}
+
+TEST(CaseInput, MinimalCaseTakesDefaults) {
+  const std::string text = R"([rotor]
+blades = 2
+root = "hingeless"
+[blade]
+elements = 2
+[blade.properties]
+mass = 1.0
+EIy = 0.01
+EIz = 0.02
+GJ = 0.003
+EA = 1e4
+km1 = 0.01
+km2 = 0.02
+)";
+  const CaseInput c = parse_case(text, kFile);
+  EXPECT_EQ(c.blade.section, SectionKind::generic);
+  EXPECT_EQ(c.blade.element_edges, (std::vector<double>{0.0, 0.5, 1.0}));
+  EXPECT_TRUE(c.blade.properties.station.empty());
+  EXPECT_EQ(c.blade.properties.twist_deg.values, (std::vector<double>{0.0}));
+  EXPECT_EQ(c.design.m_ns, (std::vector<double>(2, 0.0)));
+  EXPECT_EQ(c.design.GJ_scale, (std::vector<double>(2, 1.0)));
+  EXPECT_EQ(c.analysis.time_order, 4);
+  EXPECT_DOUBLE_EQ(c.analysis.tolerance, 1e-8);
+}
+
+TEST(CaseInput, ElementsAndEdgesMayBothBeGivenIfTheyAgree) {
+  const std::string edges = "element_edges = [0.0, 0.4, 0.7, 0.9, 1.0]";
+  const CaseInput c = parse_case(replace(kGeneric, "elements = 4", "elements = 4\n" + edges), kFile);
+  EXPECT_EQ(c.blade.elements, 4);
+  EXPECT_EQ(c.blade.element_edges, (std::vector<double>{0.0, 0.4, 0.7, 0.9, 1.0}));
+
+  EXPECT_TRUE(
+      rejects(replace(kGeneric, "elements = 4", "elements = 3\n" + edges), {"blade.elements", "disagrees"}));
+}
+
+TEST(CaseInput, OtherTrimTypes) {
+  const std::string wind = replace(kGeneric, "type = \"propulsive\"\nCW_over_sigma = 0.08",
+                                   "type = \"wind_tunnel\"\nCT_over_sigma = 0.09\nshaft_tilt_deg = -3");
+  const CaseInput c = parse_case(wind, kFile);
+  EXPECT_EQ(c.trim->type, TrimType::wind_tunnel);
+  EXPECT_DOUBLE_EQ(c.trim->CT_over_sigma, 0.09);
+  EXPECT_DOUBLE_EQ(c.trim->shaft_tilt_deg, -3.0);
+
+  const std::string prescribed =
+      replace(kGeneric, "type = \"propulsive\"", "type = \"prescribed\"\ninflow_ratio = 0.05");
+  const CaseInput p = parse_case(prescribed, kFile);
+  EXPECT_EQ(p.trim->type, TrimType::prescribed);
+  EXPECT_DOUBLE_EQ(p.trim->inflow_ratio, 0.05);
+  EXPECT_DOUBLE_EQ(p.trim->CW_over_sigma, 0.08);  // accepted as an initial guess
+}
+
+TEST(CaseInput, ReadCaseReadsAFile) {
+  const std::filesystem::path path = std::filesystem::path(testing::TempDir()) / "rotoropt_test_input.toml";
+  {
+    std::ofstream out(path);
+    out << kBoxbeam;
+  }
+  const CaseInput c = read_case(path.string());
+  std::filesystem::remove(path);
+  EXPECT_EQ(c.path, path.string());
+  EXPECT_EQ(c.blade.elements, 3);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Bad input: one test per kind
+
+TEST(CaseInputErrors, MissingRequiredKey) {
+  const std::string text = replace(kGeneric, "blades = 4\n", "");
+  // Reported at the line of the enclosing table.
+  EXPECT_TRUE(rejects(text, {at_line(line_of(text, "[rotor]")), "rotor.blades", "missing required key"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "km2 = 0.0247\n", ""), {"blade.properties.km2", "missing"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "solidity = 0.07\n", ""), {"aero.solidity", "missing"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "elements = 4\n", ""), {"blade.elements", "missing"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "CW_over_sigma = 0.08\n", ""), {"trim.CW_over_sigma", "missing"}));
+  EXPECT_TRUE(rejects(replace(kBoxbeam, "rpm = 360\n", ""), {"blade.boxbeam.rpm", "missing"}));
+}
+
+TEST(CaseInputErrors, MissingRequiredTable) {
+  const std::string no_rotor = replace(kGeneric,
+                                       "[rotor]\nblades = 4\nhub_offset = 0.05\nprecone_deg = 2.5\n"
+                                       "root = \"articulated\"\nflap_spring = 0.1\nlag_spring = 0.2\n"
+                                       "lag_damper = 0.003\n",
+                                       "");
+  EXPECT_TRUE(rejects(no_rotor, {"rotor", "missing required table"}));
+  const std::string no_box = kBoxbeam.substr(0, kBoxbeam.find("[blade.boxbeam]"));
+  EXPECT_TRUE(rejects(no_box, {"blade.boxbeam", "missing required table"}));
+}
+
+TEST(CaseInputErrors, UnknownKey) {
+  const std::string text = replace(kGeneric, "EIy = [", "EIyy = [");
+  EXPECT_TRUE(rejects(text, {at_line(line_of(text, "EIyy")), "blade.properties.EIyy", "unknown key"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "modes = 10", "mode = 10"), {"analysis.mode", "unknown key"}));
+}
+
+TEST(CaseInputErrors, UnknownTable) {
+  EXPECT_TRUE(rejects(kGeneric + "[fuselage]\ndrag = 1.0\n", {"fuselage", "unknown table"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "[design]", "[blade.extra]\nx = 1\n[design]"),
+                      {"blade.extra", "unknown table"}));
+}
+
+TEST(CaseInputErrors, WrongType) {
+  EXPECT_TRUE(rejects(replace(kGeneric, "blades = 4", "blades = \"four\""),
+                      {"rotor.blades", "expected an integer", "string"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "blades = 4", "blades = 4.0"),
+                      {"rotor.blades", "expected an integer", "float"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "EIz = 0.0268", "EIz = \"stiff\""),
+                      {"blade.properties.EIz", "expected a number"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "twist_deg = [0.0, -4.0, -8.0]", "twist_deg = [\"a\", \"b\", \"c\"]"),
+                      {"blade.properties.twist_deg[0]", "expected a number", "string"}));
+  EXPECT_TRUE(
+      rejects(replace(kGeneric, "root = \"articulated\"", "root = 1"), {"rotor.root", "expected a string"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "root = \"articulated\"", "root = \"gimballed\""),
+                      {"rotor.root", "must be one of", "gimballed"}));
+  const std::string flight_number =
+      replace(replace(kGeneric, "[flight]\nadvance_ratio = 0.3\n", ""), "[rotor]", "flight = 0.3\n[rotor]");
+  EXPECT_TRUE(rejects(flight_number, {"flight", "expected a table", "float"}));
+}
+
+TEST(CaseInputErrors, ArrayLengthDisagreesWithStation) {
+  EXPECT_TRUE(rejects(replace(kGeneric, "EIy = [0.0108, 0.0100, 0.0090]", "EIy = [0.0108, 0.0100]"),
+                      {"blade.properties.EIy", "expected 3 values", "got 2"}));
+}
+
+TEST(CaseInputErrors, StationRequiredForArrays) {
+  EXPECT_TRUE(rejects(replace(kGeneric, "station = [0.0, 0.5, 1.0]\n", ""),
+                      {"blade.properties.station", "missing required key"}));
+}
+
+TEST(CaseInputErrors, NegativeStiffness) {
+  const std::string text = replace(kGeneric, "EIz = 0.0268", "EIz = -0.01");
+  EXPECT_TRUE(rejects(
+      text, {at_line(line_of(text, "EIz = -0.01")), "blade.properties.EIz", "must be positive (got -0.01)"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "EIy = [0.0108, 0.0100, 0.0090]", "EIy = [0.0108, -0.0100, 0.0090]"),
+                      {"blade.properties.EIy[1]", "must be positive"}));
+}
+
+TEST(CaseInputErrors, ZeroMass) {
+  EXPECT_TRUE(
+      rejects(replace(kGeneric, "mass = 1", "mass = 0"), {"blade.properties.mass", "must be positive"}));
+}
+
+TEST(CaseInputErrors, StationsOutOfOrder) {
+  EXPECT_TRUE(rejects(replace(kGeneric, "station = [0.0, 0.5, 1.0]", "station = [0.0, 1.0, 0.5]"),
+                      {"blade.properties.station[2]", "increasing"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "station = [0.0, 0.5, 1.0]", "station = [0.1, 0.5, 1.0]"),
+                      {"blade.properties.station[0]", "must be 0"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "station = [0.0, 0.5, 1.0]", "station = [0.0, 0.5, 0.9]"),
+                      {"blade.properties.station[2]", "must be 1"}));
+}
+
+TEST(CaseInputErrors, ElementEdgesNotIncreasing) {
+  EXPECT_TRUE(rejects(replace(kBoxbeam, "[0.0, 0.25, 0.6, 1.0]", "[0.0, 0.6, 0.6, 1.0]"),
+                      {"blade.element_edges[2]", "strictly increasing"}));
+}
+
+TEST(CaseInputErrors, UnreadableFile) {
+  const std::string missing = "/nonexistent/dir/case.toml";
+  EXPECT_TRUE(throws_input_error([&] { read_case(missing); }, missing, {"cannot read file"}));
+  const std::string dir = testing::TempDir();
+  EXPECT_TRUE(throws_input_error([&] { read_case(dir); }, dir, {"cannot read file"}));
+}
+
+TEST(CaseInputErrors, TomlSyntaxError) {
+  const std::string text = replace(kGeneric, "chord = 0.055", "chord = = 0.055");
+  EXPECT_TRUE(rejects(text, {at_line(line_of(text, "chord = ="))}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "modes = 10", "modes = 10\nmodes = 12"),
+                      {at_line(line_of(kGeneric, "modes") + 1)}));
+}
+
+TEST(CaseInputErrors, BoxbeamKeyWithGenericSection) {
+  const std::string text = replace(kBoxbeam, "section = \"boxbeam\"", "section = \"generic\"");
+  EXPECT_TRUE(rejects(text, {"blade.boxbeam", "only allowed with section = \"boxbeam\""}));
+  // ... and the other way round: generic-only keys with a box beam.
+  EXPECT_TRUE(rejects(replace(kBoxbeam, "km1 = 0.0", "km1 = 0.0\nEIy = 0.01"),
+                      {"blade.properties.EIy", "not allowed with section = \"boxbeam\""}));
+  EXPECT_TRUE(rejects(replace(kBoxbeam, "km1 = 0.0", "km1 = 0.0\nkA = 0.02"),
+                      {"blade.properties.kA", "not allowed"}));
+  EXPECT_TRUE(rejects(replace(kBoxbeam, "y0 = 0.0", "y0 = 0.1"), {"design.y0", "only allowed with section"}));
+  EXPECT_TRUE(rejects(replace(kBoxbeam, "EIy_scale = 1.0", "EIy_scale = [1.0, 1.0, 1.1]"),
+                      {"design.EIy_scale[2]", "only allowed with section"}));
+}
+
+TEST(CaseInputErrors, PerElementArrayOfWrongLength) {
+  EXPECT_TRUE(rejects(replace(kGeneric, "m_ns = [0.0, 0.0, 0.01, 0.02]", "m_ns = [0.0, 0.01]"),
+                      {"design.m_ns", "expected 4 values", "got 2"}));
+  EXPECT_TRUE(rejects(replace(kBoxbeam, "b_s = [3.0, 2.8, 2.5]", "b_s = [3.0, 2.8]"),
+                      {"blade.boxbeam.b_s", "expected 3 values", "got 2"}));
+}
+
+TEST(CaseInputErrors, NanValue) {
+  EXPECT_TRUE(rejects(replace(kGeneric, "GJ = 0.00615", "GJ = nan"), {"blade.properties.GJ", "finite"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "y_ns = 0.05", "y_ns = -inf"), {"design.y_ns", "finite"}));
+}
+
+TEST(CaseInputErrors, OtherRangeAndConsistencyChecks) {
+  EXPECT_TRUE(rejects(replace(kGeneric, "hub_offset = 0.05", "hub_offset = 1.0"),
+                      {"rotor.hub_offset", "must be in [0, 1)"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "precone_deg = 2.5", "precone_deg = -30"), {"rotor.precone_deg"}));
+  EXPECT_TRUE(rejects(replace(kBoxbeam, "root = \"hingeless\"", "root = \"hingeless\"\nlag_damper = 0.1"),
+                      {"rotor.lag_damper", "articulated"}));
+  EXPECT_TRUE(
+      rejects(replace(kGeneric, "elements = 4", "elements = 101"), {"blade.elements", "between 1 and 100"}));
+  EXPECT_TRUE(rejects(replace(kBoxbeam, "t_b = 0.3", "t_b = 0.6"), {"blade.boxbeam.t_b", "2*t_b < h_s"}));
+  EXPECT_TRUE(rejects(replace(kBoxbeam, "t_h = [0.3, 0.25, 0.2]", "t_h = [0.3, 0.25, 1.3]"),
+                      {"blade.boxbeam.t_h[2]", "2*t_h < b_s"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "CW_over_sigma = 0.08", "CW_over_sigma = 0.08\nCT_over_sigma = 0.08"),
+                      {"trim.CT_over_sigma", "not allowed with type = \"propulsive\""}));
+  EXPECT_TRUE(
+      rejects(replace(kGeneric, "advance_ratio = 0.3", "advance_ratio = 1.2"), {"flight.advance_ratio"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "modes = 10", "modes = 41"), {"analysis.modes", "between 1 and 40"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "inflow = \"drees\"", "inflow = \"momentum\""), {"aero.inflow"}));
+}
+
+}  // namespace
