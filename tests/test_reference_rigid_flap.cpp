@@ -20,8 +20,8 @@ constexpr double kGamma = 5.5, kMu = 0.3, kLambda = 0.04, kTheta0 = 8.0 * kDeg, 
                  kTheta1s = -4.0 * kDeg, kSigma = 0.07;
 
 void print(const char* tag, const RigidFlapSolution& s) {
-  std::printf("  %-22s beta0=%.10f beta1c=%.10f beta1s=%.10f CT/sigma=%.10f\n", tag, s.beta0,
-              s.beta1c, s.beta1s, s.CT_over_sigma);
+  std::printf("  %-22s beta0=%.10f beta1c=%.10f beta1s=%.10f CT/sigma=%.10f\n", tag, s.beta0, s.beta1c,
+              s.beta1s, s.CT_over_sigma);
 }
 
 // The analytic coefficients C, K, F of eq. (2) reproduce the raw strip integral (1).
@@ -34,12 +34,11 @@ TEST(ReferenceRigidFlap, StripIntegralMatchesAnalyticCoefficients) {
       const double theta = th0 + th1c * std::cos(psi) + th1s * std::sin(psi);
       const double strip = flap_moment_strip(kGamma, mu, lam, theta, psi, beta, dbeta);
       const double C = kGamma / 8.0 * (1.0 + 4.0 / 3.0 * mu * std::sin(psi));
-      const double K =
-          nu2 + kGamma * (mu * std::cos(psi) / 6.0 + mu * mu * std::sin(2.0 * psi) / 8.0);
+      const double K = nu2 + kGamma * (mu * std::cos(psi) / 6.0 + mu * mu * std::sin(2.0 * psi) / 8.0);
       const double s = std::sin(psi);
-      const double F = 0.5 * kGamma *
-                       (theta * (0.25 + 2.0 * mu * s / 3.0 + 0.5 * mu * mu * s * s) -
-                        lam * (1.0 / 3.0 + 0.5 * mu * s));
+      const double F =
+          0.5 * kGamma *
+          (theta * (0.25 + 2.0 * mu * s / 3.0 + 0.5 * mu * mu * s * s) - lam * (1.0 / 3.0 + 0.5 * mu * s));
       EXPECT_NEAR(strip, F - C * dbeta - (K - nu2) * beta, 1e-14) << "mu=" << mu << " psi=" << psi;
     }
   }
@@ -89,19 +88,18 @@ TEST(ReferenceRigidFlap, ForwardFlightReferenceCase) {
   const auto cf = rigid_flap_closed_form(kGamma, nu2, kMu, kLambda, kTheta0, kTheta1c, kTheta1s, kSigma);
   const auto hb1 = rigid_flap_harmonics(kGamma, nu2, kMu, kLambda, kTheta0, kTheta1c, kTheta1s, kSigma);
   const auto nm = rigid_flap_periodic_numeric(kGamma, nu2, kMu, kLambda, kTheta0, kTheta1c, kTheta1s, kSigma);
-  const auto nm2 = rigid_flap_periodic_numeric(kGamma, nu2, kMu, kLambda, kTheta0, kTheta1c, kTheta1s,
-                                               kSigma, 2 * kPi, 8000);
-  const auto hb10 = rigid_flap_harmonic_balance(kGamma, nu2, kMu, kLambda, kTheta0, kTheta1c, kTheta1s,
-                                                2 * kPi, 10);
+  const auto nm2 = rigid_flap_periodic_numeric(kGamma, nu2, kMu, kLambda, kTheta0, kTheta1c, kTheta1s, kSigma,
+                                               2 * kPi, 8000);
+  const auto hb10 =
+      rigid_flap_harmonic_balance(kGamma, nu2, kMu, kLambda, kTheta0, kTheta1c, kTheta1s, 2 * kPi, 10);
   std::printf("gamma=5.5 nu=1 mu=0.3 lambda=0.04 th0=8deg th1c=0 th1s=-4deg:\n");
   print("closed form (Johnson)", cf);
   print("harmonic balance n=1", hb1);
-  print("harmonic balance n=10",
-        {hb10.coeffs(0), hb10.coeffs(1), hb10.coeffs(2), hb10.CT_over_sigma});
+  print("harmonic balance n=10", {hb10.coeffs(0), hb10.coeffs(1), hb10.coeffs(2), hb10.CT_over_sigma});
   print("RK4 shooting 4000", nm);
   print("RK4 shooting 8000", nm2);
-  std::printf("  HB10: beta2c=%.3e beta2s=%.3e beta3c=%.3e beta3s=%.3e\n", hb10.coeffs(3),
-              hb10.coeffs(4), hb10.coeffs(5), hb10.coeffs(6));
+  std::printf("  HB10: beta2c=%.3e beta2s=%.3e beta3c=%.3e beta3s=%.3e\n", hb10.coeffs(3), hb10.coeffs(4),
+              hb10.coeffs(5), hb10.coeffs(6));
 
   // numeric is converged in step size
   EXPECT_NEAR(nm.beta0, nm2.beta0, 1e-11);

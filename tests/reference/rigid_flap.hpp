@@ -102,7 +102,8 @@
 //     cos :  (nu^2-1) beta1c + (gamma/8)(1 + mu^2/2) beta1s + gamma mu beta0/6
 //                                               = (gamma/8)(1 + mu^2/2) theta1c
 //     sin :  (nu^2-1) beta1s - (gamma/8)(1 - mu^2/2) beta1c
-//                                               = (gamma/8)[(1 + 3mu^2/2) theta1s + (8/3) mu theta0 - 2 mu lambda]
+//                                               = (gamma/8)[(1 + 3mu^2/2) theta1s + (8/3) mu theta0 - 2 mu
+//                                               lambda]
 //   For nu = 1 this gives Johnson's (Helicopter Theory, sec. 5.x) classical results
 //       beta0          = gamma [theta0 (1+mu^2)/8 + mu theta1s/6 - lambda/6]
 //       beta1c + theta1s = -(8/3) mu [theta0 - (3/4) lambda + (3/4) mu theta1s] / (1 - mu^2/2)
@@ -166,9 +167,7 @@ constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
 struct Params {
   double gamma, nu2, mu, lambda, theta0, theta1c, theta1s;
-  double theta(double psi) const {
-    return theta0 + theta1c * std::cos(psi) + theta1s * std::sin(psi);
-  }
+  double theta(double psi) const { return theta0 + theta1c * std::cos(psi) + theta1s * std::sin(psi); }
   // Coefficients of eq. (2).
   double C(double psi) const { return gamma / 8.0 * (1.0 + 4.0 / 3.0 * mu * std::sin(psi)); }
   double K(double psi) const {
@@ -226,13 +225,13 @@ inline Eigen::Matrix2d monodromy(const Params& P, int steps) {
 // by n-point Gauss-Legendre (n = 4 is exact: the integrand is a cubic in x). Used only to
 // check the analytic coefficients C, K, F: it must equal F - C beta' - (K - nu^2) beta.
 // ---------------------------------------------------------------------------------------
-inline double flap_moment_strip(double gamma, double mu, double lambda, double theta, double psi,
-                                double beta, double dbeta) {
+inline double flap_moment_strip(double gamma, double mu, double lambda, double theta, double psi, double beta,
+                                double dbeta) {
   // 4-point Gauss-Legendre on [-1, 1]
-  constexpr std::array<double, 4> xi = {-0.8611363115940526, -0.3399810435848563,
-                                        0.3399810435848563, 0.8611363115940526};
-  constexpr std::array<double, 4> wi = {0.3478548451374538, 0.6521451548625461,
-                                        0.6521451548625461, 0.3478548451374538};
+  constexpr std::array<double, 4> xi = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
+                                        0.8611363115940526};
+  constexpr std::array<double, 4> wi = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
+                                        0.3478548451374538};
   double sum = 0.0;
   for (int i = 0; i < 4; ++i) {
     const double x = 0.5 * (xi[i] + 1.0);
@@ -256,9 +255,8 @@ struct RigidFlapHarmonicBalance {
 };
 
 inline RigidFlapHarmonicBalance rigid_flap_harmonic_balance(double gamma, double nu2, double mu,
-                                                           double lambda, double theta0,
-                                                           double theta1c, double theta1s,
-                                                           double a, int n_harm) {
+                                                            double lambda, double theta0, double theta1c,
+                                                            double theta1s, double a, int n_harm) {
   using namespace rigid_flap_detail;
   const Params P{gamma, nu2, mu, lambda, theta0, theta1c, theta1s};
   const int n = 2 * n_harm + 1;
@@ -363,8 +361,8 @@ struct RigidFlapOrbit {
 };
 
 inline RigidFlapOrbit rigid_flap_periodic_orbit(double gamma, double nu2, double mu, double lambda,
-                                               double theta0, double theta1c, double theta1s,
-                                               int steps = 4000) {
+                                                double theta0, double theta1c, double theta1s,
+                                                int steps = 4000) {
   using namespace rigid_flap_detail;
   const Params P{gamma, nu2, mu, lambda, theta0, theta1c, theta1s};
   const Eigen::Matrix2d Phi = monodromy(P, steps);
@@ -384,18 +382,16 @@ inline RigidFlapOrbit rigid_flap_periodic_orbit(double gamma, double nu2, double
   return orbit;
 }
 
-inline RigidFlapSolution rigid_flap_periodic_numeric(double gamma, double nu2, double mu,
-                                                     double lambda, double theta0, double theta1c,
-                                                     double theta1s, [[maybe_unused]] double sigma,
-                                                     double a = 2.0 * std::numbers::pi,
-                                                     int steps = 4000) {
+inline RigidFlapSolution rigid_flap_periodic_numeric(double gamma, double nu2, double mu, double lambda,
+                                                     double theta0, double theta1c, double theta1s,
+                                                     [[maybe_unused]] double sigma,
+                                                     double a = 2.0 * std::numbers::pi, int steps = 4000) {
   using namespace rigid_flap_detail;
   const Params P{gamma, nu2, mu, lambda, theta0, theta1c, theta1s};
-  const RigidFlapOrbit orb = rigid_flap_periodic_orbit(gamma, nu2, mu, lambda, theta0, theta1c,
-                                                       theta1s, steps);
+  const RigidFlapOrbit orb =
+      rigid_flap_periodic_orbit(gamma, nu2, mu, lambda, theta0, theta1c, theta1s, steps);
   double ct = 0.0;
-  for (int i = 0; i < steps; ++i)
-    ct += P.thrust_integrand(kTwoPi * i / steps, orb.beta[i], orb.dbeta[i]);
+  for (int i = 0; i < steps; ++i) ct += P.thrust_integrand(kTwoPi * i / steps, orb.beta[i], orb.dbeta[i]);
   return {orb.fourier(0, true), orb.fourier(1, true), orb.fourier(1, false), 0.5 * a * ct / steps};
 }
 

@@ -82,6 +82,11 @@ Jet<N> cos(const Jet<N>& x) {
   return Jet<N>(std::cos(x.a), typename Jet<N>::Vec(x.v * -std::sin(x.a)));
 }
 template <int N>
+Jet<N> tan(const Jet<N>& x) {
+  const double t = std::tan(x.a);
+  return Jet<N>(t, typename Jet<N>::Vec(x.v * (1.0 + t * t)));
+}
+template <int N>
 Jet<N> exp(const Jet<N>& x) {
   const double e = std::exp(x.a);
   return Jet<N>(e, typename Jet<N>::Vec(x.v * e));
@@ -127,6 +132,7 @@ using std::log;
 using std::pow;
 using std::sin;
 using std::sqrt;
+using std::tan;
 
 }  // namespace rotoropt
 

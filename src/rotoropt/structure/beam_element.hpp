@@ -8,7 +8,9 @@
 //   U_geom  = ½ T (v'² + w'²) + T e_A (s v'' − c w'') φ                (centrifugal prestress T(x))
 //   V_cf    = −½ m [(cβ u − sβ w)² + v²] + m e_g s v φ + m e_g r (c w' − s v') φ
 //             + m e_g u (c v' + s w') + ½ m (k_m2² − k_m1²) cos 2θ φ²     (propeller moment)
+//             − ½ m e_g² (c v' + s w')²
 //   T_kin   = ½ m (u̇² + v̇² + ẇ²) + ½ m k_m² φ̇² + m e_g (c ẇ − s v̇) φ̇ − m e_g u̇ (c v̇' + s ẇ')
+//             + ½ m e_g² (c v̇' + s ẇ')²     (the c.g. of a point mass at e_g, exact to second order)
 // with c = cos θ, s = sin θ, T(x) = ∫_x^L m (e + ξ cβ) cβ dξ, k_m² = k_m1² + k_m2².
 #pragma once
 
@@ -148,6 +150,8 @@ ElementMatrices<T> beam_element_matrices(const ElementGeometry& g, const RotorGe
     add_sym(K, W * (s.mass * s.eg * c), f.u, f.dv);
     add_sym(K, W * (s.mass * s.eg * sn), f.u, f.dw);
     add_square(K, W * (prop * std::cos(2.0 * th)), f.phi);
+    const FieldRows::Row slope_c = c * f.dv + sn * f.dw;  // c.g. moves radially by −e_g (c v' + s w')
+    add_square(K, W * (-s.mass * s.eg * s.eg), slope_c);
     // Kinetic energy.
     add_square(M, W * s.mass, f.u);
     add_square(M, W * s.mass, f.v);
@@ -157,6 +161,7 @@ ElementMatrices<T> beam_element_matrices(const ElementGeometry& g, const RotorGe
     add_sym(M, W * (s.mass * s.eg * c), f.w, f.phi);
     add_sym(M, W * (-s.mass * s.eg * c), f.u, f.dv);
     add_sym(M, W * (-s.mass * s.eg * sn), f.u, f.dw);
+    add_square(M, W * (s.mass * s.eg * s.eg), slope_c);
   }
   return out;
 }

@@ -1,0 +1,77 @@
+// Aerodynamics stage: quasi-steady strip theory (MODEL.md §3) and the inflow models.
+//
+// Section airloads per unit length, nondimensional (force / m0 Ω² R, moment / m0 Ω² R²). With
+// γ = ρ a c R⁴ / I0 and I0 = m0 R³ / 3, ρ c = γ m0 / (3 a R), so ½ ρ c U² c_l → (γ / 6a) U² c_l.
+// Small-angle form (Johnson, Helicopter Theory §5), written so that it also holds in reverse flow
+// (u_T < 0): lift ∝ (θ u_T − u_P) |u_T|, profile drag ∝ u_T |u_T| along the relative wind.
+//   F_z' =  (γ/6a) a (θ u_T − u_P¾) |u_T|
+//   F_y' = −(γ/6a) [a (θ u_T − u_P¾) u_P sgn u_T + c_d u_T |u_T|]     (positive toward the leading edge)
+//   F_x' =  (γ/6a) c_d u_R |u_T|                                       (radial drag)
+//   M_x  =  (γ/6a) [c c_m u_T |u_T| − (π/4) c² |u_T| θ̇]                (about the elastic axis = c/4)
+// u_P¾ = u_P − (c/2) θ̇ is the normal velocity at the three-quarter chord (pitch-rate lift); the last
+// moment term is the quasi-steady (C(k) = 1) pitch damping about the quarter chord, −(π/8) ρ c³ U θ̇.
+// The elastic axis is at the quarter chord (e_d = 0).
+#pragma once
+
+#include <cmath>
+#include <numbers>
+
+#include "rotoropt/core/jet.hpp"
+#include "rotoropt/input/case_input.hpp"
+
+namespace rotoropt::aero {
+
+struct AeroModel {
+  double lock_number = 5.5;
+  double cl_alpha = 2 * std::numbers::pi;
+  double cd0 = 0.01;
+  double cm0 = 0.0;
+  double chord = 0.055;
+  double solidity = 0.07;
+  input::InflowModel inflow = input::InflowModel::uniform;
+  double advance_ratio = 0.3;  // μ, in the hub plane
+};
+
+AeroModel make_aero_model(const input::CaseInput& c);
+
+// Inflow ratio (positive down through the disk, hub plane) at radius r and azimuth ψ.
+// λ is the total (disk-mean) inflow, λ_s = μ tan α_s its free-stream part. Drees (1949):
+// λ = λ_s + λ_i [1 + κ_x r cos ψ + κ_y r sin ψ], κ_x = (4/3)(1 − cos χ − 1.8 μ²)/sin χ, κ_y = −2μ,
+// χ = atan(μ / λ) the wake skew angle (ψ = 0 over the tail, where the inflow is largest).
+template <class T>
+T inflow_at(const AeroModel& a, const T& lambda, const T& lambda_s, double r, double psi) {
+  if (a.inflow == input::InflowModel::uniform) return lambda;
+  const double mu = a.advance_ratio;
+  const T lambda_i = lambda - lambda_s;
+  const T chi = atan2(T(mu), lambda);
+  const T kx = (4.0 / 3.0) * (1.0 - cos(chi) - 1.8 * mu * mu) / sin(chi);
+  const double ky = -2.0 * mu;
+  return lambda_s + lambda_i * (1.0 + kx * (r * std::cos(psi)) + ky * r * std::sin(psi));
+}
+
+template <class T>
+struct SectionAirloads {
+  T Fx, Fy, Fz;  // in the deformed section frame: radial, toward the leading edge, normal
+  T Mx;          // pitching moment about the elastic axis, nose up
+};
+
+// u_T, u_P, u_R: tangential (air toward the trailing edge, positive), normal (down, positive) and
+// radial velocities of the air relative to the section; theta: total pitch; theta_rate: its rate.
+template <class T>
+SectionAirloads<T> section_airloads(const AeroModel& a, const T& uT, const T& uP, const T& uR, const T& theta,
+                                    const T& theta_rate) {
+  const double q = a.lock_number / (6.0 * a.cl_alpha);
+  const T abs_uT = abs(uT);
+  const double sgn = value_of(uT) >= 0 ? 1.0 : -1.0;
+  const T uP34 = uP - (0.5 * a.chord) * theta_rate;
+  const T circ = a.cl_alpha * (theta * uT - uP34);
+  SectionAirloads<T> L;
+  L.Fz = q * circ * abs_uT;
+  L.Fy = -q * (circ * uP * sgn + a.cd0 * uT * abs_uT);
+  L.Fx = q * a.cd0 * uR * abs_uT;
+  L.Mx = q *
+         (a.chord * a.cm0 * uT * abs_uT - (std::numbers::pi / 4.0) * a.chord * a.chord * abs_uT * theta_rate);
+  return L;
+}
+
+}  // namespace rotoropt::aero

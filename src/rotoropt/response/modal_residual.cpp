@@ -1,0 +1,284 @@
+#include "rotoropt/response/modal_residual.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <type_traits>
+
+#include "rotoropt/core/jet.hpp"
+#include "rotoropt/core/quadrature.hpp"
+
+namespace rotoropt::response {
+
+namespace {
+
+constexpr int kLocal = 25;  // s (10), rates (6), accelerations (6), u_f and its two rates (3)
+constexpr int kJet = kLocal + kControls;
+using JetT = Jet<kJet>;
+// Slots that carry rates and accelerations: u, v, v', w, w', φ.
+constexpr std::array<int, 6> kRateSlot = {kSu, kSv, kSdv, kSw, kSdw, kSphi};
+
+// Modal rows (slots × modes) of the field quantities at ξ in element e.
+Eigen::Matrix<double, kSlots, Eigen::Dynamic> modal_rows(const structure::BladeMesh& mesh,
+                                                         const Eigen::MatrixXd& phi, int e, double xi) {
+  const structure::FieldRows f = structure::field_rows(xi, mesh.elements[e].length());
+  const auto dofs = mesh.element_free_dofs(e);
+  const structure::FieldRows::Row* rows[kSlots] = {&f.u, &f.du, &f.v,   &f.dv,  &f.ddv,
+                                                   &f.w, &f.dw, &f.ddw, &f.phi, &f.dphi};
+  Eigen::Matrix<double, kSlots, Eigen::Dynamic> B = Eigen::MatrixXd::Zero(kSlots, phi.cols());
+  for (int k = 0; k < kSlots; ++k)
+    for (int i = 0; i < structure::kElementDofs; ++i)
+      if (dofs[i] >= 0 && (*rows[k])[i] != 0.0) B.row(k) += (*rows[k])[i] * phi.row(dofs[i]);
+  return B;
+}
+
+Eigen::MatrixXd slope_product(const Eigen::Matrix<double, kSlots, Eigen::Dynamic>& B) {
+  return B.row(kSdv).transpose() * B.row(kSdv) + B.row(kSdw).transpose() * B.row(kSdw);
+}
+
+Eigen::RowVectorXd node_row(const structure::BladeMesh& mesh, const Eigen::MatrixXd& phi, int node, int dof) {
+  const int f = mesh.free_index[6 * node + dof];
+  return f >= 0 ? Eigen::RowVectorXd(phi.row(f)) : Eigen::RowVectorXd::Zero(phi.cols());
+}
+
+}  // namespace
+
+std::vector<int> select_modes(const structure::RotatingModes& modes, int count,
+                              const std::vector<structure::Motion>& families) {
+  std::vector<std::vector<int>> by_family(families.size());
+  for (int i = 0; i < static_cast<int>(modes.info.size()); ++i)
+    for (std::size_t f = 0; f < families.size(); ++f)
+      if (modes.info[i].motion == families[f]) by_family[f].push_back(i);
+  std::vector<int> out;
+  for (std::size_t round = 0; static_cast<int>(out.size()) < count; ++round) {
+    bool any = false;
+    for (std::size_t f = 0; f < families.size() && static_cast<int>(out.size()) < count; ++f)
+      if (round < by_family[f].size()) out.push_back(by_family[f][round]), any = true;
+    if (!any) break;
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+ModalBasis make_modal_basis(const structure::BladeMesh& mesh, const structure::RotatingModes& modes,
+                            const std::vector<int>& selection, int gauss_points) {
+  ModalBasis b;
+  b.modes = static_cast<int>(selection.size());
+  b.index = selection;
+  Eigen::MatrixXd phi(modes.shapes.rows(), b.modes);
+  b.omega.resize(b.modes);
+  for (int k = 0; k < b.modes; ++k) {
+    phi.col(k) = modes.shapes.col(selection[k]);
+    b.labels.push_back(modes.info[selection[k]].label);
+    b.omega[k] = std::sqrt(std::max(modes.omega2[selection[k]], 0.0));
+  }
+  const GaussRule& rule = gauss_legendre_01(gauss_points);
+  const GaussRule& sub = gauss_legendre_01(3);  // exact for the quartic slope products
+  Eigen::MatrixXd G_start = Eigen::MatrixXd::Zero(b.modes, b.modes);
+  for (int e = 0; e < mesh.num_elements(); ++e) {
+    const auto& g = mesh.elements[e];
+    const double l = g.length();
+    for (int q = 0; q < rule.xi.size(); ++q) {
+      const double xi = rule.xi[q];
+      SectionPoint pt;
+      pt.element = e;
+      pt.x = g.x0 + xi * l;
+      pt.weight = rule.weight[q] * l;
+      pt.twist = g.twist0 + xi * (g.twist1 - g.twist0);
+      pt.twist_rate = (g.twist1 - g.twist0) / l;
+      b.points.push_back(pt);
+      b.B.push_back(modal_rows(mesh, phi, e, xi));
+      Eigen::MatrixXd G = G_start;
+      for (int k = 0; k < sub.xi.size(); ++k)
+        G += sub.weight[k] * xi * l * slope_product(modal_rows(mesh, phi, e, sub.xi[k] * xi));
+      b.G.push_back(G);
+    }
+    for (int k = 0; k < sub.xi.size(); ++k)
+      G_start += sub.weight[k] * l * slope_product(modal_rows(mesh, phi, e, sub.xi[k]));
+  }
+  const int N = mesh.num_elements();
+  b.root_dw = node_row(mesh, phi, 0, structure::kNodeDW);
+  b.root_dv = node_row(mesh, phi, 0, structure::kNodeDV);
+  b.tip_w = node_row(mesh, phi, N, structure::kNodeW);
+  b.tip_v = node_row(mesh, phi, N, structure::kNodeV);
+  b.tip_phi = node_row(mesh, phi, N, structure::kNodePhi);
+  b.blade_length = mesh.blade_length();
+  return b;
+}
+
+Vector6 to_hub_frame(const Vector6& root, double psi) {
+  const double c = std::cos(psi), s = std::sin(psi);
+  Vector6 h;
+  h << root[0] * c - root[1] * s, root[0] * s + root[1] * c, root[2], root[3] * c - root[4] * s,
+      root[3] * s + root[4] * c, root[5];
+  return h;
+}
+
+namespace {
+
+template <class T>
+LocalState<T> seeded_state(const Eigen::Matrix<double, kSlots, 1>& s,
+                           const Eigen::Matrix<double, kSlots, 1>& sd,
+                           const Eigen::Matrix<double, kSlots, 1>& sdd, double uf, double uf_t,
+                           double uf_tt) {
+  LocalState<T> st;
+  auto seed = [](double v, int k) {
+    if constexpr (std::is_same_v<T, double>) {
+      (void)k;
+      return v;
+    } else {
+      return T(v, k);
+    }
+  };
+  for (int k = 0; k < kSlots; ++k) st.s[k] = seed(s[k], k);
+  T* rates[6] = {&st.u_t, &st.v_t, &st.dv_t, &st.w_t, &st.dw_t, &st.phi_t};
+  T* accs[6] = {&st.u_tt, &st.v_tt, &st.dv_tt, &st.w_tt, &st.dw_tt, &st.phi_tt};
+  for (int k = 0; k < 6; ++k) {
+    *rates[k] = seed(sd[kRateSlot[k]], kSlots + k);
+    *accs[k] = seed(sdd[kRateSlot[k]], kSlots + 6 + k);
+  }
+  st.uf = seed(uf, 22);
+  st.uf_t = seed(uf_t, 23);
+  st.uf_tt = seed(uf_tt, 24);
+  return st;
+}
+
+}  // namespace
+
+BladeEvaluation evaluate_blade(const BladeModel& model, const Eigen::VectorXd& p, const Eigen::VectorXd& pd,
+                               const Eigen::VectorXd& pdd,
+                               const Eigen::Matrix<double, kControls, 1>& controls, double psi,
+                               bool with_jacobian) {
+  const ModalBasis& b = model.basis;
+  const int m = b.modes;
+  BladeEvaluation out;
+  out.r = Eigen::VectorXd::Zero(m);
+  out.root.setZero();
+  BladeJacobian J;
+  if (with_jacobian) {
+    J.r_p = J.r_v = J.r_a = Eigen::MatrixXd::Zero(m, m);
+    J.r_c = Eigen::MatrixXd::Zero(m, kControls);
+    J.root_p = J.root_v = J.root_a = Eigen::MatrixXd::Zero(6, m);
+    J.root_c = Eigen::MatrixXd::Zero(6, kControls);
+  }
+  // Centrifugal tension of the undeformed blade, from the tip inward (element-constant mass):
+  // T(x) = ∫_x^L m (e + ξ cβ) cβ dξ, used by the tension–torsion and tension-offset terms.
+  const int ne = static_cast<int>(model.sections.size());
+  const double cb = std::cos(model.rotor.precone), e = model.rotor.hub_offset;
+  const std::vector<double>& xe = model.element_ends;
+  auto span_tension = [&](int k, double a, double bnd) {
+    return model.sections[k].mass * cb * (e * (bnd - a) + 0.5 * cb * (bnd * bnd - a * a));
+  };
+  std::vector<double> T_outer(ne, 0.0);
+  for (int k = ne - 2; k >= 0; --k) T_outer[k] = T_outer[k + 1] + span_tension(k + 1, xe[k + 1], xe[k + 2]);
+
+  Eigen::Matrix<double, kControls, 1> ctl = controls;
+  for (std::size_t q = 0; q < b.points.size(); ++q) {
+    SectionPoint pt = b.points[q];
+    const auto& sec = model.sections[pt.element];
+    pt.tension = T_outer[pt.element] + span_tension(pt.element, pt.x, xe[pt.element + 1]);
+    const auto& B = b.B[q];
+    const auto& G = b.G[q];
+    const Eigen::Matrix<double, kSlots, 1> s = B * p, sd = B * pd, sdd = B * pdd;
+    const Eigen::VectorXd Gp = G * p, Gpd = G * pd, Gpdd = G * pdd;
+    const double uf = -0.5 * p.dot(Gp), uf_t = -p.dot(Gpd), uf_tt = -(pd.dot(Gpd) + p.dot(Gpdd));
+    const double w = pt.weight;
+    if (!with_jacobian) {
+      const LocalState<double> st = seeded_state<double>(s, sd, sdd, uf, uf_t, uf_tt);
+      const Controls<double> c{ctl[0], ctl[1], ctl[2], ctl[3], ctl[4]};
+      const LocalOutput<double> o = section_loads<double>(pt, sec, model.rotor, model.aero, st, c, psi);
+      Eigen::Matrix<double, kSlots, 1> g;
+      for (int k = 0; k < kSlots; ++k) g[k] = o.g[k];
+      out.r += w * (B.transpose() * g + Gp * o.axial_load);
+      for (int k = 0; k < 6; ++k) out.root[k] += w * o.root[k];
+      continue;
+    }
+    const LocalState<JetT> st = seeded_state<JetT>(s, sd, sdd, uf, uf_t, uf_tt);
+    const Controls<JetT> c{JetT(ctl[0], kLocal + 0), JetT(ctl[1], kLocal + 1), JetT(ctl[2], kLocal + 2),
+                           JetT(ctl[3], kLocal + 3), JetT(ctl[4], kLocal + 4)};
+    const LocalOutput<JetT> o =
+        section_loads<JetT>(pt, sec.cast<JetT>(), model.rotor, model.aero, st, c, psi);
+    // Local Jacobian rows: g (10), axial load (1), root loads (6).
+    constexpr int kOut = kSlots + 1 + 6;
+    Eigen::Matrix<double, kOut, kJet> Jl;
+    Eigen::Matrix<double, kOut, 1> val;
+    for (int k = 0; k < kSlots; ++k) val[k] = o.g[k].a, Jl.row(k) = o.g[k].v.transpose();
+    val[kSlots] = o.axial_load.a, Jl.row(kSlots) = o.axial_load.v.transpose();
+    for (int k = 0; k < 6; ++k)
+      val[kSlots + 1 + k] = o.root[k].a, Jl.row(kSlots + 1 + k) = o.root[k].v.transpose();
+    // Chain to (p, ṗ, p̈): D maps modal states to the local inputs.
+    Eigen::MatrixXd D = Eigen::MatrixXd::Zero(kLocal, 3 * m);
+    D.block(0, 0, kSlots, m) = B;
+    for (int k = 0; k < 6; ++k) {
+      D.block(kSlots + k, m, 1, m) = B.row(kRateSlot[k]);
+      D.block(kSlots + 6 + k, 2 * m, 1, m) = B.row(kRateSlot[k]);
+    }
+    D.block(22, 0, 1, m) = -Gp.transpose();
+    D.block(23, 0, 1, m) = -Gpd.transpose();
+    D.block(23, m, 1, m) = -Gp.transpose();
+    D.block(24, 0, 1, m) = -Gpdd.transpose();
+    D.block(24, m, 1, m) = -2.0 * Gpd.transpose();
+    D.block(24, 2 * m, 1, m) = -Gp.transpose();
+    const Eigen::MatrixXd Jm = Jl.leftCols(kLocal) * D;  // kOut × 3m
+    const Eigen::MatrixXd Jc = Jl.rightCols(kControls);
+    const Eigen::Matrix<double, kSlots, 1> g = val.head(kSlots);
+    const double Nx = val[kSlots];
+    out.r += w * (B.transpose() * g + Gp * Nx);
+    out.root += w * val.tail(6);
+    const Eigen::MatrixXd Jr = B.transpose() * Jm.topRows(kSlots) + Gp * Jm.row(kSlots);
+    J.r_p += w * (Jr.leftCols(m) + Nx * G);
+    J.r_v += w * Jr.middleCols(m, m);
+    J.r_a += w * Jr.rightCols(m);
+    J.r_c += w * (B.transpose() * Jc.topRows(kSlots) + Gp * Jc.row(kSlots));
+    J.root_p += w * Jm.bottomRows(6).leftCols(m);
+    J.root_v += w * Jm.bottomRows(6).middleCols(m, m);
+    J.root_a += w * Jm.bottomRows(6).rightCols(m);
+    J.root_c += w * Jc.bottomRows(6);
+  }
+  // Root springs and lag damper (articulated), and modal structural damping.
+  if (model.articulated) {
+    out.r += model.flap_spring * b.root_dw.transpose() * b.root_dw.dot(p) +
+             model.lag_spring * b.root_dv.transpose() * b.root_dv.dot(p) +
+             model.lag_damper * b.root_dv.transpose() * b.root_dv.dot(pd);
+    if (with_jacobian) {
+      J.r_p += model.flap_spring * b.root_dw.transpose() * b.root_dw +
+               model.lag_spring * b.root_dv.transpose() * b.root_dv;
+      J.r_v += model.lag_damper * b.root_dv.transpose() * b.root_dv;
+    }
+  }
+  if (model.structural_damping > 0.0) {
+    const Eigen::VectorXd c = 2.0 * model.structural_damping * b.omega;
+    out.r += c.cwiseProduct(pd);
+    if (with_jacobian) J.r_v += Eigen::MatrixXd(c.asDiagonal());
+  }
+  if (with_jacobian) out.jac = std::move(J);
+  return out;
+}
+
+}  // namespace rotoropt::response
+
+namespace rotoropt::response {
+
+BladeModel make_blade_model(const input::CaseInput& c, const structure::BladeMesh& mesh,
+                            const structure::StructureResult& structure,
+                            const std::vector<section::SectionProperties<double>>& sections, int modes) {
+  using structure::Motion;
+  BladeModel m;
+  const auto selection =
+      select_modes(structure.modes, modes, {Motion::lag, Motion::flap, Motion::torsion, Motion::axial});
+  m.basis = make_modal_basis(mesh, structure.modes, selection);
+  m.sections = sections;
+  for (const auto& e : mesh.elements) m.element_ends.push_back(e.x0);
+  m.element_ends.push_back(mesh.elements.back().x1);
+  m.rotor = mesh.rotor;
+  m.aero = aero::make_aero_model(c);
+  m.articulated = mesh.root == input::RootType::articulated;
+  m.flap_spring = mesh.flap_spring;
+  m.lag_spring = mesh.lag_spring;
+  m.lag_damper = mesh.lag_damper;
+  m.structural_damping = c.analysis.structural_damping;
+  m.blades = c.rotor.blades;
+  return m;
+}
+
+}  // namespace rotoropt::response

@@ -1,0 +1,88 @@
+// The blade equations in the normal-mode domain (MODEL.md §4): q = Φ p with a subset of the coupled
+// rotating modes, and the modal residual r(p, ṗ, p̈; controls, ψ) = Φᵀ(internal − external) with its
+// exact Jacobians. Spanwise Gauss points carry the modal field rows B (s = B p) and the
+// foreshortening matrix G(x) = ∫₀ˣ (Φ_v'ᵀ Φ_v' + Φ_w'ᵀ Φ_w') dξ, so that u_f = −½ pᵀ G p and
+//   r = Σ_gp w [Bᵀ g + (G p) N_x] + root springs and dampers + 2 ζ ω ṗ,
+// where g are the generalized force densities of blade_section.hpp and N_x the axial load density,
+// which works through δu_f = −(G p)ᵀ δp (centrifugal stiffening from the actual axial loads).
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rotoropt/aero/airloads.hpp"
+#include "rotoropt/response/blade_section.hpp"
+#include "rotoropt/section/section_properties.hpp"
+#include "rotoropt/structure/blade_structure.hpp"
+#include "rotoropt/structure/modes.hpp"
+
+namespace rotoropt::response {
+
+inline constexpr int kControls = 5;  // θ0, θ1c, θ1s, λ, α_s
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+
+struct ModalBasis {
+  int modes = 0;
+  std::vector<int> index;  // into RotatingModes
+  std::vector<std::string> labels;
+  Eigen::VectorXd omega;  // per rev
+  std::vector<SectionPoint> points;
+  std::vector<Eigen::Matrix<double, kSlots, Eigen::Dynamic>> B;
+  std::vector<Eigen::MatrixXd> G;
+  Eigen::RowVectorXd root_dw, root_dv;       // w'(0), v'(0): flap and lag hinge angles
+  Eigen::RowVectorXd tip_w, tip_v, tip_phi;  // tip deflections
+  double blade_length = 1.0;
+};
+
+// The lowest modes of the given families, taken in turn (L, F, T, A → 8 modes = 2 of each).
+std::vector<int> select_modes(const structure::RotatingModes& modes, int count,
+                              const std::vector<structure::Motion>& families);
+
+ModalBasis make_modal_basis(const structure::BladeMesh& mesh, const structure::RotatingModes& modes,
+                            const std::vector<int>& selection, int gauss_points = 6);
+
+// Everything held fixed while the periodic response is solved.
+struct BladeModel {
+  ModalBasis basis;
+  std::vector<section::SectionProperties<double>> sections;
+  std::vector<double> element_ends;  // along-blade coordinates of the element ends (N + 1)
+  structure::RotorGeometry rotor;
+  aero::AeroModel aero;
+  bool articulated = false;
+  double flap_spring = 0.0, lag_spring = 0.0, lag_damper = 0.0;
+  double structural_damping = 0.0;  // modal viscous damping ratio
+  int blades = 4;
+};
+
+struct BladeJacobian {
+  Eigen::MatrixXd r_p, r_v, r_a, r_c;              // ∂r/∂p, ∂r/∂ṗ, ∂r/∂p̈, ∂r/∂controls
+  Eigen::MatrixXd root_p, root_v, root_a, root_c;  // same for the six root loads
+};
+
+struct BladeEvaluation {
+  Eigen::VectorXd r;  // modal residual
+  Vector6 root;       // root loads at the hub centre, hub-rotating frame (F_x, F_y, F_z, M_x, M_y, M_z)
+  std::optional<BladeJacobian> jac;
+};
+
+// Controls in radians (θ0, θ1c, θ1s, λ, α_s).
+BladeEvaluation evaluate_blade(const BladeModel& model, const Eigen::VectorXd& p, const Eigen::VectorXd& pd,
+                               const Eigen::VectorXd& pdd,
+                               const Eigen::Matrix<double, kControls, 1>& controls, double psi,
+                               bool with_jacobian);
+
+// Rotating-frame root loads of the blade at azimuth ψ to the hub-fixed frame H (Eq. 9).
+Vector6 to_hub_frame(const Vector6& root, double psi);
+
+}  // namespace rotoropt::response
+
+namespace rotoropt::response {
+
+// The blade model of a case for a design: structure, `modes` response modes (L, F, T, A in turn).
+BladeModel make_blade_model(const input::CaseInput& c, const structure::BladeMesh& mesh,
+                            const structure::StructureResult& structure,
+                            const std::vector<section::SectionProperties<double>>& sections, int modes);
+
+}  // namespace rotoropt::response
