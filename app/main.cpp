@@ -1,5 +1,6 @@
 // rotoropt: thin command-line front end to the library.
 //   rotoropt modes CASE.toml [--elements N] [--json PATH|-]
+//   rotoropt analyze CASE.toml [--elements N] [--json PATH|-]
 // Exit status: 0 success, 2 bad input, 3 analysis did not converge, 1 anything else.
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
@@ -33,6 +34,12 @@ int main(int argc, char** argv) {
   modes->add_option("--json", json_path, "write JSON results to PATH, or '-' for standard output");
   modes->add_option("--count", count, "number of modes to list (at least 10)");
 
+  auto* analyze =
+      app.add_subcommand("analyze", "trimmed periodic response, 4/rev hub loads and objective (Eq. 22)");
+  analyze->add_option("case", case_path, "case file (TOML)")->required();
+  analyze->add_option("--elements", elements, "re-mesh with N equal elements");
+  analyze->add_option("--json", json_path, "write JSON results to PATH, or '-' for standard output");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -42,6 +49,8 @@ int main(int argc, char** argv) {
   try {
     if (modes->parsed())
       rotoropt::commands::emit(rotoropt::commands::modes(load(case_path, elements), count), json_path);
+    if (analyze->parsed())
+      rotoropt::commands::emit(rotoropt::commands::analyze(load(case_path, elements)), json_path);
     return 0;
   } catch (const rotoropt::InputError& e) {
     std::cerr << "error: " << e.what() << "\n";

@@ -83,3 +83,41 @@ TEST(Cli, BadInputExitsTwoWithOneLineAndWritesNothing) {
   EXPECT_EQ(run("modes " + (dir / "missing.toml").string()).status, 2);
   EXPECT_EQ(run("modes").status, 2);
 }
+
+TEST(Cli, AnalyzeJsonHasTheKeysOtherToolsRead) {
+  const CliRun r = run("analyze " + rotoropt::test::source_path("cases/generic.toml") + " --json -");
+  ASSERT_EQ(r.status, 0) << stderr_text();
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["converged"].get<bool>());
+  for (const char* k : {"theta0_deg", "theta1c_deg", "theta1s_deg", "shaft_tilt_deg", "lateral_tilt_deg",
+                        "inflow_ratio", "CT_over_sigma"})
+    EXPECT_TRUE(j["trim"][k].is_number()) << k;
+  for (const char* block : {"hub_loads_4p", "hub_loads_mean"})
+    for (const char* k : {"Fx", "Fy", "Fz", "Mx", "My", "Mz"})
+      EXPECT_TRUE(j[block][k].is_number()) << block << k;
+  EXPECT_GT(j["objective"].get<double>(), 0.0);
+  for (const char* k : {"w", "v", "phi"}) EXPECT_EQ(j["tip_response"][k].size(), 11u) << k;
+  EXPECT_GE(j["frequencies"].size(), 10u);
+  // C_T/σ of free flight balances C_W/σ = 0.07 within the shaft and lateral tilt.
+  EXPECT_NEAR(j["trim"]["CT_over_sigma"].get<double>(), 0.07, 0.001);
+}
+
+TEST(Cli, AnalyzeThatCannotConvergeExitsThreeAndWritesNothing) {
+  const auto dir = std::filesystem::temp_directory_path() / "rotoropt_cli_test";
+  std::filesystem::create_directories(dir);
+  const auto path = dir / "one_iteration.toml", out = dir / "analyze.json";
+  std::filesystem::remove(out);
+  {
+    std::ifstream in(rotoropt::test::source_path("cases/generic.toml"));
+    std::string text((std::istreambuf_iterator<char>(in)), {});
+    text += "max_iterations = 1\n";  // appended to [analysis], the last table
+    std::ofstream(path) << text;
+  }
+  const CliRun r = run("analyze " + path.string() + " --json " + out.string());
+  EXPECT_EQ(r.status, 3);
+  const std::string err = stderr_text();
+  EXPECT_NE(err.find("did not converge"), std::string::npos) << err;
+  EXPECT_NE(err.find("residual"), std::string::npos) << err;
+  EXPECT_EQ(err.find("nan"), std::string::npos) << err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}

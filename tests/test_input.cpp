@@ -217,7 +217,7 @@ TEST(CaseInput, GenericCaseParses) {
 
   EXPECT_EQ(c.analysis.modes, 10);
   EXPECT_EQ(c.analysis.time_elements, 6);
-  EXPECT_EQ(c.analysis.time_order, 4);
+  EXPECT_EQ(c.analysis.time_order, 5);
   EXPECT_EQ(c.analysis.stability_modes, 6);
   EXPECT_DOUBLE_EQ(c.analysis.structural_damping, 0.0);
   EXPECT_DOUBLE_EQ(c.analysis.tolerance, 1e-6);
@@ -288,7 +288,7 @@ km2 = 0.02
   EXPECT_EQ(c.blade.properties.twist_deg.values, (std::vector<double>{0.0}));
   EXPECT_EQ(c.design.m_ns, (std::vector<double>(2, 0.0)));
   EXPECT_EQ(c.design.GJ_scale, (std::vector<double>(2, 1.0)));
-  EXPECT_EQ(c.analysis.time_order, 4);
+  EXPECT_EQ(c.analysis.time_order, 5);
   EXPECT_DOUBLE_EQ(c.analysis.tolerance, 1e-8);
 }
 

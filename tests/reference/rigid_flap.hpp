@@ -135,6 +135,56 @@
 //   sin psi part of C averages to zero), so Re s1 + Re s2 = -gamma/8 and, when the
 //   multipliers are a complex pair, Re s1 = Re s2 = -gamma/16 exactly, independent of mu.
 //   At mu = 0: s = -gamma/16 +- i sqrt(nu^2 - (gamma/16)^2) (mod i).
+//
+// =====================================================================================
+// AERODYNAMIC OPTIONS (AeroOptions; the defaults reproduce everything above exactly)
+// =====================================================================================
+//   (a) reverse_flow_abs. In the reverse-flow region u_T = x + mu sin psi < 0 (a circle of
+//   diameter mu on the retreating side, x < x* = -mu sin psi) the air meets the section from
+//   its geometric trailing edge. The air velocity normal to the chord, positive when the air
+//   crosses the chord from below, is theta u_T - u_P (small angles); a thin section is pushed
+//   in the direction the air crosses it, whichever edge leads, with a force ~ speed times that
+//   normal velocity: dL/dr = 1/2 rho c a (theta u_T - u_P) |u_T| (speed U ~ |u_T|). For u_T > 0
+//   this is the form used in (1); where u_T < 0 it has the opposite sign. So the factor u_T of
+//   the lift numerator in (1) and (3) is replaced by |u_T|:
+//       beta'' + nu^2 beta = gamma int_0^1 x 1/2 (theta u_T - u_P34) |u_T| dx           (1')
+//       C_T/sigma = (a/2) < int_0^1 (theta u_T - u_P34) |u_T| dx >_psi                      (3')
+//   Compared with (1)/(3) the integrand changes sign on 0 < x < min(x*, 1).
+//   (b) chord (c/R, pitch-rate lift). The normal velocity is taken at the three-quarter
+//   chord, u_P34 = u_P - (c/2) theta', theta' = d theta / d psi = -theta1c sin psi +
+//   theta1s cos psi, only in the lift numerator (u_P itself, the flap state, is unchanged).
+//   chord = 0 gives u_P34 = u_P.
+//
+//   |u_T| does not depend on beta, so (1') is still LINEAR in (beta, beta') and can be
+//   written as (2) with new coefficients. Since |u_T| is only piecewise polynomial in x,
+//   the strip integral is evaluated by 8-point Gauss-Legendre on [0, x*] and [x*, 1]
+//   when 0 < x* < 1 (on [0, 1] otherwise; for mu |sin psi| >= 1 the whole blade is on
+//   one side). Each piece is a polynomial of degree <= 3 in x, so this is exact. With M
+//   the RHS of (1') at given (beta, beta'), exactly by linearity
+//       F = M(0, 0),   C = -(M(0, 1) - M(0, 0)),   K = nu^2 - (M(1, 0) - M(0, 0)).
+//   Without reverse flow the pitch-rate term is also available analytically:
+//       F += (gamma/2) (c/2) theta' (1/3 + mu s/2),
+//       thrust integrand += (c/2) theta' (1/2 + mu s),
+//   and C, K are unchanged; that analytic form is used unless reverse_flow_abs (or the
+//   self-check flag strip_quadrature) is set, so default results are bit-for-bit the old ones.
+//
+//   Closed forms with reverse flow (0 <= mu <= 1, r := max(0, -mu sin psi) <= 1), derived
+//   from int_0^r x^k (r - x) dx and int_0^r x^k (x - r)^2 dx, used only for self-checks:
+//       int x^2 |u_T| = 1/4 + mu s/3 + r^4/6        int x |u_T| = 1/3 + mu s/2 + r^3/3
+//       int |u_T|     = 1/2 + mu s + r^2            int x u_T|u_T| = 1/4 + 2mu s/3 + mu^2 s^2/2 - r^4/6
+//       int u_T|u_T|  = 1/3 + mu s + mu^2 s^2 - 2 r^3/3
+//   hence C = (gamma/2)(1/4 + mu s/3 + r^4/6), K = nu^2 + (gamma/2) mu c (1/3 + mu s/2 + r^3/3),
+//   F = (gamma/2)[theta (1/4 + 2mu s/3 + mu^2 s^2/2 - r^4/6) - (lambda - (c/2)theta')(1/3 + mu s/2 + r^3/3)].
+//   Liouville with reverse flow: <r^4>_psi = mu^4 <max(0,-sin psi)^4> = 3 mu^4/16, so
+//       Re s1 + Re s2 = -<C> = -gamma/8 - gamma mu^4/64        (mu <= 1).
+//   Thrust change from reverse flow at a FIXED flap motion beta(psi): the default integrand
+//   counted with the opposite sign over the reverse-flow region,
+//       Delta C_T/sigma|_beta = -(a/2) * 2 < int_0^{x*} (theta u_T - u_P34) u_T dx >_psi
+//          (= -a < theta r^3/3 + (lambda - (c/2)theta' + mu beta c) r^2/2 + beta' r^3/6 >, < 0).
+//   Between the two PERIODIC solutions, beta itself changes too; the default-model average
+//   depends on beta only through -mu^2 beta2s/4 (see THRUST), so
+//       C_T,rev - C_T,def = Delta C_T/sigma|_{beta_rev} - (a/2)(mu^2/4)(beta2s,rev - beta2s,def).
+//   Floquet exponents do not depend on the chord option (theta' enters only the forcing).
 // =====================================================================================
 #pragma once
 
@@ -161,29 +211,95 @@ struct FloquetRoots {
   std::complex<double> s1, s2;
 };
 
+// Aerodynamic options (see AERODYNAMIC OPTIONS in the header comment). The defaults are
+// the classical model of eqs. (1)-(3).
+struct AeroOptions {
+  bool reverse_flow_abs = false;  // lift ~ (theta u_T - u_P34) |u_T| instead of (...) u_T
+  double chord = 0.0;             // c/R for the pitch-rate lift u_P34 = u_P - (c/2) theta'
+  // Self-check only: evaluate C, K, F and the thrust integrand by the Gauss strip integrals
+  // even when the analytic forms apply (no reverse flow).
+  bool strip_quadrature = false;
+};
+
 namespace rigid_flap_detail {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
+// 8-point Gauss-Legendre on [-1, 1] (exact for polynomials of degree <= 15).
+constexpr std::array<double, 8> kGL8x = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
+                                         -0.1834346424956498, 0.1834346424956498,  0.5255324099163290,
+                                         0.7966664774136267,  0.9602898564975363};
+constexpr std::array<double, 8> kGL8w = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
+                                         0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
+                                         0.2223810344533745, 0.1012285362903763};
+
+template <class Fn>
+double gauss8(const Fn& f, double lo, double hi) {
+  const double half = 0.5 * (hi - lo), mid = 0.5 * (hi + lo);
+  double sum = 0.0;
+  for (int i = 0; i < 8; ++i) sum += kGL8w[i] * f(mid + half * kGL8x[i]);
+  return half * sum;
+}
+
+// int_0^1 x^k (theta u_T - u_P34) g(u_T) dx, g(u) = |u| (reverse_flow_abs) or u, with
+// u_T = x + mu sin psi, u_P = lambda + x beta' + mu beta cos psi, u_P34 = u_P - (c/2) theta'.
+// Split at x* = -mu sin psi when 0 < x* < 1 (the integrand is then polynomial on each piece).
+inline double strip_integral(int k, double mu, double lambda, double theta, double theta_rate, double psi,
+                             double beta, double dbeta, const AeroOptions& opt) {
+  const double s = std::sin(psi), c = std::cos(psi);
+  auto f = [&](double x) {
+    const double uT = x + mu * s;
+    const double uP34 = lambda + x * dbeta + mu * beta * c - 0.5 * opt.chord * theta_rate;
+    const double g = opt.reverse_flow_abs ? std::abs(uT) : uT;
+    double xk = 1.0;
+    for (int j = 0; j < k; ++j) xk *= x;
+    return xk * (theta * uT - uP34) * g;
+  };
+  const double xs = -mu * s;
+  if (opt.reverse_flow_abs && xs > 0.0 && xs < 1.0) return gauss8(f, 0.0, xs) + gauss8(f, xs, 1.0);
+  return gauss8(f, 0.0, 1.0);
+}
+
+struct Coeffs {
+  double C, K, F;
+};
+
 struct Params {
   double gamma, nu2, mu, lambda, theta0, theta1c, theta1s;
+  AeroOptions opt{};
   double theta(double psi) const { return theta0 + theta1c * std::cos(psi) + theta1s * std::sin(psi); }
+  double theta_rate(double psi) const { return -theta1c * std::sin(psi) + theta1s * std::cos(psi); }
+  bool use_strip() const { return opt.reverse_flow_abs || opt.strip_quadrature; }
+  // RHS of eq. (1') (flap moment / I_b) by the strip integral, for the given options.
+  double moment(double psi, double beta, double dbeta) const {
+    return 0.5 * gamma * strip_integral(1, mu, lambda, theta(psi), theta_rate(psi), psi, beta, dbeta, opt);
+  }
   // Coefficients of eq. (2).
-  double C(double psi) const { return gamma / 8.0 * (1.0 + 4.0 / 3.0 * mu * std::sin(psi)); }
-  double K(double psi) const {
-    return nu2 + gamma * (mu * std::cos(psi) / 6.0 + mu * mu * std::sin(2.0 * psi) / 8.0);
-  }
-  double F(double psi) const {
+  Coeffs coeffs(double psi) const {
+    if (use_strip()) {
+      const double m00 = moment(psi, 0.0, 0.0);
+      return {-(moment(psi, 0.0, 1.0) - m00), nu2 - (moment(psi, 1.0, 0.0) - m00), m00};
+    }
     const double s = std::sin(psi);
-    return 0.5 * gamma *
-           (theta(psi) * (0.25 + 2.0 * mu * s / 3.0 + 0.5 * mu * mu * s * s) -
-            lambda * (1.0 / 3.0 + 0.5 * mu * s));
+    const double C = gamma / 8.0 * (1.0 + 4.0 / 3.0 * mu * s);
+    const double K = nu2 + gamma * (mu * std::cos(psi) / 6.0 + mu * mu * std::sin(2.0 * psi) / 8.0);
+    double F = 0.5 * gamma *
+               (theta(psi) * (0.25 + 2.0 * mu * s / 3.0 + 0.5 * mu * mu * s * s) -
+                lambda * (1.0 / 3.0 + 0.5 * mu * s));
+    if (opt.chord != 0.0) F += 0.5 * gamma * 0.5 * opt.chord * theta_rate(psi) * (1.0 / 3.0 + 0.5 * mu * s);
+    return {C, K, F};
   }
-  // Integrand of the psi-average in eq. (3) (radially integrated, without a/2).
+  double C(double psi) const { return coeffs(psi).C; }
+  double K(double psi) const { return coeffs(psi).K; }
+  double F(double psi) const { return coeffs(psi).F; }
+  // Integrand of the psi-average in eq. (3)/(3') (radially integrated, without a/2).
   double thrust_integrand(double psi, double beta, double dbeta) const {
+    if (use_strip()) return strip_integral(0, mu, lambda, theta(psi), theta_rate(psi), psi, beta, dbeta, opt);
     const double s = std::sin(psi), c = std::cos(psi);
-    return theta(psi) * (1.0 / 3.0 + mu * s + mu * mu * s * s) - lambda * (0.5 + mu * s) -
-           dbeta * (1.0 / 3.0 + 0.5 * mu * s) - mu * beta * c * (0.5 + mu * s);
+    double t = theta(psi) * (1.0 / 3.0 + mu * s + mu * mu * s * s) - lambda * (0.5 + mu * s) -
+               dbeta * (1.0 / 3.0 + 0.5 * mu * s) - mu * beta * c * (0.5 + mu * s);
+    if (opt.chord != 0.0) t += 0.5 * opt.chord * theta_rate(psi) * (0.5 + mu * s);
+    return t;
   }
 };
 
@@ -192,7 +308,8 @@ using Vec2 = std::array<double, 2>;
 // One RK4 step of y' = A(psi) y + w * f(psi) (w = 0: homogeneous).
 inline Vec2 rk4_step(const Params& P, double psi, double h, const Vec2& y, double w) {
   auto rhs = [&](double t, const Vec2& v) -> Vec2 {
-    return {v[1], -P.K(t) * v[0] - P.C(t) * v[1] + w * P.F(t)};
+    const Coeffs k = P.coeffs(t);
+    return {v[1], -k.K * v[0] - k.C * v[1] + w * k.F};
   };
   const Vec2 k1 = rhs(psi, y);
   const Vec2 k2 = rhs(psi + 0.5 * h, {y[0] + 0.5 * h * k1[0], y[1] + 0.5 * h * k1[1]});
@@ -224,9 +341,15 @@ inline Eigen::Matrix2d monodromy(const Params& P, int steps) {
 // Radial strip integral of the RHS of eq. (1), gamma * int_0^1 x/2 (u_T^2 theta - u_P u_T) dx,
 // by n-point Gauss-Legendre (n = 4 is exact: the integrand is a cubic in x). Used only to
 // check the analytic coefficients C, K, F: it must equal F - C beta' - (K - nu^2) beta.
+// With non-default options: the RHS of eq. (1'), gamma int_0^1 x/2 (theta u_T - u_P34) g(u_T) dx
+// (g = |.| with reverse_flow_abs), by split 8-point Gauss; theta_rate = d theta/d psi is used
+// only through u_P34 (chord != 0).
 // ---------------------------------------------------------------------------------------
 inline double flap_moment_strip(double gamma, double mu, double lambda, double theta, double psi, double beta,
-                                double dbeta) {
+                                double dbeta, double theta_rate = 0.0, const AeroOptions& opt = {}) {
+  if (opt.reverse_flow_abs || opt.chord != 0.0 || opt.strip_quadrature)
+    return 0.5 * gamma *
+           rigid_flap_detail::strip_integral(1, mu, lambda, theta, theta_rate, psi, beta, dbeta, opt);
   // 4-point Gauss-Legendre on [-1, 1]
   constexpr std::array<double, 4> xi = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
                                         0.8611363115940526};
@@ -362,9 +485,9 @@ struct RigidFlapOrbit {
 
 inline RigidFlapOrbit rigid_flap_periodic_orbit(double gamma, double nu2, double mu, double lambda,
                                                 double theta0, double theta1c, double theta1s,
-                                                int steps = 4000) {
+                                                int steps = 4000, const AeroOptions& opt = {}) {
   using namespace rigid_flap_detail;
-  const Params P{gamma, nu2, mu, lambda, theta0, theta1c, theta1s};
+  const Params P{gamma, nu2, mu, lambda, theta0, theta1c, theta1s, opt};
   const Eigen::Matrix2d Phi = monodromy(P, steps);
   const Vec2 p = propagate(P, {0.0, 0.0}, 1.0, steps);
   const Eigen::Vector2d y0 =
@@ -385,11 +508,12 @@ inline RigidFlapOrbit rigid_flap_periodic_orbit(double gamma, double nu2, double
 inline RigidFlapSolution rigid_flap_periodic_numeric(double gamma, double nu2, double mu, double lambda,
                                                      double theta0, double theta1c, double theta1s,
                                                      [[maybe_unused]] double sigma,
-                                                     double a = 2.0 * std::numbers::pi, int steps = 4000) {
+                                                     double a = 2.0 * std::numbers::pi, int steps = 4000,
+                                                     const AeroOptions& opt = {}) {
   using namespace rigid_flap_detail;
-  const Params P{gamma, nu2, mu, lambda, theta0, theta1c, theta1s};
+  const Params P{gamma, nu2, mu, lambda, theta0, theta1c, theta1s, opt};
   const RigidFlapOrbit orb =
-      rigid_flap_periodic_orbit(gamma, nu2, mu, lambda, theta0, theta1c, theta1s, steps);
+      rigid_flap_periodic_orbit(gamma, nu2, mu, lambda, theta0, theta1c, theta1s, steps, opt);
   double ct = 0.0;
   for (int i = 0; i < steps; ++i) ct += P.thrust_integrand(kTwoPi * i / steps, orb.beta[i], orb.dbeta[i]);
   return {orb.fourier(0, true), orb.fourier(1, true), orb.fourier(1, false), 0.5 * a * ct / steps};
@@ -401,9 +525,12 @@ inline RigidFlapSolution rigid_flap_periodic_numeric(double gamma, double nu2, d
 // Ordering: s1 has the larger imaginary part (for a complex pair s1 = conj(s2), Im s1 > 0);
 // for real multipliers with equal Im, s1 has the larger real part.
 // ---------------------------------------------------------------------------------------
-inline FloquetRoots rigid_flap_floquet(double gamma, double nu2, double mu, int steps = 4000) {
+// With options: the homogeneous part of eq. (1') (C, K from the strip integrals; the chord
+// option does not enter).
+inline FloquetRoots rigid_flap_floquet(double gamma, double nu2, double mu, int steps = 4000,
+                                       const AeroOptions& opt = {}) {
   using namespace rigid_flap_detail;
-  const Params P{gamma, nu2, mu, 0.0, 0.0, 0.0, 0.0};
+  const Params P{gamma, nu2, mu, 0.0, 0.0, 0.0, 0.0, opt};
   const Eigen::Matrix2d Phi = monodromy(P, steps);
   const double tr = Phi.trace(), det = Phi.determinant();
   const std::complex<double> disc = std::sqrt(std::complex<double>(0.25 * tr * tr - det, 0.0));
@@ -411,6 +538,20 @@ inline FloquetRoots rigid_flap_floquet(double gamma, double nu2, double mu, int 
   std::complex<double> s1 = std::log(L1) / kTwoPi, s2 = std::log(L2) / kTwoPi;
   if (s2.imag() > s1.imag() || (s2.imag() == s1.imag() && s2.real() > s1.real())) std::swap(s1, s2);
   return {s1, s2};
+}
+
+// ---------------------------------------------------------------------------------------
+// The same physics as the main code's section aerodynamics (reverse flow with |u_T|,
+// three-quarter-chord pitch-rate lift with chord c/R), rigid blade, uniform inflow:
+// the exact periodic solution of eq. (1') by shooting.
+// ---------------------------------------------------------------------------------------
+inline RigidFlapSolution rigid_flap_reference_rotoropt(double gamma, double nu2, double mu, double lambda,
+                                                       double theta0, double theta1c, double theta1s,
+                                                       double chord, double a = 2.0 * std::numbers::pi) {
+  AeroOptions opt;
+  opt.reverse_flow_abs = true;
+  opt.chord = chord;
+  return rigid_flap_periodic_numeric(gamma, nu2, mu, lambda, theta0, theta1c, theta1s, 0.0, a, 4000, opt);
 }
 
 }  // namespace rotoropt_ref

@@ -16,6 +16,7 @@ AeroModel make_aero_model(const input::CaseInput& c) {
   a.chord = c.aero->chord;
   a.solidity = c.aero->solidity;
   a.inflow = c.aero->inflow;
+  a.reverse_flow = c.aero->reverse_flow;
   a.advance_ratio = c.flight->advance_ratio;
   return a;
 }

@@ -2,12 +2,17 @@
 //
 // Section airloads per unit length, nondimensional (force / m0 Ω² R, moment / m0 Ω² R²). With
 // γ = ρ a c R⁴ / I0 and I0 = m0 R³ / 3, ρ c = γ m0 / (3 a R), so ½ ρ c U² c_l → (γ / 6a) U² c_l.
-// Small-angle form (Johnson, Helicopter Theory §5), written so that it also holds in reverse flow
-// (u_T < 0): lift ∝ (θ u_T − u_P) |u_T|, profile drag ∝ u_T |u_T| along the relative wind.
-//   F_z' =  (γ/6a) a (θ u_T − u_P¾) |u_T|
-//   F_y' = −(γ/6a) [a (θ u_T − u_P¾) u_P sgn u_T + c_d u_T |u_T|]     (positive toward the leading edge)
-//   F_x' =  (γ/6a) c_d u_R |u_T|                                       (radial drag)
-//   M_x  =  (γ/6a) [c c_m u_T |u_T| − (π/4) c² |u_T| θ̇]                (about the elastic axis = c/4)
+// Small-angle form (Johnson, Helicopter Theory §5). With Ū = |u_T| and s = sgn u_T ("sign" reverse
+// flow) or Ū = u_T and s = 1 ("linear", the default):
+//   F_z' =  (γ/6a) a (θ u_T − u_P¾) Ū
+//   F_y' = −(γ/6a) [a (θ u_T − u_P¾) u_P s + c_d u_T Ū]        (positive toward the leading edge)
+//   F_x' =  (γ/6a) c_d u_R Ū                                   (radial drag)
+//   M_x  =  (γ/6a) [c c_m u_T Ū − (π/4) c² Ū θ̇]                (about the elastic axis = c/4)
+// Reverse flow (u_T < 0, x < −μ sin ψ on the retreating side): "linear" applies the same linear
+// formulas over the whole disk, as the classical analyses do; smooth in ψ and x, so the time and
+// span quadratures converge spectrally and design derivatives are smooth. "sign" reverses lift and
+// drag where the air meets the trailing edge (physically right there), at the price of a kink in
+// the loads at the reverse-flow boundary that Gauss quadrature resolves only slowly (docs/model.md).
 // u_P¾ = u_P − (c/2) θ̇ is the normal velocity at the three-quarter chord (pitch-rate lift); the last
 // moment term is the quasi-steady (C(k) = 1) pitch damping about the quarter chord, −(π/8) ρ c³ U θ̇.
 // The elastic axis is at the quarter chord (e_d = 0).
@@ -29,6 +34,7 @@ struct AeroModel {
   double chord = 0.055;
   double solidity = 0.07;
   input::InflowModel inflow = input::InflowModel::uniform;
+  input::ReverseFlowModel reverse_flow = input::ReverseFlowModel::linear;
   double advance_ratio = 0.3;  // μ, in the hub plane
 };
 
@@ -61,8 +67,9 @@ template <class T>
 SectionAirloads<T> section_airloads(const AeroModel& a, const T& uT, const T& uP, const T& uR, const T& theta,
                                     const T& theta_rate) {
   const double q = a.lock_number / (6.0 * a.cl_alpha);
-  const T abs_uT = abs(uT);
-  const double sgn = value_of(uT) >= 0 ? 1.0 : -1.0;
+  const bool sign_model = a.reverse_flow == input::ReverseFlowModel::sign;
+  const T abs_uT = sign_model ? abs(uT) : uT;
+  const double sgn = (!sign_model || value_of(uT) >= 0) ? 1.0 : -1.0;
   const T uP34 = uP - (0.5 * a.chord) * theta_rate;
   const T circ = a.cl_alpha * (theta * uT - uP34);
   SectionAirloads<T> L;

@@ -26,6 +26,14 @@ nlohmann::ordered_json frequencies_json(const structure::RotatingModes& m, int c
   return list;
 }
 
+nlohmann::ordered_json frequencies_json_of(const input::CaseInput& c, int count) {
+  const auto mesh = structure::make_blade_mesh(c);
+  const auto sec =
+      section::element_sections<double>(section::make_section_model(c), section::initial_design(c));
+  return frequencies_json(structure::rotating_modes(mesh, structure::assemble_structure<double>(mesh, sec)),
+                          count);
+}
+
 Report modes(const input::CaseInput& c, int count) {
   const auto mesh = structure::make_blade_mesh(c);
   const auto model = section::make_section_model(c);

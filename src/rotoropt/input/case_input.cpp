@@ -344,6 +344,8 @@ constexpr EnumName<SectionKind> kSectionNames[] = {{"generic", SectionKind::gene
                                                    {"boxbeam", SectionKind::boxbeam}};
 constexpr EnumName<InflowModel> kInflowNames[] = {{"uniform", InflowModel::uniform},
                                                   {"drees", InflowModel::drees}};
+constexpr EnumName<ReverseFlowModel> kReverseFlowNames[] = {{"linear", ReverseFlowModel::linear},
+                                                            {"sign", ReverseFlowModel::sign}};
 constexpr EnumName<TrimType> kTrimNames[] = {{"propulsive", TrimType::propulsive},
                                              {"wind_tunnel", TrimType::wind_tunnel},
                                              {"prescribed", TrimType::prescribed}};
@@ -540,7 +542,8 @@ DesignInput read_design(const std::optional<TableView>& t, const BladeInput& bla
 }
 
 AeroInput read_aero(const TableView& t) {
-  check_unknown_keys(t, {"lock_number", "solidity", "chord", "cl_alpha", "cd0", "cm0", "inflow"});
+  check_unknown_keys(
+      t, {"lock_number", "solidity", "chord", "cl_alpha", "cd0", "cm0", "inflow", "reverse_flow"});
   AeroInput a;
   a.lock_number = require_number(t, "lock_number", kPositive);
   a.solidity = require_number(t, "solidity", kPositive);
@@ -550,6 +553,7 @@ AeroInput read_aero(const TableView& t) {
                                               {"cm0", kAny, &AeroInput::cm0}};
   read_optional(t, a, kOptional);
   a.inflow = get_string_enum(t, "inflow", kInflowNames).value_or(a.inflow);
+  a.reverse_flow = get_string_enum(t, "reverse_flow", kReverseFlowNames).value_or(a.reverse_flow);
   return a;
 }
 

@@ -12,6 +12,7 @@ namespace rotoropt::input {
 enum class RootType { hingeless, articulated };
 enum class SectionKind { generic, boxbeam };
 enum class InflowModel { uniform, drees };
+enum class ReverseFlowModel { linear, sign };
 enum class TrimType { propulsive, wind_tunnel, prescribed };
 
 // A spanwise distribution: one value (uniform) or values at the blade's `station`s, linear in between.
@@ -71,6 +72,7 @@ struct AeroInput {
   double cd0 = 0.01;
   double cm0 = 0.0;
   InflowModel inflow = InflowModel::uniform;
+  ReverseFlowModel reverse_flow = ReverseFlowModel::linear;
 };
 
 struct FlightInput {
@@ -93,7 +95,7 @@ struct TrimInput {
 struct AnalysisInput {
   int modes = 8;  // response modes
   int time_elements = 6;
-  int time_order = 4;  // polynomial order in each time element
+  int time_order = 5;  // polynomial order in each time element (docs/model.md: why not 4)
   int stability_modes = 6;
   double structural_damping = 0.0;  // viscous damping ratio added to every mode
   double tolerance = 1e-8;          // Newton convergence on the residual norms

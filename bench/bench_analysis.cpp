@@ -1,0 +1,46 @@
+// One full trimmed analysis (structure, modes, coupled response + propulsive trim, hub loads).
+#include <benchmark/benchmark.h>
+
+#include "rotoropt/hubloads/hub_loads.hpp"
+#include "rotoropt/input/case_input.hpp"
+#include "rotoropt/response/periodic_response.hpp"
+#include "rotoropt/section/design.hpp"
+
+using namespace rotoropt;
+
+static void BM_TrimmedAnalysis(benchmark::State& state, const char* file) {
+  const auto c = input::read_case(std::string(ROTOROPT_SOURCE_DIR "/cases/") + file);
+  for (auto _ : state) {
+    const auto mesh = structure::make_blade_mesh(c);
+    const auto sec =
+        section::element_sections<double>(section::make_section_model(c), section::initial_design(c));
+    const auto st = structure::analyze_structure(mesh, sec);
+    const auto model = response::make_blade_model(c, mesh, st, sec, c.analysis.modes);
+    const auto r =
+        response::solve_periodic_response(model, response::make_vehicle_model(c), response::initial_trim(c),
+                                          response::make_response_settings(c));
+    const auto h = hubloads::hub_loads(model, r);
+    benchmark::DoNotOptimize(h.objective);
+  }
+}
+BENCHMARK_CAPTURE(BM_TrimmedAnalysis, generic, "generic.toml")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrimmedAnalysis, boxbeam, "boxbeam.toml")->Unit(benchmark::kMillisecond);
+
+// One evaluation of the coupled residual with its tangent (the Newton step's cost driver).
+static void BM_CoupledTangent(benchmark::State& state) {
+  const auto c = input::read_case(ROTOROPT_SOURCE_DIR "/cases/boxbeam.toml");
+  const auto mesh = structure::make_blade_mesh(c);
+  const auto sec =
+      section::element_sections<double>(section::make_section_model(c), section::initial_design(c));
+  const auto st = structure::analyze_structure(mesh, sec);
+  const auto model = response::make_blade_model(c, mesh, st, sec, c.analysis.modes);
+  const auto settings = response::make_response_settings(c);
+  const int n = model.basis.modes * settings.time.nodes() + 6;
+  const Eigen::VectorXd z = Eigen::VectorXd::Constant(n, 1e-3);
+  for (auto _ : state) {
+    auto sys = response::coupled_system(model, response::make_vehicle_model(c), settings.time, z,
+                                        response::initial_trim(c), true);
+    benchmark::DoNotOptimize(sys.jacobian.data());
+  }
+}
+BENCHMARK(BM_CoupledTangent)->Unit(benchmark::kMillisecond);

@@ -1,0 +1,106 @@
+#include <fmt/format.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "rotoropt/commands/commands.hpp"
+#include "rotoropt/hubloads/hub_loads.hpp"
+#include "rotoropt/response/periodic_response.hpp"
+#include "rotoropt/section/design.hpp"
+#include "rotoropt/structure/modes.hpp"
+
+namespace rotoropt::commands {
+
+namespace {
+constexpr double kRad = 180.0 / std::numbers::pi;
+const char* kComponents[6] = {"Fx", "Fy", "Fz", "Mx", "My", "Mz"};
+
+nlohmann::ordered_json six(const response::Vector6& v) {
+  nlohmann::ordered_json j;
+  for (int k = 0; k < 6; ++k) j[kComponents[k]] = v[k];
+  return j;
+}
+nlohmann::ordered_json row(const Eigen::MatrixXd& m, int r) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::array();
+  for (int k = 0; k < m.cols(); ++k) j.push_back(m(r, k));
+  return j;
+}
+const char* trim_name(input::TrimType t) {
+  switch (t) {
+    case input::TrimType::propulsive:
+      return "propulsive";
+    case input::TrimType::wind_tunnel:
+      return "wind_tunnel";
+    default:
+      return "prescribed";
+  }
+}
+}  // namespace
+
+Report analyze(const input::CaseInput& c) {
+  const auto mesh = structure::make_blade_mesh(c);
+  const auto model_sec = section::make_section_model(c);
+  const auto sec = section::element_sections<double>(model_sec, section::initial_design(c));
+  const auto st = structure::analyze_structure(mesh, sec);
+  const auto blade = response::make_blade_model(c, mesh, st, sec, c.analysis.modes);
+  const auto vehicle = response::make_vehicle_model(c);
+  const auto settings = response::make_response_settings(c);
+  const auto r = response::solve_periodic_response(blade, vehicle, response::initial_trim(c), settings);
+  const auto h = hubloads::hub_loads(blade, r);
+  const Eigen::MatrixXd tip = hubloads::tip_response(blade, r, 5);
+
+  Report rep;
+  auto& j = rep.json;
+  j["case"] = c.path;
+  j["converged"] = true;
+  j["iterations"] = r.iterations;
+  j["residuals"] = {
+      {"response", r.response_residual}, {"trim", r.trim_residual}, {"tolerance", settings.tolerance}};
+  j["settings"] = {{"advance_ratio", c.flight->advance_ratio},
+                   {"inflow", c.aero->inflow == input::InflowModel::uniform ? "uniform" : "drees"},
+                   {"trim", trim_name(vehicle.type)},
+                   {"modes", blade.basis.labels},
+                   {"time_elements", settings.time.elements},
+                   {"time_order", settings.time.order}};
+  j["trim"] = {{"theta0_deg", r.trim.theta0 * kRad},
+               {"theta1c_deg", r.trim.theta1c * kRad},
+               {"theta1s_deg", r.trim.theta1s * kRad},
+               {"shaft_tilt_deg", r.trim.alpha_s * kRad},
+               {"lateral_tilt_deg", r.trim.phi_s * kRad},
+               {"inflow_ratio", r.trim.lambda},
+               {"CT_over_sigma", r.CT_over_sigma},
+               {"beta1c", r.beta1c},
+               {"beta1s", r.beta1s}};
+  j["hub_loads_4p"] = six(h.amplitude_Nb);
+  j["hub_loads_4p_cos"] = six(h.cos_Nb);
+  j["hub_loads_4p_sin"] = six(h.sin_Nb);
+  j["hub_loads_mean"] = six(h.mean);
+  j["objective"] = h.objective;
+  j["tip_response"] = {{"w", row(tip, 0)}, {"v", row(tip, 1)}, {"phi", row(tip, 2)}};
+  j["frequencies"] = frequencies_json_of(c, 12);
+
+  std::string t = fmt::format("trimmed periodic response: {} ({} trim, mu = {:.3f}, {} inflow)\n", c.path,
+                              trim_name(vehicle.type), c.flight->advance_ratio,
+                              c.aero->inflow == input::InflowModel::uniform ? "uniform" : "Drees");
+  t += fmt::format("  converged in {} Newton iterations (response residual {:.1e}, trim residual {:.1e})\n",
+                   r.iterations, r.response_residual, r.trim_residual);
+  t += fmt::format(
+      "  theta0 {:.3f} deg  theta1c {:.3f} deg  theta1s {:.3f} deg  shaft tilt {:.3f} deg  lateral tilt "
+      "{:.3f} deg\n",
+      r.trim.theta0 * kRad, r.trim.theta1c * kRad, r.trim.theta1s * kRad, r.trim.alpha_s * kRad,
+      r.trim.phi_s * kRad);
+  t += fmt::format("  inflow ratio {:.5f}  CT/sigma {:.5f}\n", r.trim.lambda, r.CT_over_sigma);
+  t += "  hub loads (hub-fixed frame)      Fx          Fy          Fz          Mx          My          Mz\n";
+  auto line = [&](const char* name, const response::Vector6& v, double scale) {
+    std::string s = fmt::format("  {:<30}", name);
+    for (int k = 0; k < 6; ++k) s += fmt::format(" {:>11.5f}", v[k] * scale);
+    return s + "\n";
+  };
+  t += line("mean", h.mean, 1.0);
+  t += line(fmt::format("{}/rev amplitude (x1e-3)", blade.blades).c_str(), h.amplitude_Nb, 1e3);
+  t += fmt::format("  objective J = |F4p| + |M4p| = {:.6e} (Eq. 22)\n", h.objective);
+  rep.table = t;
+  return rep;
+}
+
+}  // namespace rotoropt::commands

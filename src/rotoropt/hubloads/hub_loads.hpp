@@ -1,0 +1,40 @@
+// Hub loads stage (MODEL.md §6): force summation of the converged periodic response.
+// The blade's root loads (inertial plus aerodynamic loads integrated along the span) are turned to
+// the hub-fixed frame (Eq. 9) and summed over the N_b identical blades, so that only pN_b/rev
+// survives: H(ψ) = Σ_m T(ψ_m) F(ψ_m) has mean N_b ⟨T F⟩ and pN_b/rev harmonic N_b × (the pN_b/rev
+// harmonic of one blade's T(ψ) F(ψ)). Both are integrated exactly over the time elements.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "rotoropt/response/modal_residual.hpp"
+#include "rotoropt/response/periodic_response.hpp"
+
+namespace rotoropt::hubloads {
+
+using response::Vector6;
+
+struct HubLoads {
+  Vector6 mean = Vector6::Zero();    // F_X, F_Y, F_Z, M_X, M_Y, M_Z in H, nondimensional (§1)
+  Vector6 cos_Nb = Vector6::Zero();  // N_b/rev cosine and sine parts
+  Vector6 sin_Nb = Vector6::Zero();
+  Vector6 amplitude_Nb = Vector6::Zero();  // √(cos² + sin²): the "4P" hub loads of Table 6
+  double objective = 0.0;                  // Eq. (22): |F^4P| + |M^4P|
+};
+
+HubLoads hub_loads(const response::BladeModel& model, const response::PeriodicResponse& r);
+
+// Hub loads summed over the blades at `samples` equally spaced azimuths (an independent path:
+// explicit sum over the blades of the sampled root loads). Rows: samples, columns: 6 components.
+Eigen::MatrixXd hub_load_history(const response::BladeModel& model, const response::PeriodicResponse& r,
+                                 int samples);
+
+// Harmonic coefficients [mean, cos1, sin1, ..., cosN, sinN] of uniformly sampled periodic data.
+Eigen::VectorXd harmonics(const Eigen::VectorXd& samples, int max_harmonic);
+
+// Tip deflection harmonics in the rotating frame: rows w, v, φ; [mean, cos1, sin1, ...].
+Eigen::MatrixXd tip_response(const response::BladeModel& model, const response::PeriodicResponse& r,
+                             int max_harmonic);
+
+}  // namespace rotoropt::hubloads

@@ -1,0 +1,401 @@
+#include "rotoropt/response/periodic_response.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <numbers>
+
+#include "rotoropt/core/errors.hpp"
+#include "rotoropt/core/jet.hpp"
+#include "rotoropt/core/quadrature.hpp"
+
+namespace rotoropt::response {
+
+namespace {
+constexpr double kPi = std::numbers::pi;
+constexpr double kDeg = kPi / 180.0;
+
+// Trim unknowns of each trim type, as indices into (θ0, θ1c, θ1s, α_s, φ_s, λ).
+std::vector<int> trim_unknown_indices(input::TrimType type) {
+  switch (type) {
+    case input::TrimType::propulsive:
+      return {0, 1, 2, 3, 4, 5};
+    case input::TrimType::wind_tunnel:
+      return {0, 1, 2, 5};
+    default:
+      return {};
+  }
+}
+
+double& trim_component(TrimVariables& t, int i) {
+  double* f[6] = {&t.theta0, &t.theta1c, &t.theta1s, &t.alpha_s, &t.phi_s, &t.lambda};
+  return *f[i];
+}
+double trim_value(TrimVariables t, int i) {
+  return trim_component(t, i);
+}
+
+// Which blade control (θ0, θ1c, θ1s, λ, α_s) each trim component drives, or −1 (φ_s).
+constexpr int kControlOfTrim[6] = {0, 1, 2, 4, -1, 3};
+
+// Trim equations, Eq. of MODEL.md §5. Inputs y: hub mean F (3), M (3) in H, β1c, β1s, then the six
+// trim components. Forces are scaled by the weight (propulsive) or the target thrust.
+template <class T>
+std::vector<T> trim_equations(const VehicleModel& v, const aero::AeroModel& a, const std::array<T, 14>& y) {
+  const T Fx = y[0], Fy = y[1], Fz = y[2], Mx = y[3], My = y[4];
+  const T b1c = y[6], b1s = y[7];
+  const T as = y[11], ps = y[12], lam = y[13];
+  const double mu = a.advance_ratio, sigma = a.solidity, Fc = v.force_per_coefficient_over_sigma;
+  const T CT = sigma * Fz / Fc;
+  const T inflow = lam - mu * tan(as) - CT / (2.0 * sqrt(mu * mu + lam * lam));
+  std::vector<T> e;
+  if (v.type == input::TrimType::propulsive) {
+    const double W = v.CW_over_sigma * Fc;
+    // H → level frame: R_y(−α_s) R_x(−φ_s).
+    const T cphi = cos(ps), sphi = sin(ps), ca = cos(as), sa = sin(as);
+    const T gx = Fx, gy = cphi * Fy + sphi * Fz, gz = -sphi * Fy + cphi * Fz;  // R_x(−φ_s) F
+    const T Lx = ca * gx - sa * gz, Ly = gy, Lz = sa * gx + ca * gz;           // R_y(−α_s)
+    const T muV = mu / ca;
+    const T drag = Fc / sigma * 0.5 * v.fuselage_drag * muV * muV;
+    const double h = v.cg_below_hub;
+    e = {(Lx + drag) / W, Ly / W, (Lz - W) / W, (Mx - h * Fy) / W, (My + h * Fx) / W, inflow};
+  } else if (v.type == input::TrimType::wind_tunnel) {
+    const double Tt = v.CT_over_sigma * Fc;
+    e = {(Fz - Tt) / Tt, b1c, b1s, inflow};
+  }
+  return e;
+}
+
+}  // namespace
+
+double TimeMesh::span() const {
+  return 2.0 * kPi / elements;
+}
+
+LagrangeAt lagrange_at(int order, double tau) {
+  const int n = order + 1;
+  LagrangeAt L;
+  L.H = Eigen::VectorXd::Zero(n);
+  L.dH = Eigen::VectorXd::Zero(n);
+  L.ddH = Eigen::VectorXd::Zero(n);
+  std::vector<double> t(n);
+  for (int i = 0; i < n; ++i) t[i] = double(i) / order;
+  for (int i = 0; i < n; ++i) {
+    double denom = 1.0;
+    for (int j = 0; j < n; ++j)
+      if (j != i) denom *= t[i] - t[j];
+    // Value and derivatives of Π_{j≠i} (τ − t_j) by the product rule.
+    double h = 1.0, dh = 0.0, ddh = 0.0;
+    for (int j = 0; j < n; ++j) {
+      if (j == i) continue;
+      const double f = tau - t[j];
+      ddh = ddh * f + 2.0 * dh;
+      dh = dh * f + h;
+      h = h * f;
+    }
+    L.H[i] = h / denom;
+    L.dH[i] = dh / denom;
+    L.ddH[i] = ddh / denom;
+  }
+  return L;
+}
+
+Eigen::Matrix<double, kControls, 1> TrimVariables::controls() const {
+  Eigen::Matrix<double, kControls, 1> c;
+  c << theta0, theta1c, theta1s, lambda, alpha_s;
+  return c;
+}
+
+VehicleModel make_vehicle_model(const input::CaseInput& c) {
+  if (!c.trim) throw InputError(c.path + ": trim: missing required table (needed for the response analysis)");
+  VehicleModel v;
+  v.type = c.trim->type;
+  v.CW_over_sigma = c.trim->CW_over_sigma;
+  v.CT_over_sigma = c.trim->CT_over_sigma;
+  v.fuselage_drag = c.trim->fuselage_drag;
+  v.cg_below_hub = c.trim->cg_below_hub;
+  const double a = c.aero ? c.aero->cl_alpha : 2 * kPi, gamma = c.aero ? c.aero->lock_number : 5.5;
+  v.force_per_coefficient_over_sigma = gamma * c.rotor.blades / (3.0 * a);
+  return v;
+}
+
+TrimVariables initial_trim(const input::CaseInput& c) {
+  TrimVariables t;
+  if (!c.trim) return t;
+  t.theta0 = c.trim->theta0_deg * kDeg;
+  t.theta1c = c.trim->theta1c_deg * kDeg;
+  t.theta1s = c.trim->theta1s_deg * kDeg;
+  t.alpha_s = c.trim->shaft_tilt_deg * kDeg;
+  t.phi_s = 0.0;
+  t.lambda = c.trim->inflow_ratio;
+  return t;
+}
+
+ResponseSettings make_response_settings(const input::CaseInput& c) {
+  ResponseSettings s;
+  s.time.elements = c.analysis.time_elements;
+  s.time.order = c.analysis.time_order;
+  s.time.gauss = c.analysis.time_order + 2;
+  s.tolerance = c.analysis.tolerance;
+  s.max_iterations = c.analysis.max_iterations;
+  return s;
+}
+
+std::vector<std::string> trim_unknown_names(input::TrimType type) {
+  static const char* names[6] = {"theta0",     "theta1c",      "theta1s",
+                                 "shaft_tilt", "lateral_tilt", "inflow_ratio"};
+  std::vector<std::string> out;
+  for (int i : trim_unknown_indices(type)) out.push_back(names[i]);
+  return out;
+}
+
+namespace {
+
+// 6×6 rotation of rotating-frame root loads to the hub-fixed frame at ψ.
+Eigen::Matrix<double, 6, 6> hub_rotation(double psi) {
+  const double c = std::cos(psi), s = std::sin(psi);
+  Eigen::Matrix<double, 6, 6> T = Eigen::Matrix<double, 6, 6>::Zero();
+  for (int k : {0, 3}) {
+    T(k, k) = c, T(k, k + 1) = -s;
+    T(k + 1, k) = s, T(k + 1, k + 1) = c;
+    T(k + 2, k + 2) = 1.0;
+  }
+  return T;
+}
+
+TrimVariables unpack_trim(const Eigen::VectorXd& z, int offset, const std::vector<int>& idx,
+                          TrimVariables t) {
+  for (std::size_t k = 0; k < idx.size(); ++k) trim_component(t, idx[k]) = z[offset + k];
+  return t;
+}
+
+}  // namespace
+
+CoupledSystem coupled_system(const BladeModel& model, const VehicleModel& vehicle, const TimeMesh& time,
+                             const Eigen::VectorXd& z, const TrimVariables& fixed, bool with_jacobian) {
+  const int m = model.basis.modes, nn = time.nodes(), nx = m * nn;
+  const std::vector<int> tidx = trim_unknown_indices(vehicle.type);
+  const int nt = static_cast<int>(tidx.size());
+  const TrimVariables trim = unpack_trim(z, nx, tidx, fixed);
+  const Eigen::Matrix<double, kControls, 1> ctl = trim.controls();
+  // d(controls)/d(trim unknowns)
+  Eigen::MatrixXd dctl = Eigen::MatrixXd::Zero(kControls, nt);
+  for (int k = 0; k < nt; ++k)
+    if (kControlOfTrim[tidx[k]] >= 0) dctl(kControlOfTrim[tidx[k]], k) = 1.0;
+
+  CoupledSystem sys;
+  sys.residual = Eigen::VectorXd::Zero(nx + nt);
+  if (with_jacobian) sys.jacobian = Eigen::MatrixXd::Zero(nx + nt, nx + nt);
+  Eigen::Matrix<double, 8, 1> y8 = Eigen::Matrix<double, 8, 1>::Zero();  // F, M, β1c, β1s
+  Eigen::MatrixXd dy8 = Eigen::MatrixXd::Zero(8, nx + nt);
+
+  const double span = time.span(), L = model.basis.blade_length;
+  const GaussRule& rule = gauss_legendre_01(time.gauss);
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(m, m);
+  for (int j = 0; j < time.elements; ++j) {
+    for (int g = 0; g < rule.xi.size(); ++g) {
+      const double tau = rule.xi[g], w = rule.weight[g] * span, psi = (j + tau) * span;
+      const LagrangeAt S = lagrange_at(time.order, tau);
+      const Eigen::VectorXd dH = S.dH / span, ddH = S.ddH / (span * span);
+      Eigen::VectorXd p = Eigen::VectorXd::Zero(m), pd = p, pdd = p;
+      for (int a = 0; a <= time.order; ++a) {
+        const auto Xa = z.segment(m * time.node(j, a), m);
+        p += S.H[a] * Xa, pd += dH[a] * Xa, pdd += ddH[a] * Xa;
+      }
+      const BladeEvaluation ev = evaluate_blade(model, p, pd, pdd, ctl, psi, with_jacobian);
+      const Eigen::VectorXd rest = ev.r - pdd;
+      for (int a = 0; a <= time.order; ++a)
+        sys.residual.segment(m * time.node(j, a), m) += w * (-dH[a] * pd + S.H[a] * rest);
+      const Eigen::Matrix<double, 6, 6> Tpsi = hub_rotation(psi);
+      const double hub_w = model.blades * w / (2.0 * kPi);
+      y8.head(6) += hub_w * (Tpsi * ev.root);
+      const double tip = model.basis.tip_w.dot(p) / L;
+      y8[6] += w / kPi * std::cos(psi) * tip;
+      y8[7] += w / kPi * std::sin(psi) * tip;
+      if (!with_jacobian) continue;
+      const BladeJacobian& J = *ev.jac;
+      const Eigen::MatrixXd Ja = J.r_a - I;
+      const Eigen::MatrixXd Jrc = J.r_c * dctl;
+      const Eigen::MatrixXd Th_p = hub_w * Tpsi * J.root_p, Th_v = hub_w * Tpsi * J.root_v,
+                            Th_a = hub_w * Tpsi * J.root_a;
+      for (int a = 0; a <= time.order; ++a) {
+        const int ra = m * time.node(j, a);
+        for (int b = 0; b <= time.order; ++b) {
+          const int cb = m * time.node(j, b);
+          sys.jacobian.block(ra, cb, m, m) +=
+              w * (-dH[a] * dH[b] * I + S.H[a] * (J.r_p * S.H[b] + J.r_v * dH[b] + Ja * ddH[b]));
+        }
+        if (nt > 0) sys.jacobian.block(ra, nx, m, nt) += w * S.H[a] * Jrc;
+        const int ca = m * time.node(j, a);
+        dy8.block(0, ca, 6, m) += Th_p * S.H[a] + Th_v * dH[a] + Th_a * ddH[a];
+        dy8.block(6, ca, 1, m) += (w / kPi * std::cos(psi) * S.H[a] / L) * model.basis.tip_w;
+        dy8.block(7, ca, 1, m) += (w / kPi * std::sin(psi) * S.H[a] / L) * model.basis.tip_w;
+      }
+      if (nt > 0) dy8.block(0, nx, 6, nt) += hub_w * Tpsi * J.root_c * dctl;
+    }
+  }
+  sys.hub_mean = y8.head(6);
+  sys.beta1c = y8[6];
+  sys.beta1s = y8[7];
+  if (nt == 0) return sys;
+
+  // Trim equations with their exact derivatives (Jet over the 14 inputs).
+  using J14 = Jet<14>;
+  std::array<J14, 14> y;
+  for (int k = 0; k < 8; ++k) y[k] = J14(y8[k], k);
+  for (int k = 0; k < 6; ++k) y[8 + k] = J14(trim_value(trim, k), 8 + k);
+  const std::vector<J14> e = trim_equations<J14>(vehicle, model.aero, y);
+  for (int k = 0; k < nt; ++k) {
+    sys.residual[nx + k] = e[k].a;
+    if (!with_jacobian) continue;
+    Eigen::RowVectorXd row = e[k].v.head(8).transpose() * dy8;
+    for (int t = 0; t < nt; ++t) row[nx + t] += e[k].v[8 + tidx[t]];
+    sys.jacobian.row(nx + k) = row;
+  }
+  return sys;
+}
+
+void PeriodicResponse::state_at(double psi, Eigen::VectorXd& p, Eigen::VectorXd& pd,
+                                Eigen::VectorXd& pdd) const {
+  const double span = time.span();
+  double t = std::fmod(psi, 2.0 * kPi);
+  if (t < 0) t += 2.0 * kPi;
+  int j = std::min(static_cast<int>(t / span), time.elements - 1);
+  const double tau = t / span - j;
+  const LagrangeAt S = lagrange_at(time.order, tau);
+  const int m = static_cast<int>(nodes.rows());
+  p = pd = pdd = Eigen::VectorXd::Zero(m);
+  for (int a = 0; a <= time.order; ++a) {
+    const auto X = nodes.col(time.node(j, a));
+    p += S.H[a] * X, pd += S.dH[a] / span * X, pdd += S.ddH[a] / (span * span) * X;
+  }
+}
+
+void PeriodicResponse::harmonic_state_at(double psi, Eigen::VectorXd& p, Eigen::VectorXd& pd,
+                                         Eigen::VectorXd& pdd) const {
+  p = harmonics.col(0);
+  pd = pdd = Eigen::VectorXd::Zero(harmonics.rows());
+  for (int n = 1; n <= max_harmonic; ++n) {
+    const double c = std::cos(n * psi), s = std::sin(n * psi);
+    const auto a = harmonics.col(2 * n - 1), b = harmonics.col(2 * n);
+    p += c * a + s * b;
+    pd += n * (-s * a + c * b);
+    pdd += -double(n * n) * (c * a + s * b);
+  }
+}
+
+namespace {
+// Harmonic content of the time-element solution: the exact L2 projection of the piecewise
+// polynomial onto a Fourier series (trigonometric interpolation of the nodal values aliases).
+void project_harmonics(PeriodicResponse& r) {
+  const TimeMesh& time = r.time;
+  const int m = static_cast<int>(r.nodes.rows());
+  r.max_harmonic = time.nodes() / 2;
+  r.harmonics = Eigen::MatrixXd::Zero(m, 1 + 2 * r.max_harmonic);
+  const GaussRule& rule = gauss_legendre_01(time.order + r.max_harmonic / time.elements + 4);
+  const double span = time.span();
+  for (int j = 0; j < time.elements; ++j)
+    for (int g = 0; g < rule.xi.size(); ++g) {
+      const double tau = rule.xi[g], w = rule.weight[g] * span, psi = (j + tau) * span;
+      const LagrangeAt S = lagrange_at(time.order, tau);
+      Eigen::VectorXd p = Eigen::VectorXd::Zero(m);
+      for (int a = 0; a <= time.order; ++a) p += S.H[a] * r.nodes.col(time.node(j, a));
+      r.harmonics.col(0) += w / (2 * kPi) * p;
+      for (int n = 1; n <= r.max_harmonic; ++n) {
+        r.harmonics.col(2 * n - 1) += w / kPi * std::cos(n * psi) * p;
+        r.harmonics.col(2 * n) += w / kPi * std::sin(n * psi) * p;
+      }
+    }
+}
+}  // namespace
+
+PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleModel& vehicle,
+                                         const TrimVariables& initial, const ResponseSettings& settings) {
+  const TimeMesh& time = settings.time;
+  const int m = model.basis.modes, nx = m * time.nodes();
+  const std::vector<int> tidx = trim_unknown_indices(vehicle.type);
+  const int nt = static_cast<int>(tidx.size());
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(nx + nt);
+  for (int k = 0; k < nt; ++k) z[nx + k] = trim_value(initial, tidx[k]);
+
+  // Residual measures: the response rows scaled by their diagonal stiffness (a displacement).
+  Eigen::VectorXd row_scale = Eigen::VectorXd::Ones(nx + nt);
+  auto measures = [&](const Eigen::VectorXd& R, double& resp, double& trim_r, int& worst) {
+    resp = 0.0, trim_r = 0.0, worst = 0;
+    for (int i = 0; i < nx; ++i)
+      if (std::abs(R[i]) / row_scale[i] > resp) resp = std::abs(R[i]) / row_scale[i], worst = i;
+    for (int k = 0; k < nt; ++k) trim_r = std::max(trim_r, std::abs(R[nx + k]));
+  };
+
+  PeriodicResponse out;
+  out.time = time;
+  out.trim_unknowns = trim_unknown_names(vehicle.type);
+  CoupledSystem sys = coupled_system(model, vehicle, time, z, initial, true);
+  for (int i = 0; i < nx; ++i) row_scale[i] = std::max(std::abs(sys.jacobian(i, i)), 1e-12);
+  double resp = 0, trim_r = 0;
+  int worst = 0;
+  measures(sys.residual, resp, trim_r, worst);
+  // Modified Newton (MODEL.md §5): the tangent is refactorized only when the residual stops falling
+  // fast; the tangent at the solution is always recomputed exactly for the sensitivity stage.
+  auto merit = [&](const Eigen::VectorXd& R) { return R.cwiseQuotient(row_scale).squaredNorm(); };
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu(sys.jacobian);
+  bool fresh = true;
+  int it = 0;
+  for (; it < settings.max_iterations; ++it) {
+    if (resp < settings.tolerance && trim_r < settings.tolerance) break;
+    const Eigen::VectorXd dz = lu.solve(-sys.residual);
+    const double m0 = merit(sys.residual);
+    double step = 1.0;
+    CoupledSystem trial;
+    for (int ls = 0; ls < 8; ++ls, step *= 0.5) {
+      trial = coupled_system(model, vehicle, time, z + step * dz, initial, false);
+      if (merit(trial.residual) < m0 || ls == 7) break;
+    }
+    z += step * dz;
+    const bool slow = merit(trial.residual) > 0.01 * m0;
+    if (slow && !fresh) {  // refresh the tangent and retry from here
+      sys = coupled_system(model, vehicle, time, z, initial, true);
+      lu.compute(sys.jacobian);
+      fresh = true;
+    } else {
+      sys = trial;
+      fresh = false;
+    }
+    measures(sys.residual, resp, trim_r, worst);
+  }
+  out.iterations = it;
+  out.response_residual = resp;
+  out.trim_residual = trim_r;
+  if (!(resp < settings.tolerance && trim_r < settings.tolerance)) {
+    if (!(trim_r < settings.tolerance) && (trim_r >= resp || resp < settings.tolerance)) {
+      int k = 0;
+      for (int i = 1; i < nt; ++i)
+        if (std::abs(sys.residual[nx + i]) > std::abs(sys.residual[nx + k])) k = i;
+      static const char* eqs_prop[6] = {
+          "longitudinal force",          "lateral force", "vertical force", "roll moment about the c.g.",
+          "pitch moment about the c.g.", "inflow"};
+      static const char* eqs_wt[4] = {"thrust", "longitudinal flapping", "lateral flapping", "inflow"};
+      const char* name = vehicle.type == input::TrimType::propulsive ? eqs_prop[k] : eqs_wt[k];
+      throw ConvergenceError(
+          fmt::format("trim did not converge in {} iterations: {} residual {:.3e} (tolerance {:.1e})", it,
+                      name, std::abs(sys.residual[nx + k]), settings.tolerance));
+    }
+    throw ConvergenceError(
+        fmt::format("periodic response did not converge in {} iterations: mode {} at time node {} residual "
+                    "{:.3e} (tolerance {:.1e})",
+                    it, model.basis.labels[worst % m], worst / m, resp, settings.tolerance));
+  }
+  out.nodes = Eigen::Map<const Eigen::MatrixXd>(z.data(), m, time.nodes());
+  out.trim = unpack_trim(z, nx, tidx, initial);
+  out.hub_mean = sys.hub_mean;
+  out.beta1c = sys.beta1c;
+  out.beta1s = sys.beta1s;
+  out.CT_over_sigma = sys.hub_mean[2] / vehicle.force_per_coefficient_over_sigma;
+  out.tangent = coupled_system(model, vehicle, time, z, initial, true).jacobian;
+  out.lu.compute(out.tangent);
+  project_harmonics(out);
+  return out;
+}
+
+}  // namespace rotoropt::response

@@ -1,0 +1,105 @@
+// Periodic response and trim (pipeline stage 5): finite elements in time over one revolution
+// (MODEL.md §4) coupled with the vehicle trim (MODEL.md §5), solved as one system by Newton's method
+// with the exact tangent. The factorized tangent at the solution is kept for the sensitivity stage
+// (Eq. 8: ∂X/∂D = −K_t⁻¹ ∂Q/∂D).
+//
+// Weak form (Hamilton, periodic): for every test function δp of the time elements,
+//   ∫₀^2π [ −δṗᵀ ṗ + δpᵀ (r(p, ṗ, p̈, ψ) − p̈) ] dψ = 0,
+// the modal mass I integrated by parts; r − p̈ (the remaining, pitch- and deflection-dependent
+// inertia, Coriolis, elastic and aerodynamic terms) is evaluated at Gauss points inside elements.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <string>
+#include <vector>
+
+#include "rotoropt/input/case_input.hpp"
+#include "rotoropt/response/modal_residual.hpp"
+
+namespace rotoropt::response {
+
+struct TimeMesh {
+  int elements = 6;
+  int order = 4;  // Lagrange polynomial order in each element (order + 1 nodes)
+  int gauss = 6;  // Gauss points per element
+  int nodes() const { return elements * order; }  // periodic: the last node is the first
+  double span() const;                            // 2π / elements
+  int node(int element, int local) const { return (element * order + local) % nodes(); }
+};
+
+// Lagrange shape functions on [0, 1] with equally spaced nodes, and d/dτ, d²/dτ².
+struct LagrangeAt {
+  Eigen::VectorXd H, dH, ddH;
+};
+LagrangeAt lagrange_at(int order, double tau);
+
+// Trim unknowns (radians): θ0, θ1c, θ1s, longitudinal shaft tilt α_s (forward positive), lateral
+// shaft tilt φ_s (thrust to starboard positive), inflow ratio λ (hub plane, down positive).
+struct TrimVariables {
+  double theta0 = 0.0, theta1c = 0.0, theta1s = 0.0, alpha_s = 0.0, phi_s = 0.0, lambda = 0.04;
+  Eigen::Matrix<double, kControls, 1> controls() const;
+};
+
+struct VehicleModel {
+  input::TrimType type = input::TrimType::propulsive;
+  double CW_over_sigma = 0.07;
+  double CT_over_sigma = 0.07;
+  double fuselage_drag = 0.01;  // f / π R²
+  double cg_below_hub = 0.2;
+  // Force (m0 Ω² R²) of a thrust coefficient: F = C / σ · γ N_b / (3 a).
+  double force_per_coefficient_over_sigma = 0.0;
+};
+
+VehicleModel make_vehicle_model(const input::CaseInput& c);
+TrimVariables initial_trim(const input::CaseInput& c);
+
+struct ResponseSettings {
+  TimeMesh time;
+  double tolerance = 1e-8;
+  int max_iterations = 50;
+};
+
+struct PeriodicResponse {
+  TimeMesh time;
+  Eigen::MatrixXd nodes;  // modes × time nodes
+  TrimVariables trim;
+  double CT_over_sigma = 0.0;
+  Vector6 hub_mean = Vector6::Zero();  // hub-fixed frame H, all blades
+  double beta1c = 0.0, beta1s = 0.0;   // first-harmonic tip flap / blade length
+  int iterations = 0;
+  double response_residual = 0.0;  // scaled max-norm of the time-element residual
+  double trim_residual = 0.0;      // max-norm of the trim equations (forces / weight)
+  std::vector<std::string> trim_unknowns;
+  Eigen::MatrixXd tangent;                  // coupled tangent K_t at the solution
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu;  // its factorization, for the sensitivity stage
+
+  // Modal state p, ṗ, p̈ at azimuth ψ (FET interpolation; p̈ is the element-wise second derivative).
+  void state_at(double psi, Eigen::VectorXd& p, Eigen::VectorXd& pd, Eigen::VectorXd& pdd) const;
+
+  // Harmonic content of the response: the L2 projection of the time-element solution onto a Fourier
+  // series up to `max_harmonic` = nodes / 2, columns [mean, cos1, sin1, ...]. Its derivatives are
+  // smooth, so loads that depend on accelerations (force summation) converge with few time elements.
+  Eigen::MatrixXd harmonics;
+  int max_harmonic = 0;
+  void harmonic_state_at(double psi, Eigen::VectorXd& p, Eigen::VectorXd& pd, Eigen::VectorXd& pdd) const;
+};
+
+ResponseSettings make_response_settings(const input::CaseInput& c);
+
+// Solve. Throws ConvergenceError naming the residual that failed and its value.
+PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleModel& vehicle,
+                                         const TrimVariables& initial, const ResponseSettings& settings);
+
+// The coupled residual and tangent at a given unknown vector (exposed for tests).
+struct CoupledSystem {
+  Eigen::VectorXd residual;
+  Eigen::MatrixXd jacobian;
+  Vector6 hub_mean;
+  double beta1c = 0.0, beta1s = 0.0;
+};
+CoupledSystem coupled_system(const BladeModel& model, const VehicleModel& vehicle, const TimeMesh& time,
+                             const Eigen::VectorXd& z, const TrimVariables& fixed, bool with_jacobian);
+std::vector<std::string> trim_unknown_names(input::TrimType type);
+
+}  // namespace rotoropt::response

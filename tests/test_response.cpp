@@ -1,0 +1,230 @@
+// Periodic response, trim and hub loads (issue 3) against closed forms, independent references,
+// equilibrium and finite differences.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "reference/rigid_flap.hpp"
+#include "rotoropt/core/errors.hpp"
+#include "rotoropt/hubloads/hub_loads.hpp"
+#include "rotoropt/input/case_input.hpp"
+#include "rotoropt/response/periodic_response.hpp"
+#include "rotoropt/section/design.hpp"
+#include "test_support.hpp"
+
+using namespace rotoropt;
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+struct Solved {
+  response::BladeModel model;
+  response::PeriodicResponse r;
+  hubloads::HubLoads hub;
+};
+
+response::BladeModel blade_model(const input::CaseInput& c) {
+  const auto mesh = structure::make_blade_mesh(c);
+  const auto sec =
+      section::element_sections<double>(section::make_section_model(c), section::initial_design(c));
+  const auto st = structure::analyze_structure(mesh, sec);
+  return response::make_blade_model(c, mesh, st, sec, c.analysis.modes);
+}
+
+Solved solve(const input::CaseInput& c) {
+  Solved s;
+  s.model = blade_model(c);
+  s.r = response::solve_periodic_response(s.model, response::make_vehicle_model(c), response::initial_trim(c),
+                                          response::make_response_settings(c));
+  s.hub = hubloads::hub_loads(s.model, s.r);
+  return s;
+}
+
+input::CaseInput shipped(const char* name) {
+  return input::read_case(test::source_path(std::string("cases/") + name));
+}
+
+// Articulated, very stiff blade with zero hinge offset: a rigid flapping blade (ν = 1).
+input::CaseInput rigid_blade(double mu) {
+  auto c = test::uniform_case(5, 1.0, 100.0, 100.0, 100.0, 1e4, 0.005, 0.01, 0.0);
+  c.rotor.root = input::RootType::articulated;
+  c.rotor.lag_spring = 50.0;  // a stiff lag hinge (ν_L ≈ 12): flapping alone, as in the reference
+  c.aero = input::AeroInput{};
+  c.aero->cd0 = 0.0;
+  c.flight = input::FlightInput{mu};
+  input::TrimInput t;
+  t.type = input::TrimType::prescribed;
+  t.theta0_deg = 8.0;
+  t.theta1c_deg = 0.0;
+  t.theta1s_deg = -4.0;
+  t.shaft_tilt_deg = 0.0;
+  t.inflow_ratio = 0.04;
+  c.trim = t;
+  return c;
+}
+
+}  // namespace
+
+// Rigid flapping, β'' + β = γ ∫ x ½ (θ u_T − u_P¾) Ū dx (Ū = u_T, or |u_T| with the "sign" reverse
+// flow), solved independently by shooting on the periodic-coefficient ODE
+// (tests/reference/rigid_flap.hpp): β0, β1c, β1s and C_T/σ within 3 %.
+TEST(Response, RigidBladeReproducesRigidFlappingSolution) {
+  for (auto [mu, model] :
+       {std::pair{0.0, input::ReverseFlowModel::linear}, std::pair{0.3, input::ReverseFlowModel::linear},
+        std::pair{0.3, input::ReverseFlowModel::sign}}) {
+    auto c = rigid_blade(mu);
+    c.aero->reverse_flow = model;
+    const Solved s = solve(c);
+    rotoropt_ref::AeroOptions opt;
+    opt.reverse_flow_abs = model == input::ReverseFlowModel::sign;
+    opt.chord = c.aero->chord;
+    const auto ref = rotoropt_ref::rigid_flap_periodic_numeric(5.5, 1.0, mu, 0.04, 8 * kDeg, 0.0, -4 * kDeg,
+                                                               0.07, c.aero->cl_alpha, 4000, opt);
+    const Eigen::MatrixXd tip = hubloads::tip_response(s.model, s.r, 3);
+    const double L = 1.0;
+    EXPECT_NEAR(tip(0, 0) / L / ref.beta0, 1.0, 0.03) << "beta0, mu " << mu;
+    EXPECT_NEAR(s.r.CT_over_sigma / ref.CT_over_sigma, 1.0, 0.03) << "CT/sigma, mu " << mu;
+    if (mu > 0) {
+      EXPECT_NEAR(tip(0, 1) / L / ref.beta1c, 1.0, 0.03) << "beta1c";
+      EXPECT_NEAR(tip(0, 2) / L / ref.beta1s, 1.0, 0.03) << "beta1s";
+    }
+    std::printf("mu %.1f: beta0 %.5f (ref %.5f) beta1c %.5f (%.5f) beta1s %.5f (%.5f) CT/s %.5f (%.5f)\n", mu,
+                tip(0, 0), ref.beta0, tip(0, 1), ref.beta1c, tip(0, 2), ref.beta1s, s.r.CT_over_sigma,
+                ref.CT_over_sigma);
+  }
+}
+
+// Propulsive trim: the mean hub loads balance weight and fuselage drag, and the moments about the
+// c.g. vanish, written here independently of the solver.
+TEST(Response, TrimmedShippedCasesBalanceTheVehicle) {
+  for (const char* name : {"generic.toml", "boxbeam.toml"}) {
+    const auto c = shipped(name);
+    const Solved s = solve(c);
+    const double a = c.aero->cl_alpha, gamma = c.aero->lock_number, sigma = c.aero->solidity,
+                 mu = c.flight->advance_ratio;
+    const double Fc = gamma * c.rotor.blades / (3 * a);  // force of C/σ = 1
+    const double W = c.trim->CW_over_sigma * Fc;
+    const double as = s.r.trim.alpha_s, ps = s.r.trim.phi_s, h = c.trim->cg_below_hub;
+    const auto& F = s.hub.mean;
+    // Thrust tilted forward by α_s and to starboard by φ_s: level-frame components.
+    const Eigen::Matrix3d Rx = Eigen::AngleAxisd(-ps, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    const Eigen::Matrix3d Ry = Eigen::AngleAxisd(-as, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    const Eigen::Vector3d Fl = Ry * Rx * F.head<3>();
+    const double drag = Fc / sigma * 0.5 * c.trim->fuselage_drag * std::pow(mu / std::cos(as), 2);
+    const double tol = 1e-6;
+    EXPECT_NEAR((Fl[0] + drag) / W, 0.0, tol) << name;
+    EXPECT_NEAR(Fl[1] / W, 0.0, tol) << name;
+    EXPECT_NEAR((Fl[2] - W) / W, 0.0, tol) << name;
+    EXPECT_NEAR((F[3] - h * F[1]) / W, 0.0, tol) << name;
+    EXPECT_NEAR((F[4] + h * F[0]) / W, 0.0, tol) << name;
+    const double lam = s.r.trim.lambda, CT = sigma * F[2] / Fc;
+    EXPECT_NEAR(lam, mu * std::tan(as) + CT / (2 * std::sqrt(mu * mu + lam * lam)), tol) << name;
+    EXPECT_GT(as, 0.0) << "the rotor must tilt forward to overcome the fuselage drag";
+    EXPECT_LT(F[5], 0.0) << "rotor torque on the hub opposes the counter-clockwise rotation";
+  }
+}
+
+// Summing N_b identical blades leaves only multiples of N_b/rev; the sampled explicit blade sum
+// and the exact quadrature of one blade's fixed-frame loads give the same 4/rev.
+TEST(HubLoads, OnlyMultiplesOfFourPerRevSurviveAndAgreeWithQuadrature) {
+  const auto c = shipped("boxbeam.toml");
+  const Solved s = solve(c);
+  const Eigen::MatrixXd H = hubloads::hub_load_history(s.model, s.r, 288);
+  for (int k = 0; k < 6; ++k) {
+    const Eigen::VectorXd hk = hubloads::harmonics(H.col(k), 12);
+    const double scale = std::hypot(hk[7], hk[8]);
+    for (int q = 1; q <= 12; ++q) {
+      const double amp = std::hypot(hk[2 * q - 1], hk[2 * q]);
+      if (q % 4 != 0) EXPECT_LT(amp, 1e-9 * (scale + 1e-3)) << "component " << k << " harmonic " << q;
+    }
+    EXPECT_NEAR(scale / s.hub.amplitude_Nb[k], 1.0, 0.01) << "component " << k;
+    EXPECT_NEAR(hk[0], s.hub.mean[k], 1e-4 * std::abs(s.hub.mean[2])) << "mean " << k;
+  }
+}
+
+// Discretization in time: 6 → 12 time elements change trim, tip response and every 4/rev hub load
+// by < 1 % (with the default quintic elements; docs/model.md for why not quartic).
+TEST(Response, ConvergedInTimeElements) {
+  const auto c = shipped("boxbeam.toml");
+  const Solved base = solve(c);
+  auto fine = c;
+  fine.analysis.time_elements = 12;
+  const Solved s = solve(fine);
+  EXPECT_NEAR(s.r.trim.theta0 / base.r.trim.theta0, 1.0, 0.01);
+  EXPECT_NEAR(s.r.trim.theta1s / base.r.trim.theta1s, 1.0, 0.01);
+  EXPECT_NEAR(s.r.trim.alpha_s / base.r.trim.alpha_s, 1.0, 0.01);
+  EXPECT_NEAR(s.hub.objective / base.hub.objective, 1.0, 0.01);
+  for (int k = 0; k < 6; ++k)
+    EXPECT_NEAR(s.hub.amplitude_Nb[k] / base.hub.amplitude_Nb[k], 1.0, 0.01) << "4/rev " << k;
+  const Eigen::MatrixXd t0 = hubloads::tip_response(base.model, base.r, 5),
+                        t1 = hubloads::tip_response(s.model, s.r, 5);
+  EXPECT_LT((t1 - t0).cwiseAbs().maxCoeff(), 0.01 * t0.cwiseAbs().maxCoeff());
+}
+
+// Modal truncation: 8 → 12 modes change the trim and the tip response by < 1 %; the 4/rev hub loads
+// converge more slowly with modes (measured up to 2.8 %, the third flap and lag modes' quasi-static
+// share of the 3-5/rev response), bounded here at 3.5 % so a regression shows.
+TEST(Response, ModalConvergence) {
+  const auto c = shipped("boxbeam.toml");
+  const Solved base = solve(c);
+  auto more = c;
+  more.analysis.modes = 12;
+  const Solved s = solve(more);
+  EXPECT_NEAR(s.r.trim.theta0 / base.r.trim.theta0, 1.0, 0.01);
+  EXPECT_NEAR(s.r.trim.theta1s / base.r.trim.theta1s, 1.0, 0.01);
+  EXPECT_NEAR(s.r.trim.alpha_s / base.r.trim.alpha_s, 1.0, 0.01);
+  EXPECT_NEAR(s.r.trim.lambda / base.r.trim.lambda, 1.0, 0.01);
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(s.hub.mean[k] / base.hub.mean[2], base.hub.mean[k] / base.hub.mean[2], 0.01);
+  const Eigen::MatrixXd t0 = hubloads::tip_response(base.model, base.r, 5),
+                        t1 = hubloads::tip_response(s.model, s.r, 5);
+  EXPECT_LT((t1.leftCols(3) - t0.leftCols(3)).cwiseAbs().maxCoeff(), 0.01 * t0.cwiseAbs().maxCoeff());
+  for (int k = 0; k < 6; ++k)
+    EXPECT_NEAR(s.hub.amplitude_Nb[k] / base.hub.amplitude_Nb[k], 1.0, 0.035) << "4/rev " << k;
+}
+
+// The coupled tangent K_t (response + trim) against central differences of the coupled residual.
+TEST(Response, CoupledTangentMatchesCentralDifferences) {
+  auto c = shipped("generic.toml");
+  c.analysis.modes = 5;
+  c.aero->inflow = input::InflowModel::drees;
+  const auto model = blade_model(c);
+  const auto vehicle = response::make_vehicle_model(c);
+  response::TimeMesh time;
+  time.elements = 2;
+  time.order = 3;
+  time.gauss = 5;
+  const int nx = model.basis.modes * time.nodes(), n = nx + 6;
+  Eigen::VectorXd z(n);
+  for (int i = 0; i < nx; ++i) z[i] = 1e-3 * std::sin(0.7 * i + 0.3);
+  z.tail(6) << 0.15, 0.02, -0.08, 0.09, 0.01, 0.04;
+  const auto trim0 = response::initial_trim(c);
+  const auto sys = response::coupled_system(model, vehicle, time, z, trim0, true);
+  for (int j = 0; j < n; ++j) {
+    const double h = 1e-6;
+    Eigen::VectorXd zp = z, zm = z;
+    zp[j] += h, zm[j] -= h;
+    const Eigen::VectorXd fd = (response::coupled_system(model, vehicle, time, zp, trim0, false).residual -
+                                response::coupled_system(model, vehicle, time, zm, trim0, false).residual) /
+                               (2 * h);
+    EXPECT_LT((sys.jacobian.col(j) - fd).cwiseAbs().maxCoeff(),
+              1e-6 * std::max(1.0, fd.cwiseAbs().maxCoeff()))
+        << "column " << j;
+  }
+}
+
+// A response that cannot converge in the allowed iterations says which residual failed.
+TEST(Response, NonConvergenceNamesTheResidual) {
+  auto c = shipped("generic.toml");
+  c.analysis.max_iterations = 1;
+  try {
+    solve(c);
+    FAIL() << "expected ConvergenceError";
+  } catch (const ConvergenceError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("did not converge"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("residual"), std::string::npos) << msg;
+  }
+}
