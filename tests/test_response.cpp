@@ -137,7 +137,9 @@ TEST(HubLoads, OnlyMultiplesOfFourPerRevSurviveAndAgreeWithQuadrature) {
     const double scale = std::hypot(hk[7], hk[8]);
     for (int q = 1; q <= 12; ++q) {
       const double amp = std::hypot(hk[2 * q - 1], hk[2 * q]);
-      if (q % 4 != 0) EXPECT_LT(amp, 1e-9 * (scale + 1e-3)) << "component " << k << " harmonic " << q;
+      if (q % 4 != 0) {
+        EXPECT_LT(amp, 1e-9 * (scale + 1e-3)) << "component " << k << " harmonic " << q;
+      }
     }
     EXPECT_NEAR(scale / s.hub.amplitude_Nb[k], 1.0, 0.01) << "component " << k;
     EXPECT_NEAR(hk[0], s.hub.mean[k], 1e-4 * std::abs(s.hub.mean[2])) << "mean " << k;
