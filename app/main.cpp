@@ -1,6 +1,6 @@
 // rotoropt: thin command-line front end to the library.
 //   rotoropt modes CASE.toml [--elements N] [--json PATH|-]
-//   rotoropt analyze CASE.toml [--elements N] [--json PATH|-]
+//   rotoropt analyze CASE.toml [--elements N] [--json PATH|-] [--no-stability]
 // Exit status: 0 success, 2 bad input, 3 analysis did not converge, 1 anything else.
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
@@ -39,6 +39,8 @@ int main(int argc, char** argv) {
   analyze->add_option("case", case_path, "case file (TOML)")->required();
   analyze->add_option("--elements", elements, "re-mesh with N equal elements");
   analyze->add_option("--json", json_path, "write JSON results to PATH, or '-' for standard output");
+  bool no_stability = false;
+  analyze->add_flag("--no-stability", no_stability, "skip the Floquet stability analysis");
 
   try {
     app.parse(argc, argv);
@@ -50,7 +52,8 @@ int main(int argc, char** argv) {
     if (modes->parsed())
       rotoropt::commands::emit(rotoropt::commands::modes(load(case_path, elements), count), json_path);
     if (analyze->parsed())
-      rotoropt::commands::emit(rotoropt::commands::analyze(load(case_path, elements)), json_path);
+      rotoropt::commands::emit(rotoropt::commands::analyze(load(case_path, elements), !no_stability),
+                               json_path);
     return 0;
   } catch (const rotoropt::InputError& e) {
     std::cerr << "error: " << e.what() << "\n";

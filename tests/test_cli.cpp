@@ -1,12 +1,14 @@
 // The command-line program: JSON keys other tools read, exit statuses, and no output on bad input.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 
 #include "test_support.hpp"
@@ -18,8 +20,18 @@ struct CliRun {
   std::string out;
 };
 
+// Per-test scratch folder and stderr file, so that tests running in parallel (ctest -j) do not
+// share files.
+std::filesystem::path scratch() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const auto dir = std::filesystem::temp_directory_path() /
+                   (std::string("rotoropt_cli_") + info->name() + "_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
 CliRun run(const std::string& args) {
-  const std::string cmd = std::string(ROTOROPT_CLI) + " " + args + " 2>/tmp/rotoropt_test_stderr";
+  const std::string cmd = std::string(ROTOROPT_CLI) + " " + args + " 2>" + (scratch() / "stderr").string();
   CliRun r{-1, {}};
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -32,7 +44,7 @@ CliRun run(const std::string& args) {
 }
 
 std::string stderr_text() {
-  std::ifstream in("/tmp/rotoropt_test_stderr");
+  std::ifstream in(scratch() / "stderr");
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
@@ -63,8 +75,7 @@ TEST(Cli, ElementsOptionRemeshes) {
 }
 
 TEST(Cli, BadInputExitsTwoWithOneLineAndWritesNothing) {
-  const auto dir = std::filesystem::temp_directory_path() / "rotoropt_cli_test";
-  std::filesystem::create_directories(dir);
+  const auto dir = scratch();
   const auto bad = dir / "bad.toml", out = dir / "out.json";
   std::filesystem::remove(out);
   {
@@ -103,8 +114,7 @@ TEST(Cli, AnalyzeJsonHasTheKeysOtherToolsRead) {
 }
 
 TEST(Cli, AnalyzeThatCannotConvergeExitsThreeAndWritesNothing) {
-  const auto dir = std::filesystem::temp_directory_path() / "rotoropt_cli_test";
-  std::filesystem::create_directories(dir);
+  const auto dir = scratch();
   const auto path = dir / "one_iteration.toml", out = dir / "analyze.json";
   std::filesystem::remove(out);
   {
@@ -120,4 +130,22 @@ TEST(Cli, AnalyzeThatCannotConvergeExitsThreeAndWritesNothing) {
   EXPECT_NE(err.find("residual"), std::string::npos) << err;
   EXPECT_EQ(err.find("nan"), std::string::npos) << err;
   EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+TEST(Cli, AnalyzeReportsStabilityUnlessSwitchedOff) {
+  const std::string path = rotoropt::test::source_path("cases/boxbeam.toml");
+  const CliRun r = run("analyze " + path + " --json -");
+  ASSERT_EQ(r.status, 0) << stderr_text();
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["stability"].size(), 6u);
+  std::set<std::string> labels;
+  for (const auto& s : j["stability"]) {
+    labels.insert(s["label"].get<std::string>());
+    const double a = s["real"], w = s["imag"], z = s["damping_ratio"];
+    EXPECT_NEAR(z, -a / std::hypot(a, w), 1e-12);
+  }
+  for (const char* l : {"1L", "1F", "1T", "2L", "2F", "2T"}) EXPECT_TRUE(labels.count(l)) << l;
+  const CliRun r2 = run("analyze " + path + " --no-stability --json -");
+  ASSERT_EQ(r2.status, 0) << stderr_text();
+  EXPECT_FALSE(nlohmann::json::parse(r2.out).contains("stability"));
 }

@@ -7,6 +7,7 @@
 #include "rotoropt/hubloads/hub_loads.hpp"
 #include "rotoropt/response/periodic_response.hpp"
 #include "rotoropt/section/design.hpp"
+#include "rotoropt/stability/floquet.hpp"
 #include "rotoropt/structure/modes.hpp"
 
 namespace rotoropt::commands {
@@ -37,7 +38,7 @@ const char* trim_name(input::TrimType t) {
 }
 }  // namespace
 
-Report analyze(const input::CaseInput& c) {
+Report analyze(const input::CaseInput& c, bool with_stability) {
   const auto mesh = structure::make_blade_mesh(c);
   const auto model_sec = section::make_section_model(c);
   const auto sec = section::element_sections<double>(model_sec, section::initial_design(c));
@@ -78,6 +79,23 @@ Report analyze(const input::CaseInput& c) {
   j["objective"] = h.objective;
   j["tip_response"] = {{"w", row(tip, 0)}, {"v", row(tip, 1)}, {"phi", row(tip, 2)}};
   j["frequencies"] = frequencies_json_of(c, 12);
+  std::string stab_table;
+  if (with_stability) {
+    const stability::PerturbationModel pm(blade, mesh, st.modes, r, c.analysis.stability_modes);
+    const auto f = stability::floquet_stability(pm, {c.analysis.stability_modes, c.analysis.floquet_steps});
+    nlohmann::ordered_json list = nlohmann::ordered_json::array();
+    stab_table = fmt::format("  Floquet stability ({} modes, {} Magnus steps)\n", f.labels.size(), f.steps);
+    stab_table += "    mode      alpha/rev     omega/rev   damping ratio\n";
+    for (const auto& root : f.roots) {
+      list.push_back({{"label", root.label},
+                      {"real", root.real},
+                      {"imag", root.imag},
+                      {"damping_ratio", root.damping_ratio}});
+      stab_table += fmt::format("    {:<5} {:>12.5f} {:>13.4f} {:>15.5f}\n", root.label, root.real, root.imag,
+                                root.damping_ratio);
+    }
+    j["stability"] = list;
+  }
 
   std::string t = fmt::format("trimmed periodic response: {} ({} trim, mu = {:.3f}, {} inflow)\n", c.path,
                               trim_name(vehicle.type), c.flight->advance_ratio,
@@ -99,6 +117,7 @@ Report analyze(const input::CaseInput& c) {
   t += line("mean", h.mean, 1.0);
   t += line(fmt::format("{}/rev amplitude (x1e-3)", blade.blades).c_str(), h.amplitude_Nb, 1e3);
   t += fmt::format("  objective J = |F4p| + |M4p| = {:.6e} (Eq. 22)\n", h.objective);
+  t += stab_table;
   rep.table = t;
   return rep;
 }

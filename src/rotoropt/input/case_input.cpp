@@ -599,13 +599,14 @@ TrimInput read_trim(const TableView& t) {
 }
 
 AnalysisInput read_analysis(const TableView& t) {
-  check_unknown_keys(t, {"modes", "time_elements", "time_order", "stability_modes", "structural_damping",
-                         "tolerance", "max_iterations"});
+  check_unknown_keys(t, {"modes", "time_elements", "time_order", "stability_modes", "floquet_steps",
+                         "structural_damping", "tolerance", "max_iterations"});
   AnalysisInput a;
   constexpr IntKey<AnalysisInput> kInts[] = {
       {"modes", {1, 40}, &AnalysisInput::modes},
       {"time_elements", {1, 100}, &AnalysisInput::time_elements},
       {"time_order", {1, 8}, &AnalysisInput::time_order},
+      {"floquet_steps", {4, 4096}, &AnalysisInput::floquet_steps},
       {"stability_modes", {1, 40}, &AnalysisInput::stability_modes},
       {"max_iterations", {1, INT_MAX}, &AnalysisInput::max_iterations}};
   constexpr RealKey<AnalysisInput> kReals[] = {

@@ -1,0 +1,141 @@
+#include "rotoropt/stability/floquet.hpp"
+
+#include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "rotoropt/core/assignment.hpp"
+
+namespace rotoropt::stability {
+
+namespace {
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+}
+
+const StabilityRoot* FloquetResult::find(const std::string& label) const {
+  for (const auto& r : roots)
+    if (r.label == label) return &r;
+  return nullptr;
+}
+
+PerturbationModel::PerturbationModel(const response::BladeModel& response_model,
+                                     const structure::BladeMesh& mesh, const structure::RotatingModes& modes,
+                                     const response::PeriodicResponse& response, int stability_modes)
+    : model_(response_model), response_(&response) {
+  using structure::Motion;
+  const std::vector<int> wanted =
+      response::select_modes(modes, stability_modes, {Motion::lag, Motion::flap, Motion::torsion});
+  std::vector<int> all = response_model.basis.index;
+  response_modes_ = static_cast<int>(all.size());
+  for (int k : wanted)
+    if (std::find(all.begin(), all.end(), k) == all.end()) all.push_back(k);
+  if (static_cast<int>(all.size()) != response_modes_)
+    model_.basis = response::make_modal_basis(mesh, modes, all);
+  for (int k : wanted) {
+    rows_.push_back(static_cast<int>(std::find(all.begin(), all.end(), k) - all.begin()));
+    labels_.push_back(modes.info[k].label);
+  }
+  omega_.resize(rows_.size());
+  for (std::size_t i = 0; i < rows_.size(); ++i)
+    omega_[i] = std::sqrt(std::max(modes.omega2[wanted[i]], 0.0));
+}
+
+PerturbationMatrices PerturbationModel::at(double psi) const {
+  Eigen::VectorXd p, pd, pdd;
+  response_->harmonic_state_at(psi, p, pd, pdd);
+  const int m = model_.basis.modes;
+  Eigen::VectorXd P = Eigen::VectorXd::Zero(m), Pd = P, Pdd = P;
+  P.head(response_modes_) = p, Pd.head(response_modes_) = pd, Pdd.head(response_modes_) = pdd;
+  const auto ev = response::evaluate_blade(model_, P, Pd, Pdd, response_->trim.controls(), psi, true);
+  const int n = size();
+  PerturbationMatrices out{Eigen::MatrixXd(n, n), Eigen::MatrixXd(n, n), Eigen::MatrixXd(n, n)};
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      out.M(i, j) = ev.jac->r_a(rows_[i], rows_[j]);
+      out.C(i, j) = ev.jac->r_v(rows_[i], rows_[j]);
+      out.K(i, j) = ev.jac->r_p(rows_[i], rows_[j]);
+    }
+  return out;
+}
+
+Eigen::MatrixXd PerturbationModel::state_matrix(double psi) const {
+  const PerturbationMatrices pm = at(psi);
+  const int n = size();
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(pm.M);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+  A.topRightCorner(n, n).setIdentity();
+  A.bottomLeftCorner(n, n) = -lu.solve(pm.K);
+  A.bottomRightCorner(n, n) = -lu.solve(pm.C);
+  return A;
+}
+
+Eigen::MatrixXd transition_matrix(const PerturbationModel& pm, int steps) {
+  const int n2 = 2 * pm.size();
+  const double h = kTwoPi / steps;
+  const double c1 = 0.5 - std::sqrt(3.0) / 6.0, c2 = 0.5 + std::sqrt(3.0) / 6.0;
+  Eigen::MatrixXd Phi = Eigen::MatrixXd::Identity(n2, n2);
+  for (int k = 0; k < steps; ++k) {
+    const Eigen::MatrixXd A1 = pm.state_matrix((k + c1) * h), A2 = pm.state_matrix((k + c2) * h);
+    const Eigen::MatrixXd Omega = 0.5 * h * (A1 + A2) + (std::sqrt(3.0) / 12.0) * h * h * (A2 * A1 - A1 * A2);
+    Phi = Eigen::MatrixXd(Omega.exp()) * Phi;
+  }
+  return Phi;
+}
+
+FloquetResult floquet_stability(const PerturbationModel& pm, const StabilitySettings& settings) {
+  FloquetResult out;
+  const int n = pm.size();
+  out.labels = pm.labels();
+  out.omega = pm.omega();
+  out.steps = settings.steps;
+  out.transition = transition_matrix(pm, settings.steps);
+  Eigen::EigenSolver<Eigen::MatrixXd> es(out.transition);
+  out.multipliers = es.eigenvalues();
+  out.right = es.eigenvectors();
+  out.left = out.right.inverse().transpose();  // rows of X⁻¹: y_kᵀ x_j = δ_kj
+
+  // Candidate roots: one of each complex-conjugate pair (Im λ > 0) and every real multiplier.
+  std::vector<int> cand;
+  for (int k = 0; k < 2 * n; ++k)
+    if (out.multipliers[k].imag() >= -1e-12 * std::abs(out.multipliers[k])) cand.push_back(k);
+  // Modal share of each candidate's eigenvector: ω_j² |δp_j|² + |δṗ_j|², normalised.
+  Eigen::MatrixXd share(n, cand.size());
+  for (std::size_t c = 0; c < cand.size(); ++c) {
+    const Eigen::VectorXcd x = out.right.col(cand[c]);
+    double total = 0.0;
+    for (int j = 0; j < n; ++j) {
+      const double w2 = std::max(out.omega[j] * out.omega[j], 1e-2);
+      share(j, c) = w2 * std::norm(x[j]) + std::norm(x[n + j]);
+      total += share(j, c);
+    }
+    share.col(c) /= total;
+  }
+  Eigen::MatrixXd cost = -share;
+  for (std::size_t c = 0; c < cand.size(); ++c)  // tie-break toward the less damped root
+    cost.col(c).array() -= 1e-9 * std::log(std::abs(out.multipliers[cand[c]]));
+  const std::vector<int> match = solve_assignment(cost);
+  for (int j = 0; j < n; ++j) {
+    StabilityRoot r;
+    r.label = out.labels[j];
+    r.eigen_index = cand[match[j]];
+    r.multiplier = out.multipliers[r.eigen_index];
+    r.real = std::log(std::abs(r.multiplier)) / kTwoPi;
+    // ω = ±|arg λ| / 2π + n, the candidate nearest the mode's rotating frequency.
+    const double theta = std::abs(std::arg(r.multiplier)) / kTwoPi;
+    double best = 1e300;
+    for (double sign : {1.0, -1.0})
+      for (int k = -1; k <= static_cast<int>(out.omega[j]) + 2; ++k) {
+        const double w = sign * theta + k;
+        if (w >= 0 && std::abs(w - out.omega[j]) < std::abs(best - out.omega[j])) best = w;
+      }
+    r.imag = best;
+    r.damping_ratio = -r.real / std::hypot(r.real, r.imag);
+    out.roots.push_back(r);
+  }
+  return out;
+}
+
+}  // namespace rotoropt::stability

@@ -1,0 +1,81 @@
+// Stability stage (MODEL.md §7): Floquet analysis of the blade perturbation equations linearized
+// about the trimmed periodic response, controls and inflow frozen.
+//
+//   M(ψ) δp̈ + C(ψ) δṗ + K(ψ) δp = 0,  M = ∂r/∂p̈, C = ∂r/∂ṗ, K = ∂r/∂p   (the exact tangent of the
+// response's modal residual, restricted to the stability modes: 2L, 2F, 2T by default). In state
+// form x = (δp, δṗ), x' = A(ψ) x. The transition matrix Φ(2π, 0) is integrated by the fourth-order
+// Magnus method with two Gauss points per step,
+//   Ω = h/2 (A₁ + A₂) + (√3/12) h² (A₂ A₁ − A₁ A₂),  Φ ← exp(Ω) Φ,
+// which is exact for constant A and whose error comes only from the variation of A over a step.
+// Characteristic exponents s = ln λ / T, α = ln|λ| / T (Eq. 2), T = 2π; the frequency is
+// arg λ / T + n with the integer n that puts it nearest the rotating frequency of the mode the root
+// continues. Left eigenvectors are normalised so that yᵀ x = 1 (for Eq. 10).
+#pragma once
+
+#include <Eigen/Core>
+#include <complex>
+#include <string>
+#include <vector>
+
+#include "rotoropt/response/modal_residual.hpp"
+#include "rotoropt/response/periodic_response.hpp"
+#include "rotoropt/structure/blade_structure.hpp"
+#include "rotoropt/structure/modes.hpp"
+
+namespace rotoropt::stability {
+
+struct StabilitySettings {
+  int modes = 6;   // stability modes, lag, flap and torsion families in turn
+  int steps = 64;  // Magnus steps over one revolution
+};
+
+struct StabilityRoot {
+  std::string label;                // the mode the root continues: 1L, 1F, 1T, ...
+  double real = 0.0;                // α = ln|λ| / 2π, per rev (negative: damped)
+  double imag = 0.0;                // ω, per rev, ambiguity resolved
+  double damping_ratio = 0.0;       // ζ = −α / √(α² + ω²)
+  std::complex<double> multiplier;  // λ, eigenvalue of Φ(2π, 0)
+  int eigen_index = -1;             // column in `right` / `left`
+};
+
+struct FloquetResult {
+  std::vector<std::string> labels;  // stability modes, in order of the perturbation coordinates
+  Eigen::VectorXd omega;            // their rotating frequencies, per rev
+  Eigen::MatrixXd transition;       // Φ(2π, 0), 2n × 2n
+  Eigen::VectorXcd multipliers;
+  Eigen::MatrixXcd right, left;      // columns x_k, y_k with y_kᵀ x_k = 1
+  std::vector<StabilityRoot> roots;  // one per stability mode, in label order of `labels`
+  int steps = 0;
+  const StabilityRoot* find(const std::string& label) const;
+};
+
+// The periodic coefficient matrices at azimuth ψ (for the sensitivity stage and for tests).
+struct PerturbationMatrices {
+  Eigen::MatrixXd M, C, K;
+};
+
+class PerturbationModel {
+ public:
+  PerturbationModel(const response::BladeModel& response_model, const structure::BladeMesh& mesh,
+                    const structure::RotatingModes& modes, const response::PeriodicResponse& response,
+                    int stability_modes);
+  PerturbationMatrices at(double psi) const;
+  Eigen::MatrixXd state_matrix(double psi) const;  // A(ψ)
+  const std::vector<std::string>& labels() const { return labels_; }
+  const Eigen::VectorXd& omega() const { return omega_; }
+  int size() const { return static_cast<int>(labels_.size()); }
+
+ private:
+  response::BladeModel model_;  // basis: response modes, then any extra stability modes
+  const response::PeriodicResponse* response_;
+  std::vector<int> rows_;  // stability modes within model_'s basis
+  int response_modes_ = 0;
+  std::vector<std::string> labels_;
+  Eigen::VectorXd omega_;
+};
+
+Eigen::MatrixXd transition_matrix(const PerturbationModel& pm, int steps);
+
+FloquetResult floquet_stability(const PerturbationModel& pm, const StabilitySettings& settings);
+
+}  // namespace rotoropt::stability
