@@ -3,6 +3,7 @@
 
 #include "rotoropt/hubloads/hub_loads.hpp"
 #include "rotoropt/input/case_input.hpp"
+#include "rotoropt/pipeline/analysis.hpp"
 #include "rotoropt/response/periodic_response.hpp"
 #include "rotoropt/section/design.hpp"
 
@@ -11,16 +12,8 @@ using namespace rotoropt;
 static void BM_TrimmedAnalysis(benchmark::State& state, const char* file) {
   const auto c = input::read_case(std::string(ROTOROPT_SOURCE_DIR "/cases/") + file);
   for (auto _ : state) {
-    const auto mesh = structure::make_blade_mesh(c);
-    const auto sec =
-        section::element_sections<double>(section::make_section_model(c), section::initial_design(c));
-    const auto st = structure::analyze_structure(mesh, sec);
-    const auto model = response::make_blade_model(c, mesh, st, sec, c.analysis.modes);
-    const auto r =
-        response::solve_periodic_response(model, response::make_vehicle_model(c), response::initial_trim(c),
-                                          response::make_response_settings(c));
-    const auto h = hubloads::hub_loads(model, r);
-    benchmark::DoNotOptimize(h.objective);
+    const pipeline::Analysis a = pipeline::run(c, {true, false});
+    benchmark::DoNotOptimize(a.hub->objective);
   }
 }
 BENCHMARK_CAPTURE(BM_TrimmedAnalysis, generic, "generic.toml")->Unit(benchmark::kMillisecond);

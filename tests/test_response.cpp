@@ -9,6 +9,7 @@
 #include "rotoropt/core/errors.hpp"
 #include "rotoropt/hubloads/hub_loads.hpp"
 #include "rotoropt/input/case_input.hpp"
+#include "rotoropt/pipeline/analysis.hpp"
 #include "rotoropt/response/periodic_response.hpp"
 #include "rotoropt/section/design.hpp"
 #include "test_support.hpp"
@@ -26,20 +27,13 @@ struct Solved {
 };
 
 response::BladeModel blade_model(const input::CaseInput& c) {
-  const auto mesh = structure::make_blade_mesh(c);
-  const auto sec =
-      section::element_sections<double>(section::make_section_model(c), section::initial_design(c));
-  const auto st = structure::analyze_structure(mesh, sec);
-  return response::make_blade_model(c, mesh, st, sec, c.analysis.modes);
+  const pipeline::Analysis a = pipeline::run(c, {false, false});
+  return response::make_blade_model(c, a.mesh, a.structure, a.sections, c.analysis.modes);
 }
 
 Solved solve(const input::CaseInput& c) {
-  Solved s;
-  s.model = blade_model(c);
-  s.r = response::solve_periodic_response(s.model, response::make_vehicle_model(c), response::initial_trim(c),
-                                          response::make_response_settings(c));
-  s.hub = hubloads::hub_loads(s.model, s.r);
-  return s;
+  pipeline::Analysis a = pipeline::run(c, {true, false});
+  return {std::move(*a.blade), std::move(*a.response), *a.hub};
 }
 
 input::CaseInput shipped(const char* name) {

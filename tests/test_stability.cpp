@@ -8,6 +8,7 @@
 
 #include "reference/rigid_flap.hpp"
 #include "rotoropt/input/case_input.hpp"
+#include "rotoropt/pipeline/analysis.hpp"
 #include "rotoropt/response/periodic_response.hpp"
 #include "rotoropt/section/design.hpp"
 #include "rotoropt/stability/floquet.hpp"
@@ -19,27 +20,12 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-struct Analysis {
-  structure::BladeMesh mesh;
-  structure::StructureResult st;
-  response::BladeModel model;
-  response::PeriodicResponse r;
-};
-
-Analysis analyze(const input::CaseInput& c) {
-  Analysis a;
-  a.mesh = structure::make_blade_mesh(c);
-  const auto sec =
-      section::element_sections<double>(section::make_section_model(c), section::initial_design(c));
-  a.st = structure::analyze_structure(a.mesh, sec);
-  a.model = response::make_blade_model(c, a.mesh, a.st, sec, c.analysis.modes);
-  a.r = response::solve_periodic_response(a.model, response::make_vehicle_model(c), response::initial_trim(c),
-                                          response::make_response_settings(c));
-  return a;
+pipeline::Analysis analyze(const input::CaseInput& c) {
+  return pipeline::run(c, {true, false});
 }
 
-stability::FloquetResult floquet(const Analysis& a, int steps = 64, int modes = 6) {
-  const stability::PerturbationModel pm(a.model, a.mesh, a.st.modes, a.r, modes);
+stability::FloquetResult floquet(const pipeline::Analysis& a, int steps = 64, int modes = 6) {
+  const stability::PerturbationModel pm(*a.blade, a.mesh, a.structure.modes, *a.response, modes);
   return stability::floquet_stability(pm, {modes, steps});
 }
 
@@ -69,7 +55,7 @@ input::CaseInput rigid_blade(double nu, double mu, double theta0_deg, double the
 TEST(Floquet, HoverRigidFlapRootsMatchClosedForm) {
   const double gamma = 5.5;
   for (double nu : {1.0, 1.1}) {
-    const Analysis a = analyze(rigid_blade(nu, 0.0, 0.0, 0.0, 0.0));
+    const pipeline::Analysis a = analyze(rigid_blade(nu, 0.0, 0.0, 0.0, 0.0));
     const auto f = floquet(a);
     const auto* root = f.find("1F");
     ASSERT_NE(root, nullptr);
@@ -84,7 +70,7 @@ TEST(Floquet, HoverRigidFlapRootsMatchClosedForm) {
 // defined modulo 1/rev, so compare the fractional parts.
 TEST(Floquet, ForwardFlightRigidFlapMatchesReferenceIntegration) {
   for (double nu : {1.0, 1.1}) {
-    const Analysis a = analyze(rigid_blade(nu, 0.3, 8.0, -4.0, 0.04));
+    const pipeline::Analysis a = analyze(rigid_blade(nu, 0.3, 8.0, -4.0, 0.04));
     const auto f = floquet(a);
     const auto* root = f.find("1F");
     ASSERT_NE(root, nullptr);
@@ -99,7 +85,7 @@ TEST(Floquet, ForwardFlightRigidFlapMatchesReferenceIntegration) {
 // Accuracy control: doubling the Magnus steps moves every α_k by less than 1e-6; the eigenvectors
 // satisfy Φ x = λ x and y_kᵀ x_j = δ_kj (Eq. 10's normalisation).
 TEST(Floquet, TransitionMatrixConvergedAndEigenvectorsNormalised) {
-  const Analysis a = analyze(input::read_case(test::source_path("cases/boxbeam.toml")));
+  const pipeline::Analysis a = analyze(input::read_case(test::source_path("cases/boxbeam.toml")));
   const auto f1 = floquet(a, 64), f2 = floquet(a, 128);
   ASSERT_EQ(f1.roots.size(), 6u);
   for (std::size_t k = 0; k < f1.roots.size(); ++k) {
@@ -121,7 +107,7 @@ TEST(Floquet, TransitionMatrixConvergedAndEigenvectorsNormalised) {
 // Box-beam baseline of the same order as the paper (Table 3, iteration 0: −0.0221, −0.3274, −0.1882);
 // μ and the inflow model are not given by the paper, so this bounds the order, not the digits.
 TEST(Floquet, BoxBeamBaselineRootsOfThePapersOrder) {
-  const Analysis a = analyze(input::read_case(test::source_path("cases/boxbeam.toml")));
+  const pipeline::Analysis a = analyze(input::read_case(test::source_path("cases/boxbeam.toml")));
   const auto f = floquet(a);
   const std::pair<const char*, double> paper[] = {{"1L", -0.0221}, {"1F", -0.3274}, {"1T", -0.1882}};
   for (auto [label, alpha] : paper) {
@@ -138,7 +124,7 @@ TEST(Floquet, StructuralDampingAddsToTheLagRoot) {
   auto c = input::read_case(test::source_path("cases/boxbeam.toml"));
   const auto f0 = floquet(analyze(c));
   c.analysis.structural_damping = 0.01;
-  const Analysis a = analyze(c);
+  const pipeline::Analysis a = analyze(c);
   const auto f1 = floquet(a);
   const double w = f0.find("1L")->imag;
   EXPECT_NEAR((f1.find("1L")->real - f0.find("1L")->real) / (-0.01 * w), 1.0, 0.1);

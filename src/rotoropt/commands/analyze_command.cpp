@@ -5,10 +5,7 @@
 
 #include "rotoropt/commands/commands.hpp"
 #include "rotoropt/hubloads/hub_loads.hpp"
-#include "rotoropt/response/periodic_response.hpp"
-#include "rotoropt/section/design.hpp"
-#include "rotoropt/stability/floquet.hpp"
-#include "rotoropt/structure/modes.hpp"
+#include "rotoropt/pipeline/analysis.hpp"
 
 namespace rotoropt::commands {
 
@@ -39,15 +36,12 @@ const char* trim_name(input::TrimType t) {
 }  // namespace
 
 Report analyze(const input::CaseInput& c, bool with_stability) {
-  const auto mesh = structure::make_blade_mesh(c);
-  const auto model_sec = section::make_section_model(c);
-  const auto sec = section::element_sections<double>(model_sec, section::initial_design(c));
-  const auto st = structure::analyze_structure(mesh, sec);
-  const auto blade = response::make_blade_model(c, mesh, st, sec, c.analysis.modes);
+  const pipeline::Analysis a = pipeline::run(c, {true, with_stability});
+  const response::BladeModel& blade = *a.blade;
+  const response::PeriodicResponse& r = *a.response;
+  const hubloads::HubLoads& h = *a.hub;
   const auto vehicle = response::make_vehicle_model(c);
   const auto settings = response::make_response_settings(c);
-  const auto r = response::solve_periodic_response(blade, vehicle, response::initial_trim(c), settings);
-  const auto h = hubloads::hub_loads(blade, r);
   const Eigen::MatrixXd tip = hubloads::tip_response(blade, r, 5);
 
   Report rep;
@@ -80,9 +74,8 @@ Report analyze(const input::CaseInput& c, bool with_stability) {
   j["tip_response"] = {{"w", row(tip, 0)}, {"v", row(tip, 1)}, {"phi", row(tip, 2)}};
   j["frequencies"] = frequencies_json_of(c, 12);
   std::string stab_table;
-  if (with_stability) {
-    const stability::PerturbationModel pm(blade, mesh, st.modes, r, c.analysis.stability_modes);
-    const auto f = stability::floquet_stability(pm, {c.analysis.stability_modes, c.analysis.floquet_steps});
+  if (a.stability) {
+    const stability::FloquetResult& f = *a.stability;
     nlohmann::ordered_json list = nlohmann::ordered_json::array();
     stab_table = fmt::format("  Floquet stability ({} modes, {} Magnus steps)\n", f.labels.size(), f.steps);
     stab_table += "    mode      alpha/rev     omega/rev   damping ratio\n";

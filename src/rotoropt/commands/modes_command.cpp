@@ -5,6 +5,7 @@
 
 #include "rotoropt/commands/commands.hpp"
 #include "rotoropt/core/output.hpp"
+#include "rotoropt/pipeline/analysis.hpp"
 #include "rotoropt/section/design.hpp"
 #include "rotoropt/structure/modes.hpp"
 
@@ -35,19 +36,15 @@ nlohmann::ordered_json frequencies_json_of(const input::CaseInput& c, int count)
 }
 
 Report modes(const input::CaseInput& c, int count) {
-  const auto mesh = structure::make_blade_mesh(c);
-  const auto model = section::make_section_model(c);
-  const auto sec = section::element_sections<double>(model, section::initial_design(c));
-  const auto result = structure::analyze_structure(mesh, sec);
-  const double Ib = structure::autorotation_inertia<double>(
-      mesh, section::element_sections<double>(model, section::baseline_design(c)));
+  const pipeline::Analysis a = pipeline::run(c, {false, false});
+  const structure::StructureResult& result = a.structure;
   Report r;
   count = std::max(count, 10);
   r.json = {{"case", c.path},
             {"elements", c.blade.elements},
             {"frequencies", frequencies_json(result.modes, count)},
             {"autorotation_inertia", result.autorotation_inertia},
-            {"autorotation_inertia_ratio", result.autorotation_inertia / Ib}};
+            {"autorotation_inertia_ratio", a.autorotation_ratio}};
   std::string t =
       fmt::format("rotating natural frequencies: {} ({} elements, modes about the undeformed blade)\n",
                   c.path, c.blade.elements);
@@ -60,7 +57,7 @@ Report modes(const input::CaseInput& c, int count) {
                      e["flap"].get<double>(), e["torsion"].get<double>(), e["axial"].get<double>());
   }
   t += fmt::format("autorotational inertia I = {:.5f} m0 R^3, I/I_b = {:.4f} (Eq. 6)\n",
-                   result.autorotation_inertia, result.autorotation_inertia / Ib);
+                   result.autorotation_inertia, a.autorotation_ratio);
   r.table = t;
   return r;
 }

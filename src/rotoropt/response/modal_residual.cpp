@@ -206,20 +206,19 @@ BladeEvaluation evaluate_blade(const BladeModel& model, const Eigen::VectorXd& p
     val[kSlots] = o.axial_load.a, Jl.row(kSlots) = o.axial_load.v.transpose();
     for (int k = 0; k < 6; ++k)
       val[kSlots + 1 + k] = o.root[k].a, Jl.row(kSlots + 1 + k) = o.root[k].v.transpose();
-    // Chain to (p, ṗ, p̈): D maps modal states to the local inputs.
-    Eigen::MatrixXd D = Eigen::MatrixXd::Zero(kLocal, 3 * m);
-    D.block(0, 0, kSlots, m) = B;
-    for (int k = 0; k < 6; ++k) {
-      D.block(kSlots + k, m, 1, m) = B.row(kRateSlot[k]);
-      D.block(kSlots + 6 + k, 2 * m, 1, m) = B.row(kRateSlot[k]);
-    }
-    D.block(22, 0, 1, m) = -Gp.transpose();
-    D.block(23, 0, 1, m) = -Gpd.transpose();
-    D.block(23, m, 1, m) = -Gp.transpose();
-    D.block(24, 0, 1, m) = -Gpdd.transpose();
-    D.block(24, m, 1, m) = -2.0 * Gpd.transpose();
-    D.block(24, 2 * m, 1, m) = -Gp.transpose();
-    const Eigen::MatrixXd Jm = Jl.leftCols(kLocal) * D;  // kOut × 3m
+    // Chain to (p, ṗ, p̈) through the local inputs' dependence on the modal states: s = B p,
+    // rates and accelerations through the rows of B, u_f = −½ pᵀGp, u̇_f = −pᵀGṗ,
+    // ü_f = −(ṗᵀGṗ + pᵀGp̈). Done block by block (the map is sparse).
+    Eigen::Matrix<double, 6, Eigen::Dynamic> Brate(6, m);
+    for (int k = 0; k < 6; ++k) Brate.row(k) = B.row(kRateSlot[k]);
+    const auto c_uf = Jl.col(22), c_uft = Jl.col(23), c_uftt = Jl.col(24);
+    Eigen::MatrixXd Jm(kOut, 3 * m);
+    Jm.leftCols(m).noalias() = Jl.leftCols(kSlots) * B;
+    Jm.leftCols(m).noalias() -= c_uf * Gp.transpose() + c_uft * Gpd.transpose() + c_uftt * Gpdd.transpose();
+    Jm.middleCols(m, m).noalias() = Jl.middleCols(kSlots, 6) * Brate;
+    Jm.middleCols(m, m).noalias() -= c_uft * Gp.transpose() + 2.0 * c_uftt * Gpd.transpose();
+    Jm.rightCols(m).noalias() = Jl.middleCols(kSlots + 6, 6) * Brate;
+    Jm.rightCols(m).noalias() -= c_uftt * Gp.transpose();
     const Eigen::MatrixXd Jc = Jl.rightCols(kControls);
     const Eigen::Matrix<double, kSlots, 1> g = val.head(kSlots);
     const double Nx = val[kSlots];
