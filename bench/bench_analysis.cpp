@@ -9,15 +9,19 @@
 
 using namespace rotoropt;
 
-static void BM_TrimmedAnalysis(benchmark::State& state, const char* file) {
+static void BM_TrimmedAnalysis(benchmark::State& state, const char* file, bool keep_tangent) {
   const auto c = input::read_case(std::string(ROTOROPT_SOURCE_DIR "/cases/") + file);
   for (auto _ : state) {
-    const pipeline::Analysis a = pipeline::run(c, {true, false});
+    const pipeline::Analysis a = pipeline::run(c, {true, false, keep_tangent});
     benchmark::DoNotOptimize(a.hub->objective);
   }
 }
-BENCHMARK_CAPTURE(BM_TrimmedAnalysis, generic, "generic.toml")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_TrimmedAnalysis, boxbeam, "boxbeam.toml")->Unit(benchmark::kMillisecond);
+// As `rotoropt analyze` runs it (no tangent kept), and with the exact tangent at the solution kept
+// and factorized for the sensitivity stage.
+BENCHMARK_CAPTURE(BM_TrimmedAnalysis, generic, "generic.toml", false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrimmedAnalysis, boxbeam, "boxbeam.toml", false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrimmedAnalysis, boxbeam_with_tangent, "boxbeam.toml", true)
+    ->Unit(benchmark::kMillisecond);
 
 // One evaluation of the coupled residual with its tangent (the Newton step's cost driver).
 static void BM_CoupledTangent(benchmark::State& state) {

@@ -5,3 +5,4 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh
 ./build/rotoropt modes cases/generic.toml
+./build/rotoropt analyze cases/generic.toml

@@ -37,12 +37,20 @@ input::CaseInput with_flight(input::CaseInput c) {
 
 // In vacuum, at zero pitch and zero deflection, the linearized modal equations are the rotating
 // free-vibration problem of Eq. (5): ∂r/∂p = diag(ω²), ∂r/∂p̈ = I (independent derivations:
-// energy-based element matrices versus virtual work of the exact kinematics).
+// energy-based element matrices versus virtual work of the exact kinematics), with pretwist or
+// with precone (not both: the element's tension omits an O(β_p e_g θ) term).
 TEST(ModalResidual, LinearizationInVacuumIsTheRotatingModes) {
-  for (auto c : {test::generic_case(5), test::boxbeam_case(5)}) {
+  struct Variant {
+    input::CaseInput c;
+    double twist_deg, precone_deg;
+  };
+  for (auto [c, twist, precone] :
+       {Variant{test::generic_case(5), -8.0, 0.0}, Variant{test::boxbeam_case(5), -8.0, 0.0},
+        Variant{test::generic_case(5), 0.0, 4.0}, Variant{test::boxbeam_case(5), 0.0, 6.0}}) {
     c = with_flight(c);
     c.blade.properties.eg.values = {0.003};
-    c.blade.properties.twist_deg.values = {-8.0};
+    c.blade.properties.twist_deg.values = {twist};
+    c.rotor.precone_deg = precone;
     c.rotor.hub_offset = 0.05;
     auto s = setup(c, 8);
     s.model.aero.lock_number = 0.0;
@@ -53,7 +61,9 @@ TEST(ModalResidual, LinearizationInVacuumIsTheRotatingModes) {
           response::evaluate_blade(s.model, z, z, z, Eigen::Matrix<double, 5, 1>::Zero(), psi, true);
       Eigen::MatrixXd K = s.model.basis.omega.array().square().matrix().asDiagonal();
       const double scale = K.maxCoeff();
-      EXPECT_LT((ev.jac->r_p - K).cwiseAbs().maxCoeff(), 1e-9 * scale) << "\n" << ev.jac->r_p << "\n\n" << K;
+      EXPECT_LT((ev.jac->r_p - K).cwiseAbs().maxCoeff(), 1e-9 * scale) << "precone " << precone << "\n"
+                                                                       << ev.jac->r_p << "\n\n"
+                                                                       << K;
       EXPECT_LT((ev.jac->r_a - Eigen::MatrixXd::Identity(m, m)).cwiseAbs().maxCoeff(), 1e-9);
       // Gyroscopic (Coriolis) coupling is skew-symmetric.
       EXPECT_LT((ev.jac->r_v + ev.jac->r_v.transpose()).cwiseAbs().maxCoeff(), 1e-9);

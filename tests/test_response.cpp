@@ -224,3 +224,38 @@ TEST(Response, NonConvergenceNamesTheResidual) {
     EXPECT_NE(msg.find("residual"), std::string::npos) << msg;
   }
 }
+
+// Eq. (9) in closed form: a radial (outward) root force at ψ = 90° points to starboard (+Y_H), a
+// lead-direction force there points forward (−X_H); at ψ = 0 the blade is over the tail.
+TEST(HubLoads, RotatingToFixedFrameDirections) {
+  response::Vector6 radial = response::Vector6::Zero(), lead = radial;
+  radial[0] = 1.0, lead[1] = 1.0;
+  const double q = std::numbers::pi / 2;
+  EXPECT_NEAR(response::to_hub_frame(radial, 0.0)[0], 1.0, 1e-15);  // outward over the tail = aft
+  EXPECT_NEAR(response::to_hub_frame(radial, q)[1], 1.0, 1e-15);
+  EXPECT_NEAR(response::to_hub_frame(lead, q)[0], -1.0, 1e-15);
+  EXPECT_NEAR(response::to_hub_frame(lead, 0.0)[1], 1.0, 1e-15);  // counter-clockwise rotation
+  response::Vector6 m = response::Vector6::Zero();
+  m[3] = 1.0;  // a moment about the blade axis, with the blade at ψ = 90°, is about +Y_H (pitch)
+  EXPECT_NEAR(response::to_hub_frame(m, q)[4], 1.0, 1e-15);
+}
+
+// Power balance, independent of the solver's equations: the shaft torque (−M_Z, the hub yaw
+// moment) equals induced + profile + parasite power, C_Q/σ ≈ (C_T/σ) λ_i + (c_d0/8)(1 + 4.65 μ²)
+// + (f/πR²) μ_V³ / (2σ) (Johnson, Helicopter Theory, §5), within the estimate's accuracy.
+TEST(Response, RotorTorqueMatchesPowerEstimate) {
+  for (const char* name : {"generic.toml", "boxbeam.toml"}) {
+    const auto c = shipped(name);
+    const Solved s = solve(c);
+    const double a = c.aero->cl_alpha, gamma = c.aero->lock_number, sigma = c.aero->solidity,
+                 mu = c.flight->advance_ratio;
+    const double CQ_sigma = -s.hub.mean[5] * 3 * a / (gamma * c.rotor.blades);
+    const double CT = s.r.CT_over_sigma * sigma, lam = s.r.trim.lambda;
+    const double lambda_i = CT / (2 * std::sqrt(mu * mu + lam * lam));
+    const double muV = mu / std::cos(s.r.trim.alpha_s);
+    const double estimate = s.r.CT_over_sigma * lambda_i + c.aero->cd0 / 8 * (1 + 4.65 * mu * mu) +
+                            c.trim->fuselage_drag * std::pow(muV, 3) / (2 * sigma);
+    EXPECT_NEAR(CQ_sigma / estimate, 1.0, 0.05)
+        << name << ": C_Q/sigma " << CQ_sigma << " estimate " << estimate;
+  }
+}

@@ -36,7 +36,8 @@ const char* trim_name(input::TrimType t) {
 }  // namespace
 
 Report analyze(const input::CaseInput& c, bool with_stability) {
-  const pipeline::Analysis a = pipeline::run(c, {true, with_stability});
+  // No sensitivities follow `analyze`, so the tangent at the solution is not recomputed.
+  const pipeline::Analysis a = pipeline::run(c, {true, with_stability, false});
   const response::BladeModel& blade = *a.blade;
   const response::PeriodicResponse& r = *a.response;
   const hubloads::HubLoads& h = *a.hub;

@@ -20,8 +20,9 @@
 namespace rotoropt::pipeline {
 
 struct Options {
-  bool response = true;   // periodic response, trim and hub loads (needs [aero], [flight], [trim])
-  bool stability = true;  // Floquet stability (needs the response)
+  bool response = true;      // periodic response, trim and hub loads (needs [aero], [flight], [trim])
+  bool stability = true;     // Floquet stability (needs the response)
+  bool keep_tangent = true;  // the exact response tangent at the solution, for sensitivities
 };
 
 struct Analysis {

@@ -13,8 +13,11 @@
 // also works through δu_f, which gives the centrifugal stiffening (see modal_residual.hpp).
 // Elastic energy density (u_e the elastic stretch, T(x) the centrifugal tension of the undeformed
 // blade in the tension–torsion and tension-axis-offset terms):
-//   U = ½ EIz κ_z² + ½ EIy κ_y² + ½ (GJ + T k_A²) φ'² + ½ EA u_e'² − (EA u_e' + T) e_A κ_z
-//       + (EA u_e' + T) k_A² θ_tw' φ',   κ_z = v'' cos θ_t + w'' sin θ_t,  κ_y = w'' cos θ_t − v'' sin θ_t
+//   U = ½ EIz κ_z² + ½ EIy κ_y² + ½ (GJ + T k_A²) κ_x² + ½ EA u_e'² − (EA u_e' + T) e_A κ_z
+//       + (EA u_e' + T) k_A² θ_tw' φ',   κ_z = v'' cos θ_t + w'' sin θ_t,  κ_y = w'' cos θ_t − v'' sin θ_t,
+//   κ_x = φ' + w'' v' (the kinematic twist of the moderate-deflection theory).
+// Neglected (usual ordering): rotary inertia and gyroscopic moments of the section about its flap and
+// lag axes, the aerodynamic-centre offset e_d (the elastic axis is at the quarter chord).
 #pragma once
 
 #include <array>
@@ -126,14 +129,17 @@ LocalOutput<T> section_loads(const SectionPoint& pt, const section::SectionPrope
   out.g[kSu] = -Fx;
   out.g[kSdu] = axial - sec.EA * sec.eA * kz + sec.EA * kA2 * pt.twist_rate * s[kSdphi];
   out.g[kSv] = -Fy;
-  out.g[kSdv] = sec.eg * ct * Fib[0];  // −Q_v' with Q_v' = −e_g cos θ_t F_x (c.g. moves with v')
+  // Torsion curvature with the Hodges–Dowell kinematic twist: κ_x = φ' + w'' v'.
+  const T kx = s[kSdphi] + s[kSddw] * dv;
+  const T Mt = (sec.GJ + pt.tension * kA2) * kx;
+  out.g[kSdv] = sec.eg * ct * Fib[0] + Mt * s[kSddw];  // −Q_v' = e_g cos θ_t F_x (c.g. moves with v')
   out.g[kSddv] = NeA * ct - sec.EIy * ky * st_;
   out.g[kSw] = -Fz;
   out.g[kSdw] = sec.eg * st_ * Fib[0];
-  out.g[kSddw] = NeA * st_ + sec.EIy * ky * ct;
+  out.g[kSddw] = NeA * st_ + sec.EIy * ky * ct + Mt * dv;
   const T Qphi = sec.eg * ((dv * st_ - dw * ct) * Fib[0] - st_ * Fib[1] + ct * Fib[2]) + torque + A.Mx;
   out.g[kSphi] = NeA * ky - sec.EIy * ky * kz - Qphi;
-  out.g[kSdphi] = (sec.GJ + pt.tension * kA2) * s[kSdphi] + (axial + pt.tension) * kA2 * pt.twist_rate;
+  out.g[kSdphi] = Mt + (axial + pt.tension) * kA2 * pt.twist_rate;
   out.axial_load = Fx;
 
   // Root-load contributions at the hub centre (frame h): forces and their moments.

@@ -173,6 +173,13 @@ BladeEvaluation evaluate_blade(const BladeModel& model, const Eigen::VectorXd& p
   for (int k = ne - 2; k >= 0; --k) T_outer[k] = T_outer[k + 1] + span_tension(k + 1, xe[k + 1], xe[k + 2]);
 
   Eigen::Matrix<double, kControls, 1> ctl = controls;
+  // Per-call work space (no allocation inside the point loop).
+  std::vector<section::SectionProperties<JetT>> sec_jet;
+  if (with_jacobian)
+    for (const auto& sct : model.sections) sec_jet.push_back(sct.cast<JetT>());
+  Eigen::Matrix<double, 6, Eigen::Dynamic> Brate(6, m);
+  Eigen::MatrixXd Jm(kSlots + 1 + 6, 3 * m), Jr(m, 3 * m);
+  Eigen::VectorXd Gp(m), Gpd(m), Gpdd(m);
   for (std::size_t q = 0; q < b.points.size(); ++q) {
     SectionPoint pt = b.points[q];
     const auto& sec = model.sections[pt.element];
@@ -180,7 +187,9 @@ BladeEvaluation evaluate_blade(const BladeModel& model, const Eigen::VectorXd& p
     const auto& B = b.B[q];
     const auto& G = b.G[q];
     const Eigen::Matrix<double, kSlots, 1> s = B * p, sd = B * pd, sdd = B * pdd;
-    const Eigen::VectorXd Gp = G * p, Gpd = G * pd, Gpdd = G * pdd;
+    Gp.noalias() = G * p;
+    Gpd.noalias() = G * pd;
+    Gpdd.noalias() = G * pdd;
     const double uf = -0.5 * p.dot(Gp), uf_t = -p.dot(Gpd), uf_tt = -(pd.dot(Gpd) + p.dot(Gpdd));
     const double w = pt.weight;
     if (!with_jacobian) {
@@ -197,7 +206,7 @@ BladeEvaluation evaluate_blade(const BladeModel& model, const Eigen::VectorXd& p
     const Controls<JetT> c{JetT(ctl[0], kLocal + 0), JetT(ctl[1], kLocal + 1), JetT(ctl[2], kLocal + 2),
                            JetT(ctl[3], kLocal + 3), JetT(ctl[4], kLocal + 4)};
     const LocalOutput<JetT> o =
-        section_loads<JetT>(pt, sec.cast<JetT>(), model.rotor, model.aero, st, c, psi);
+        section_loads<JetT>(pt, sec_jet[pt.element], model.rotor, model.aero, st, c, psi);
     // Local Jacobian rows: g (10), axial load (1), root loads (6).
     constexpr int kOut = kSlots + 1 + 6;
     Eigen::Matrix<double, kOut, kJet> Jl;
@@ -209,10 +218,8 @@ BladeEvaluation evaluate_blade(const BladeModel& model, const Eigen::VectorXd& p
     // Chain to (p, ṗ, p̈) through the local inputs' dependence on the modal states: s = B p,
     // rates and accelerations through the rows of B, u_f = −½ pᵀGp, u̇_f = −pᵀGṗ,
     // ü_f = −(ṗᵀGṗ + pᵀGp̈). Done block by block (the map is sparse).
-    Eigen::Matrix<double, 6, Eigen::Dynamic> Brate(6, m);
     for (int k = 0; k < 6; ++k) Brate.row(k) = B.row(kRateSlot[k]);
     const auto c_uf = Jl.col(22), c_uft = Jl.col(23), c_uftt = Jl.col(24);
-    Eigen::MatrixXd Jm(kOut, 3 * m);
     Jm.leftCols(m).noalias() = Jl.leftCols(kSlots) * B;
     Jm.leftCols(m).noalias() -= c_uf * Gp.transpose() + c_uft * Gpd.transpose() + c_uftt * Gpdd.transpose();
     Jm.middleCols(m, m).noalias() = Jl.middleCols(kSlots, 6) * Brate;
@@ -224,7 +231,8 @@ BladeEvaluation evaluate_blade(const BladeModel& model, const Eigen::VectorXd& p
     const double Nx = val[kSlots];
     out.r += w * (B.transpose() * g + Gp * Nx);
     out.root += w * val.tail(6);
-    const Eigen::MatrixXd Jr = B.transpose() * Jm.topRows(kSlots) + Gp * Jm.row(kSlots);
+    Jr.noalias() = B.transpose() * Jm.topRows(kSlots);
+    Jr.noalias() += Gp * Jm.row(kSlots);
     J.r_p += w * (Jr.leftCols(m) + Nx * G);
     J.r_v += w * Jr.middleCols(m, m);
     J.r_a += w * Jr.rightCols(m);

@@ -392,8 +392,10 @@ PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleM
   out.beta1c = sys.beta1c;
   out.beta1s = sys.beta1s;
   out.CT_over_sigma = sys.hub_mean[2] / vehicle.force_per_coefficient_over_sigma;
-  out.tangent = coupled_system(model, vehicle, time, z, initial, true).jacobian;
-  out.lu.compute(out.tangent);
+  if (settings.keep_tangent) {
+    out.tangent = coupled_system(model, vehicle, time, z, initial, true).jacobian;
+    out.lu.compute(out.tangent);
+  }
   project_harmonics(out);
   return out;
 }

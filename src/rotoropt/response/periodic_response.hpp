@@ -58,6 +58,7 @@ struct ResponseSettings {
   TimeMesh time;
   double tolerance = 1e-8;
   int max_iterations = 50;
+  bool keep_tangent = true;  // compute and factorize the exact tangent at the solution (Eq. 8)
 };
 
 struct PeriodicResponse {

@@ -6,9 +6,10 @@
 //   U_axial = ½ EA u'² − EA e_A u' (v'' c + w'' s) + EA k_A² θ' u' φ'
 //   U_tors  = ½ (GJ + T k_A²) φ'²                                       (tension–torsion)
 //   U_geom  = ½ T (v'² + w'²) + T e_A (s v'' − c w'') φ                (centrifugal prestress T(x))
-//   V_cf    = −½ m [(cβ u − sβ w)² + v²] + m e_g s v φ + m e_g r (c w' − s v') φ
-//             + m e_g u (c v' + s w') + ½ m (k_m2² − k_m1²) cos 2θ φ²     (propeller moment)
-//             − ½ m e_g² (c v' + s w')²
+//   V_cf    = −½ m (R_x² + R_y²) of the c.g. plus the lamina's propeller moment, second order:
+//             at β_p = 0: −½ m [u² + v²] + m e_g s v φ + m e_g r (c w' − s v') φ + m e_g u (c v' + s w')
+//             + ½ m (k_m2² − k_m1²) cos 2θ φ² − ½ m e_g² (c v' + s w')²; with precone see the code.
+//             (The tension T(x) omits the O(β_p e_g θ) shift of the c.g. radius.)
 //   T_kin   = ½ m (u̇² + v̇² + ẇ²) + ½ m k_m² φ̇² + m e_g (c ẇ − s v̇) φ̇ − m e_g u̇ (c v̇' + s ẇ')
 //             + ½ m e_g² (c v̇' + s ẇ')²     (the c.g. of a point mass at e_g, exact to second order)
 // with c = cos θ, s = sin θ, T(x) = ∫_x^L m (e + ξ cβ) cβ dξ, k_m² = k_m1² + k_m2².
@@ -107,7 +108,6 @@ ElementMatrices<T> beam_element_matrices(const ElementGeometry& g, const RotorGe
   const double cb = std::cos(rotor.precone), sb = std::sin(rotor.precone);
   const double twist_rate = (g.twist1 - g.twist0) / l;
   const T km_sq = s.km1 * s.km1 + s.km2 * s.km2;
-  const T prop = s.mass * (s.km2 * s.km2 - s.km1 * s.km1);
   const T EAkA2 = s.EA * s.kA * s.kA;
   const GaussRule& rule = gauss_legendre_01(gauss_points);
   for (int q = 0; q < rule.xi.size(); ++q) {
@@ -140,18 +140,26 @@ ElementMatrices<T> beam_element_matrices(const ElementGeometry& g, const RotorGe
     add_square(K, W * tension, f.dw);
     add_sym(K, W * (tension * s.eA * sn), f.ddv, f.phi);
     add_sym(K, W * (-tension * s.eA * c), f.ddw, f.phi);
-    // Centrifugal potential of the displaced section.
-    const FieldRows::Row uw = cb * f.u - sb * f.w;
-    add_square(K, W * (-s.mass), uw);
+    // Centrifugal potential −½ m (R_x² + R_y²) of the c.g. (point mass m at e_g on the pitched chord,
+    // in the preconed blade) plus the lamina of radii k_m1, (k_m2² − e_g²)^½ about it, expanded to
+    // second order: R_x = A + ℓ·q + ..., ℓ = cβ u − sβ w − e_g [cβ (c v' + s w') + sβ c φ],
+    // R_y = e_g c + v − e_g s φ − ½ e_g c φ², A = r − sβ e_g s.
+    const FieldRows::Row a_row = cb * f.u - sb * f.w;
+    const FieldRows::Row b_row = cb * (c * f.dv + sn * f.dw) + (sb * c) * f.phi;
+    const T egsq = s.eg * s.eg;
+    add_square(K, W * (-s.mass), a_row);
+    add_sym(K, W * (s.mass * s.eg), a_row, b_row);
+    add_square(K, W * (-s.mass * egsq), b_row);
     add_square(K, W * (-s.mass), f.v);
     add_sym(K, W * (s.mass * s.eg * sn), f.v, f.phi);
-    add_sym(K, W * (-s.mass * s.eg * (r * sn)), f.dv, f.phi);
-    add_sym(K, W * (s.mass * s.eg * (r * c)), f.dw, f.phi);
-    add_sym(K, W * (s.mass * s.eg * c), f.u, f.dv);
-    add_sym(K, W * (s.mass * s.eg * sn), f.u, f.dw);
-    add_square(K, W * (prop * std::cos(2.0 * th)), f.phi);
-    const FieldRows::Row slope_c = c * f.dv + sn * f.dw;  // c.g. moves radially by −e_g (c v' + s w')
-    add_square(K, W * (-s.mass * s.eg * s.eg), slope_c);
+    add_square(K, W * (-s.mass * egsq * (sn * sn)), f.phi);
+    const T A = r - sb * sn * s.eg;
+    add_sym(K, W * (s.mass * s.eg * A * (cb * c)), f.dw, f.phi);
+    add_sym(K, W * (-s.mass * s.eg * A * (cb * sn)), f.dv, f.phi);
+    add_square(K, W * (s.mass * (egsq * (c * c) - A * s.eg * (sb * sn))), f.phi);
+    add_square(K, W * (s.mass * (s.km2 * s.km2 - egsq - s.km1 * s.km1) * (cb * cb * std::cos(2.0 * th))),
+               f.phi);
+    const FieldRows::Row slope_c = c * f.dv + sn * f.dw;  // for the kinetic energy of the c.g.
     // Kinetic energy.
     add_square(M, W * s.mass, f.u);
     add_square(M, W * s.mass, f.v);
