@@ -14,9 +14,10 @@ Analysis run(const input::CaseInput& c, const Eigen::VectorXd& design, const Opt
   a.autorotation_ratio = a.structure.autorotation_inertia / Ib;
   if (!options.response) return a;
   a.blade = response::make_blade_model(c, a.mesh, a.structure, a.sections, c.analysis.modes);
-  a.response =
-      response::solve_periodic_response(*a.blade, response::make_vehicle_model(c), response::initial_trim(c),
-                                        response::make_response_settings(c));
+  response::ResponseSettings settings = response::make_response_settings(c);
+  settings.keep_tangent = options.keep_tangent;
+  a.response = response::solve_periodic_response(*a.blade, response::make_vehicle_model(c),
+                                                 response::initial_trim(c), settings);
   a.hub = hubloads::hub_loads(*a.blade, *a.response);
   if (!options.stability) return a;
   const stability::PerturbationModel pm(*a.blade, a.mesh, a.structure.modes, *a.response,

@@ -41,7 +41,7 @@ std::vector<int> select_modes(const structure::RotatingModes& modes, int count,
                               const std::vector<structure::Motion>& families);
 
 ModalBasis make_modal_basis(const structure::BladeMesh& mesh, const structure::RotatingModes& modes,
-                            const std::vector<int>& selection, int gauss_points = 6);
+                            const std::vector<int>& selection, int gauss_points = 4);
 
 // Everything held fixed while the periodic response is solved.
 struct BladeModel {

@@ -353,7 +353,7 @@ PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleM
       if (merit(trial.residual) < m0 || ls == 7) break;
     }
     z += step * dz;
-    const bool slow = merit(trial.residual) > 0.01 * m0;
+    const bool slow = merit(trial.residual) > 0.5 * m0;
     if (slow && !fresh) {  // refresh the tangent and retry from here
       sys = coupled_system(model, vehicle, time, z, initial, true);
       lu.compute(sys.jacobian);
