@@ -116,7 +116,27 @@ FloquetResult floquet_stability(const PerturbationModel& pm, const StabilitySett
   Eigen::MatrixXd cost = -share;
   for (std::size_t c = 0; c < cand.size(); ++c)  // tie-break toward the less damped root
     cost.col(c).array() -= 1e-9 * std::log(std::abs(out.multipliers[cand[c]]));
-  const std::vector<int> match = solve_assignment(cost);
+  std::vector<int> match = solve_assignment(cost);
+  // A mode locked to a multiple of 1/2 rev has two real multipliers: report the less damped one
+  // (the constraint-critical root) of the pair its eigenvectors share.
+  std::vector<bool> taken(cand.size(), false);
+  for (int j = 0; j < n; ++j) taken[match[j]] = true;
+  for (int j = 0; j < n; ++j) {
+    const auto is_real = [&](int c) {
+      return std::abs(out.multipliers[cand[c]].imag()) <= 1e-12 * std::abs(out.multipliers[cand[c]]);
+    };
+    if (!is_real(match[j])) continue;
+    int best = -1;
+    for (std::size_t c = 0; c < cand.size(); ++c)
+      if (!taken[c] && is_real(static_cast<int>(c)) && (best < 0 || share(j, c) > share(j, best)))
+        best = static_cast<int>(c);
+    if (best >= 0 && share(j, best) > 0.5 * share(j, match[j]) &&
+        std::abs(out.multipliers[cand[best]]) > std::abs(out.multipliers[cand[match[j]]])) {
+      taken[match[j]] = false;
+      taken[best] = true;
+      match[j] = best;
+    }
+  }
   for (int j = 0; j < n; ++j) {
     StabilityRoot r;
     r.label = out.labels[j];
