@@ -160,7 +160,7 @@ TEST(Response, ConvergedInTimeElements) {
 }
 
 // Modal truncation: 8 → 12 modes change the trim and the tip response by < 1 %; the 4/rev hub loads
-// converge more slowly with modes (measured up to 2.8 %, the third flap and lag modes' quasi-static
+// converge more slowly with modes (measured up to 2.9 %, the third flap and lag modes' quasi-static
 // share of the 3-5/rev response), bounded here at 3.5 % so a regression shows.
 TEST(Response, ModalConvergence) {
   const auto c = shipped("boxbeam.toml");

@@ -4,7 +4,9 @@
 
 #include <cmath>
 #include <complex>
+#include <map>
 #include <numbers>
+#include <set>
 
 #include "reference/rigid_flap.hpp"
 #include "rotoropt/input/case_input.hpp"
@@ -128,4 +130,27 @@ TEST(Floquet, StructuralDampingAddsToTheLagRoot) {
   const auto f1 = floquet(a);
   const double w = f0.find("1L")->imag;
   EXPECT_NEAR((f1.find("1L")->real - f0.find("1L")->real) / (-0.01 * w), 1.0, 0.1);
+}
+
+// Identification follows the roots while the design moves: scaling GJ from 0.5 to 1.5 drives the
+// torsion root from about 3.4 to 5.5/rev, past the second flap (3.4) and second lag (4.3/rev)
+// modes; every label stays on a root near its mode's rotating frequency that moves continuously.
+TEST(Floquet, IdentificationFollowsRootsThroughAFrequencyCrossing) {
+  auto c = input::read_case(test::source_path("cases/generic.toml"));
+  std::map<std::string, double> previous;
+  for (int k = 0; k <= 10; ++k) {
+    c.design.GJ_scale.assign(c.blade.elements, 0.5 + 0.1 * k);
+    const auto f = floquet(analyze(c), 32);
+    std::set<std::string> seen;
+    for (std::size_t j = 0; j < f.roots.size(); ++j) {
+      const auto& r = f.roots[j];
+      EXPECT_TRUE(seen.insert(r.label).second) << r.label;
+      EXPECT_NEAR(r.imag, f.omega[j], 0.3) << r.label << " at GJ scale " << 0.5 + 0.1 * k;
+      if (previous.count(r.label))
+        EXPECT_NEAR(r.imag, previous[r.label], 0.08 * r.imag + 0.05)
+            << r.label << " at GJ scale " << 0.5 + 0.1 * k;
+      previous[r.label] = r.imag;
+    }
+  }
+  EXPECT_GT(previous["1T"], 5.0);
 }
