@@ -478,6 +478,12 @@ TEST(CaseInputErrors, OtherRangeAndConsistencyChecks) {
       rejects(replace(kGeneric, "advance_ratio = 0.3", "advance_ratio = 1.2"), {"flight.advance_ratio"}));
   EXPECT_TRUE(rejects(replace(kGeneric, "modes = 10", "modes = 41"), {"analysis.modes", "between 1 and 40"}));
   EXPECT_TRUE(rejects(replace(kGeneric, "inflow = \"drees\"", "inflow = \"momentum\""), {"aero.inflow"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "inflow = \"drees\"", "inflow = \"drees\"\nreverse_flow = \"abs\""),
+                      {"aero.reverse_flow"}));
+  EXPECT_TRUE(
+      rejects(replace(kGeneric, "modes = 10", "modes = 10\nfloquet_steps = 2"), {"analysis.floquet_steps"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "modes = 10", "modes = 10\nfloquet_steps = 8.5"),
+                      {"analysis.floquet_steps"}));
 }
 
 }  // namespace

@@ -36,6 +36,14 @@ Solved solve(const input::CaseInput& c) {
   return {std::move(*a.blade), std::move(*a.response), *a.hub};
 }
 
+// The trim of two solutions agrees within a relative tolerance.
+void expect_same_trim(const Solved& s, const Solved& base, double tol) {
+  EXPECT_NEAR(s.r.trim.theta0 / base.r.trim.theta0, 1.0, tol);
+  EXPECT_NEAR(s.r.trim.theta1s / base.r.trim.theta1s, 1.0, tol);
+  EXPECT_NEAR(s.r.trim.alpha_s / base.r.trim.alpha_s, 1.0, tol);
+  EXPECT_NEAR(s.r.trim.lambda / base.r.trim.lambda, 1.0, tol);
+}
+
 input::CaseInput shipped(const char* name) {
   return input::read_case(test::source_path(std::string("cases/") + name));
 }
@@ -148,9 +156,7 @@ TEST(Response, ConvergedInTimeElements) {
   auto fine = c;
   fine.analysis.time_elements = 12;
   const Solved s = solve(fine);
-  EXPECT_NEAR(s.r.trim.theta0 / base.r.trim.theta0, 1.0, 0.01);
-  EXPECT_NEAR(s.r.trim.theta1s / base.r.trim.theta1s, 1.0, 0.01);
-  EXPECT_NEAR(s.r.trim.alpha_s / base.r.trim.alpha_s, 1.0, 0.01);
+  expect_same_trim(s, base, 0.01);
   EXPECT_NEAR(s.hub.objective / base.hub.objective, 1.0, 0.01);
   for (int k = 0; k < 6; ++k)
     EXPECT_NEAR(s.hub.amplitude_Nb[k] / base.hub.amplitude_Nb[k], 1.0, 0.01) << "4/rev " << k;
@@ -168,10 +174,7 @@ TEST(Response, ModalConvergence) {
   auto more = c;
   more.analysis.modes = 12;
   const Solved s = solve(more);
-  EXPECT_NEAR(s.r.trim.theta0 / base.r.trim.theta0, 1.0, 0.01);
-  EXPECT_NEAR(s.r.trim.theta1s / base.r.trim.theta1s, 1.0, 0.01);
-  EXPECT_NEAR(s.r.trim.alpha_s / base.r.trim.alpha_s, 1.0, 0.01);
-  EXPECT_NEAR(s.r.trim.lambda / base.r.trim.lambda, 1.0, 0.01);
+  expect_same_trim(s, base, 0.01);
   for (int k = 0; k < 3; ++k)
     EXPECT_NEAR(s.hub.mean[k] / base.hub.mean[2], base.hub.mean[k] / base.hub.mean[2], 0.01);
   const Eigen::MatrixXd t0 = hubloads::tip_response(base.model, base.r, 5),
