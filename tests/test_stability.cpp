@@ -146,9 +146,10 @@ TEST(Floquet, IdentificationFollowsRootsThroughAFrequencyCrossing) {
       const auto& r = f.roots[j];
       EXPECT_TRUE(seen.insert(r.label).second) << r.label;
       EXPECT_NEAR(r.imag, f.omega[j], 0.3) << r.label << " at GJ scale " << 0.5 + 0.1 * k;
-      if (previous.count(r.label))
+      if (previous.count(r.label)) {
         EXPECT_NEAR(r.imag, previous[r.label], 0.08 * r.imag + 0.05)
             << r.label << " at GJ scale " << 0.5 + 0.1 * k;
+      }
       previous[r.label] = r.imag;
     }
   }
