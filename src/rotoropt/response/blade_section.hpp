@@ -40,7 +40,7 @@ struct SectionPoint {
   double weight = 0.0;      // quadrature weight × element length
   double twist = 0.0;       // structural pretwist θ_tw(x), rad
   double twist_rate = 0.0;  // θ_tw'
-  double tension = 0.0;  // centrifugal tension T(x) of the undeformed blade (design at baseline of this call)
+  double tension = 0.0;  // centrifugal tension T(x) of the undeformed blade, set per call from the sections
 };
 
 // Local state: field values, their rates and accelerations, the foreshortening and its rates.
