@@ -8,12 +8,21 @@
 
 using namespace rotoropt;
 
+namespace {
+struct Setup {
+  structure::BladeMesh mesh;
+  section::SectionModel model;
+  Eigen::VectorXd D;
+};
+// The generic blade re-meshed with `elements` equal elements, at its initial design.
+Setup setup(int elements) {
+  const auto c = input::with_elements(input::read_case(ROTOROPT_SOURCE_DIR "/cases/generic.toml"), elements);
+  return {structure::make_blade_mesh(c), section::make_section_model(c), section::initial_design(c)};
+}
+}  // namespace
+
 static void BM_AssembleAndModes(benchmark::State& state) {
-  const auto c =
-      input::with_elements(input::read_case(ROTOROPT_SOURCE_DIR "/cases/generic.toml"), int(state.range(0)));
-  const auto mesh = structure::make_blade_mesh(c);
-  const auto model = section::make_section_model(c);
-  const Eigen::VectorXd D = section::initial_design(c);
+  const auto [mesh, model, D] = setup(int(state.range(0)));
   for (auto _ : state) {
     const auto sec = section::element_sections<double>(model, D);
     auto r = structure::analyze_structure(mesh, sec);
@@ -23,11 +32,7 @@ static void BM_AssembleAndModes(benchmark::State& state) {
 BENCHMARK(BM_AssembleAndModes)->Arg(5)->Arg(20)->Unit(benchmark::kMicrosecond);
 
 static void BM_AssembleOnly(benchmark::State& state) {
-  const auto c =
-      input::with_elements(input::read_case(ROTOROPT_SOURCE_DIR "/cases/generic.toml"), int(state.range(0)));
-  const auto mesh = structure::make_blade_mesh(c);
-  const auto model = section::make_section_model(c);
-  const Eigen::VectorXd D = section::initial_design(c);
+  const auto [mesh, model, D] = setup(int(state.range(0)));
   for (auto _ : state) {
     auto sm = structure::assemble_structure<double>(mesh, section::element_sections<double>(model, D));
     benchmark::DoNotOptimize(sm.K.data());
