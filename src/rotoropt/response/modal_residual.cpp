@@ -220,23 +220,23 @@ BladeEvaluation evaluate_blade(const BladeModel& model, const Eigen::VectorXd& p
     // ü_f = −(ṗᵀGṗ + pᵀGp̈). Done block by block (the map is sparse).
     for (int k = 0; k < 6; ++k) Brate.row(k) = B.row(kRateSlot[k]);
     const auto c_uf = Jl.col(22), c_uft = Jl.col(23), c_uftt = Jl.col(24);
-    Jm.leftCols(m).noalias() = Jl.leftCols(kSlots) * B;
+    Jm.leftCols(m).noalias() = Jl.leftCols(kSlots).lazyProduct(B);
     Jm.leftCols(m).noalias() -= c_uf * Gp.transpose() + c_uft * Gpd.transpose() + c_uftt * Gpdd.transpose();
-    Jm.middleCols(m, m).noalias() = Jl.middleCols(kSlots, 6) * Brate;
+    Jm.middleCols(m, m).noalias() = Jl.middleCols(kSlots, 6).lazyProduct(Brate);
     Jm.middleCols(m, m).noalias() -= c_uft * Gp.transpose() + 2.0 * c_uftt * Gpd.transpose();
-    Jm.rightCols(m).noalias() = Jl.middleCols(kSlots + 6, 6) * Brate;
+    Jm.rightCols(m).noalias() = Jl.middleCols(kSlots + 6, 6).lazyProduct(Brate);
     Jm.rightCols(m).noalias() -= c_uftt * Gp.transpose();
     const Eigen::MatrixXd Jc = Jl.rightCols(kControls);
     const Eigen::Matrix<double, kSlots, 1> g = val.head(kSlots);
     const double Nx = val[kSlots];
     out.r += w * (B.transpose() * g + Gp * Nx);
     out.root += w * val.tail(6);
-    Jr.noalias() = B.transpose() * Jm.topRows(kSlots);
+    Jr.noalias() = B.transpose().lazyProduct(Jm.topRows(kSlots));
     Jr.noalias() += Gp * Jm.row(kSlots);
     J.r_p += w * (Jr.leftCols(m) + Nx * G);
     J.r_v += w * Jr.middleCols(m, m);
     J.r_a += w * Jr.rightCols(m);
-    J.r_c += w * (B.transpose() * Jc.topRows(kSlots) + Gp * Jc.row(kSlots));
+    J.r_c.noalias() += w * (B.transpose().lazyProduct(Jc.topRows(kSlots)) + Gp * Jc.row(kSlots));
     J.root_p += w * Jm.bottomRows(6).leftCols(m);
     J.root_v += w * Jm.bottomRows(6).middleCols(m, m);
     J.root_a += w * Jm.bottomRows(6).rightCols(m);

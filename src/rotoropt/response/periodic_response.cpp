@@ -5,6 +5,8 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <numbers>
+#include <optional>
+#include <utility>
 
 #include "rotoropt/core/errors.hpp"
 #include "rotoropt/core/jet.hpp"
@@ -193,6 +195,7 @@ CoupledSystem coupled_system(const BladeModel& model, const VehicleModel& vehicl
   const double span = time.span(), L = model.basis.blade_length;
   const GaussRule& rule = gauss_legendre_01(time.gauss);
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(m, m);
+  std::vector<Eigen::MatrixXd> Kb(time.order + 1, Eigen::MatrixXd(m, m));
   for (int j = 0; j < time.elements; ++j) {
     for (int g = 0; g < rule.xi.size(); ++g) {
       const double tau = rule.xi[g], w = rule.weight[g] * span, psi = (j + tau) * span;
@@ -219,12 +222,15 @@ CoupledSystem coupled_system(const BladeModel& model, const VehicleModel& vehicl
       const Eigen::MatrixXd Jrc = J.r_c * dctl;
       const Eigen::MatrixXd Th_p = hub_w * Tpsi * J.root_p, Th_v = hub_w * Tpsi * J.root_v,
                             Th_a = hub_w * Tpsi * J.root_a;
+      // ∂(r − p̈)/∂X_b at this point, once per node b; then the test-function rows a.
+      for (int b = 0; b <= time.order; ++b)
+        Kb[b].noalias() = w * (J.r_p * S.H[b] + J.r_v * dH[b] + Ja * ddH[b]);
       for (int a = 0; a <= time.order; ++a) {
         const int ra = m * time.node(j, a);
         for (int b = 0; b <= time.order; ++b) {
-          const int cb = m * time.node(j, b);
-          sys.jacobian.block(ra, cb, m, m) +=
-              w * (-dH[a] * dH[b] * I + S.H[a] * (J.r_p * S.H[b] + J.r_v * dH[b] + Ja * ddH[b]));
+          auto blk = sys.jacobian.block(ra, m * time.node(j, b), m, m);
+          blk += S.H[a] * Kb[b];
+          blk.diagonal().array() -= w * dH[a] * dH[b];
         }
         if (nt > 0) sys.jacobian.block(ra, nx, m, nt) += w * S.H[a] * Jrc;
         const int ca = m * time.node(j, a);
@@ -339,12 +345,14 @@ PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleM
   // Modified Newton (MODEL.md §5): the tangent is refactorized only when the residual stops falling
   // fast; the tangent at the solution is always recomputed exactly for the sensitivity stage.
   auto merit = [&](const Eigen::VectorXd& R) { return R.cwiseQuotient(row_scale).squaredNorm(); };
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu(sys.jacobian);
+  // The iteration tangent is factorized in place (no copy of the large matrix).
+  Eigen::MatrixXd tangent = std::move(sys.jacobian);
+  std::optional<Eigen::PartialPivLU<Eigen::Ref<Eigen::MatrixXd>>> lu(std::in_place, tangent);
   bool fresh = true;
   int it = 0;
   for (; it < settings.max_iterations; ++it) {
     if (resp < settings.tolerance && trim_r < settings.tolerance) break;
-    const Eigen::VectorXd dz = lu.solve(-sys.residual);
+    const Eigen::VectorXd dz = lu->solve(-sys.residual);
     const double m0 = merit(sys.residual);
     double step = 1.0;
     CoupledSystem trial;
@@ -356,7 +364,9 @@ PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleM
     const bool slow = merit(trial.residual) > 0.5 * m0;
     if (slow && !fresh) {  // refresh the tangent and retry from here
       sys = coupled_system(model, vehicle, time, z, initial, true);
-      lu.compute(sys.jacobian);
+      lu.reset();
+      tangent = std::move(sys.jacobian);
+      lu.emplace(tangent);
       fresh = true;
     } else {
       sys = trial;
