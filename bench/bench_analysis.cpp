@@ -9,8 +9,9 @@
 
 using namespace rotoropt;
 
-static void BM_TrimmedAnalysis(benchmark::State& state, const char* file, bool keep_tangent) {
-  const auto c = input::read_case(std::string(ROTOROPT_SOURCE_DIR "/cases/") + file);
+static void BM_TrimmedAnalysis(benchmark::State& state, const char* file, bool keep_tangent, int modes = 0) {
+  auto c = input::read_case(std::string(ROTOROPT_SOURCE_DIR "/cases/") + file);
+  if (modes > 0) c.analysis.modes = modes;
   for (auto _ : state) {
     const pipeline::Analysis a = pipeline::run(c, {true, false, keep_tangent});
     benchmark::DoNotOptimize(a.hub->objective);
@@ -21,6 +22,9 @@ static void BM_TrimmedAnalysis(benchmark::State& state, const char* file, bool k
 BENCHMARK_CAPTURE(BM_TrimmedAnalysis, generic, "generic.toml", false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_TrimmedAnalysis, boxbeam, "boxbeam.toml", false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_TrimmedAnalysis, boxbeam_with_tangent, "boxbeam.toml", true)
+    ->Unit(benchmark::kMillisecond);
+// The paper's 8-mode basis instead of the default 12.
+BENCHMARK_CAPTURE(BM_TrimmedAnalysis, boxbeam_8_modes, "boxbeam.toml", false, 8)
     ->Unit(benchmark::kMillisecond);
 
 // One evaluation of the coupled residual with its tangent (the Newton step's cost driver).

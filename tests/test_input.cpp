@@ -263,7 +263,7 @@ TEST(CaseInput, BoxbeamCaseParses) {
   EXPECT_FALSE(c.aero.has_value());
   EXPECT_FALSE(c.flight.has_value());
   EXPECT_FALSE(c.trim.has_value());
-  EXPECT_EQ(c.analysis.modes, 8);
+  EXPECT_EQ(c.analysis.modes, 12);
 }
 
 TEST(CaseInput, MinimalCaseTakesDefaults) {

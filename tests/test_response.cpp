@@ -148,40 +148,71 @@ TEST(HubLoads, OnlyMultiplesOfFourPerRevSurviveAndAgreeWithQuadrature) {
   }
 }
 
+// The trim, the tip response, the mean forces, J and every 4/rev hub load of two solutions agree
+// within `tol` (relative; the tip response and mean forces relative to their largest entry).
+void expect_converged(const Solved& s, const Solved& base, double tol, double load_tol) {
+  expect_same_trim(s, base, tol);
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(s.hub.mean[k] / base.hub.mean[2], base.hub.mean[k] / base.hub.mean[2], tol) << "mean " << k;
+  const Eigen::MatrixXd t0 = hubloads::tip_response(base.model, base.r, 5),
+                        t1 = hubloads::tip_response(s.model, s.r, 5);
+  EXPECT_LT((t1 - t0).cwiseAbs().maxCoeff(), tol * t0.cwiseAbs().maxCoeff());
+  EXPECT_NEAR(s.hub.objective / base.hub.objective, 1.0, load_tol);
+  for (int k = 0; k < 6; ++k)
+    EXPECT_NEAR(s.hub.amplitude_Nb[k] / base.hub.amplitude_Nb[k], 1.0, load_tol) << "4/rev " << k;
+}
+
 // Discretization in time: 6 → 12 time elements change trim, tip response and every 4/rev hub load
 // by < 1 % (with the default quintic elements; docs/model.md for why not quartic).
 TEST(Response, ConvergedInTimeElements) {
-  const auto c = shipped("boxbeam.toml");
-  const Solved base = solve(c);
-  auto fine = c;
-  fine.analysis.time_elements = 12;
-  const Solved s = solve(fine);
-  expect_same_trim(s, base, 0.01);
-  EXPECT_NEAR(s.hub.objective / base.hub.objective, 1.0, 0.01);
-  for (int k = 0; k < 6; ++k)
-    EXPECT_NEAR(s.hub.amplitude_Nb[k] / base.hub.amplitude_Nb[k], 1.0, 0.01) << "4/rev " << k;
-  const Eigen::MatrixXd t0 = hubloads::tip_response(base.model, base.r, 5),
-                        t1 = hubloads::tip_response(s.model, s.r, 5);
-  EXPECT_LT((t1 - t0).cwiseAbs().maxCoeff(), 0.01 * t0.cwiseAbs().maxCoeff());
+  for (const char* name : {"boxbeam.toml", "generic.toml"}) {
+    SCOPED_TRACE(name);
+    const auto c = shipped(name);
+    const Solved base = solve(c);
+    auto fine = c;
+    fine.analysis.time_elements = 12;
+    expect_converged(solve(fine), base, 0.01, 0.01);
+  }
 }
 
-// Modal truncation: 8 → 12 modes change the trim and the tip response by < 1 %; the 4/rev hub loads
-// converge more slowly with modes (measured up to 2.9 %, the third flap and lag modes' quasi-static
-// share of the 3-5/rev response), bounded here at 3.5 % so a regression shows.
-TEST(Response, ModalConvergence) {
+// Modal truncation: from the default 12 modes (3L, 3F, 3T, 3A) to 16 everything changes by < 1 %
+// (measured: 4/rev loads ≤ 0.91 %, trim ≤ 0.02 %).
+TEST(Response, ConvergedInModes) {
+  for (const char* name : {"boxbeam.toml", "generic.toml"}) {
+    SCOPED_TRACE(name);
+    const auto c = shipped(name);
+    ASSERT_EQ(c.analysis.modes, 12);
+    const Solved base = solve(c);
+    auto more = c;
+    more.analysis.modes = 16;
+    expect_converged(solve(more), base, 0.01, 0.01);
+  }
+}
+
+// The paper's 8-mode basis (2 of each family): trim and tip response are within 1 % of 12 modes,
+// but the 4/rev hub loads are not (measured up to 3.0 %, F_Z: the third flap, lag and torsion
+// modes together; docs/model.md). This is why the default is 12. Bounded at 3.5 % so a change shows.
+TEST(Response, PaperModalBasisTruncation) {
   const auto c = shipped("boxbeam.toml");
   const Solved base = solve(c);
-  auto more = c;
-  more.analysis.modes = 12;
-  const Solved s = solve(more);
-  expect_same_trim(s, base, 0.01);
-  for (int k = 0; k < 3; ++k)
-    EXPECT_NEAR(s.hub.mean[k] / base.hub.mean[2], base.hub.mean[k] / base.hub.mean[2], 0.01);
-  const Eigen::MatrixXd t0 = hubloads::tip_response(base.model, base.r, 5),
-                        t1 = hubloads::tip_response(s.model, s.r, 5);
-  EXPECT_LT((t1.leftCols(3) - t0.leftCols(3)).cwiseAbs().maxCoeff(), 0.01 * t0.cwiseAbs().maxCoeff());
+  auto paper = c;
+  paper.analysis.modes = 8;
+  const Solved s = solve(paper);
+  expect_converged(s, base, 0.01, 0.035);
+  double worst = 0.0;
   for (int k = 0; k < 6; ++k)
-    EXPECT_NEAR(s.hub.amplitude_Nb[k] / base.hub.amplitude_Nb[k], 1.0, 0.035) << "4/rev " << k;
+    worst = std::max(worst, std::abs(s.hub.amplitude_Nb[k] / base.hub.amplitude_Nb[k] - 1));
+  EXPECT_GT(worst, 0.01);  // the truncation is real: if this fails, revisit the default in docs/model.md
+}
+
+// Lim & Chopra, Table 6, baseline box-beam blade: 4/rev hub loads ×10⁻³ (F_X, F_Y, F_Z, M_X, M_Y,
+// M_Z). The paper gives neither μ nor the inflow model; with μ = 0.3 and uniform inflow (MODEL.md §3)
+// ours are within 8 % of each (measured 0.792 0.778 0.340 0.330 0.335 0.177), asserted within 15 %.
+TEST(Response, BoxBeamBaselineNearTable6) {
+  const double table6[6] = {0.792, 0.724, 0.343, 0.337, 0.335, 0.193};
+  const Solved s = solve(shipped("boxbeam.toml"));
+  for (int k = 0; k < 6; ++k)
+    EXPECT_NEAR(s.hub.amplitude_Nb[k] * 1e3 / table6[k], 1.0, 0.15) << "4/rev " << k;
 }
 
 // The coupled tangent K_t (response + trim) against central differences of the coupled residual.

@@ -93,7 +93,7 @@ struct TrimInput {
 };
 
 struct AnalysisInput {
-  int modes = 8;  // response modes
+  int modes = 12;  // response modes (3 each of lag, flap, torsion, axial; the paper used 8)
   int time_elements = 6;
   int time_order = 5;  // polynomial order in each time element (docs/model.md: why not 4)
   int stability_modes = 6;

@@ -175,7 +175,8 @@ TrimVariables unpack_trim(const Eigen::VectorXd& z, int offset, const std::vecto
 }  // namespace
 
 CoupledSystem coupled_system(const BladeModel& model, const VehicleModel& vehicle, const TimeMesh& time,
-                             const Eigen::VectorXd& z, const TrimVariables& fixed, bool with_jacobian) {
+                             const Eigen::VectorXd& z, const TrimVariables& fixed, bool with_jacobian,
+                             Eigen::MatrixXd storage) {
   const int m = model.basis.modes, nn = time.nodes(), nx = m * nn;
   const std::vector<int> tidx = trim_unknown_indices(vehicle.type);
   const int nt = static_cast<int>(tidx.size());
@@ -188,7 +189,10 @@ CoupledSystem coupled_system(const BladeModel& model, const VehicleModel& vehicl
 
   CoupledSystem sys;
   sys.residual = Eigen::VectorXd::Zero(nx + nt);
-  if (with_jacobian) sys.jacobian = Eigen::MatrixXd::Zero(nx + nt, nx + nt);
+  if (with_jacobian) {
+    sys.jacobian = std::move(storage);
+    sys.jacobian.setZero(nx + nt, nx + nt);
+  }
   Eigen::Matrix<double, 8, 1> y8 = Eigen::Matrix<double, 8, 1>::Zero();  // F, M, β1c, β1s
   Eigen::MatrixXd dy8 = Eigen::MatrixXd::Zero(8, nx + nt);
 
@@ -363,8 +367,8 @@ PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleM
     z += step * dz;
     const bool slow = merit(trial.residual) > 0.5 * m0;
     if (slow && !fresh) {  // refresh the tangent and retry from here
-      sys = coupled_system(model, vehicle, time, z, initial, true);
       lu.reset();
+      sys = coupled_system(model, vehicle, time, z, initial, true, std::move(tangent));
       tangent = std::move(sys.jacobian);
       lu.emplace(tangent);
       fresh = true;
@@ -403,7 +407,8 @@ PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleM
   out.beta1s = sys.beta1s;
   out.CT_over_sigma = sys.hub_mean[2] / vehicle.force_per_coefficient_over_sigma;
   if (settings.keep_tangent) {
-    out.tangent = coupled_system(model, vehicle, time, z, initial, true).jacobian;
+    lu.reset();
+    out.tangent = coupled_system(model, vehicle, time, z, initial, true, std::move(tangent)).jacobian;
     out.lu.compute(out.tangent);
   }
   project_harmonics(out);

@@ -99,8 +99,11 @@ struct CoupledSystem {
   Vector6 hub_mean;
   double beta1c = 0.0, beta1s = 0.0;
 };
+// `storage` (optional) is reused for the Jacobian when it has the right size: large fresh
+// allocations are expensive to touch (page faults), so the solver recycles one buffer.
 CoupledSystem coupled_system(const BladeModel& model, const VehicleModel& vehicle, const TimeMesh& time,
-                             const Eigen::VectorXd& z, const TrimVariables& fixed, bool with_jacobian);
+                             const Eigen::VectorXd& z, const TrimVariables& fixed, bool with_jacobian,
+                             Eigen::MatrixXd storage = {});
 std::vector<std::string> trim_unknown_names(input::TrimType type);
 
 }  // namespace rotoropt::response
