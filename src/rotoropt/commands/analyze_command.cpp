@@ -1,4 +1,5 @@
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <cmath>
 #include <numbers>
@@ -94,6 +95,8 @@ Report analyze(const input::CaseInput& c, bool with_stability) {
   std::string t = fmt::format("trimmed periodic response: {} ({} trim, mu = {:.3f}, {} inflow)\n", c.path,
                               trim_name(vehicle.type), c.flight->advance_ratio,
                               c.aero->inflow == input::InflowModel::uniform ? "uniform" : "Drees");
+  t += fmt::format("  {} response modes ({}), {} time elements of order {}\n", blade.basis.modes,
+                   fmt::join(blade.basis.labels, " "), settings.time.elements, settings.time.order);
   t += fmt::format("  converged in {} Newton iterations (response residual {:.1e}, trim residual {:.1e})\n",
                    r.iterations, r.response_residual, r.trim_residual);
   t += fmt::format(
