@@ -138,8 +138,8 @@ ResponseSettings make_response_settings(const input::CaseInput& c) {
   ResponseSettings s;
   s.time.elements = c.analysis.time_elements;
   s.time.order = c.analysis.time_order;
-  s.time.gauss = c.analysis.time_order +
-                 1;  // exact for the linear terms (degree 2·order); +2 changes 4/rev loads by < 1e-5
+  // order + 1 points: exact for the linear terms (degree 2·order); + 2 changes the 4/rev loads < 1e-5.
+  s.time.gauss = c.analysis.time_order + 1;
   s.tolerance = c.analysis.tolerance;
   s.max_iterations = c.analysis.max_iterations;
   return s;
