@@ -149,3 +149,16 @@ TEST(Cli, AnalyzeReportsStabilityUnlessSwitchedOff) {
   ASSERT_EQ(r2.status, 0) << stderr_text();
   EXPECT_FALSE(nlohmann::json::parse(r2.out).contains("stability"));
 }
+
+// The readable summary names the response basis it used: a coarse mesh that has fewer modes of a
+// family than requested shows it (one element: 2 lag, 2 flap, 2 torsion, 3 axial modes exist).
+TEST(Cli, AnalyzeSummaryNamesTheResponseModes) {
+  const std::string path = rotoropt::test::source_path("cases/generic.toml");
+  const CliRun full = run("analyze " + path + " --no-stability");
+  ASSERT_EQ(full.status, 0) << stderr_text();
+  EXPECT_NE(full.out.find("12 response modes (1L 1F 2F 2L 1T 3F 3L 2T 3T 1A 2A 3A)"), std::string::npos)
+      << full.out;
+  const CliRun coarse = run("analyze " + path + " --elements 1 --no-stability");
+  ASSERT_EQ(coarse.status, 0) << stderr_text();
+  EXPECT_NE(coarse.out.find("9 response modes ("), std::string::npos) << coarse.out;
+}

@@ -202,12 +202,30 @@ TEST(Response, PaperModalBasisTruncation) {
   double worst = 0.0;
   for (int k = 0; k < 6; ++k)
     worst = std::max(worst, std::abs(s.hub.amplitude_Nb[k] / base.hub.amplitude_Nb[k] - 1));
-  EXPECT_GT(worst, 0.01);  // the truncation is real: if this fails, revisit the default in docs/model.md
+  // A tripwire, not a reference check: if the 8-mode basis ever converges to 1 %, the reason for the
+  // default of 12 is gone; revisit it in docs/model.md.
+  EXPECT_GT(worst, 0.01);
+}
+
+// The modified Newton iteration from a poor start (zero controls and shaft tilt) has to refresh its
+// tangent (the in-place refactorization path) and reaches the same trimmed solution.
+TEST(Response, PoorStartRefreshesTangentAndReachesTheSameTrim) {
+  const auto c = shipped("boxbeam.toml");
+  const Solved base = solve(c);
+  EXPECT_EQ(base.r.tangent_factorizations, 1);
+  auto poor = c;
+  poor.trim->theta0_deg = poor.trim->theta1s_deg = poor.trim->shaft_tilt_deg = 0.0;
+  const Solved s = solve(poor);
+  EXPECT_GE(s.r.tangent_factorizations, 2);
+  expect_same_trim(s, base, 1e-6);
+  for (int k = 0; k < 6; ++k)
+    EXPECT_NEAR(s.hub.amplitude_Nb[k] / base.hub.amplitude_Nb[k], 1.0, 1e-5) << "4/rev " << k;
 }
 
 // Lim & Chopra, Table 6, baseline box-beam blade: 4/rev hub loads ×10⁻³ (F_X, F_Y, F_Z, M_X, M_Y,
 // M_Z). The paper gives neither μ nor the inflow model; with μ = 0.3 and uniform inflow (MODEL.md §3)
-// ours are within 8 % of each (measured 0.792 0.778 0.340 0.330 0.335 0.177), asserted within 15 %.
+// ours are within 8.2 % of each (measured 0.792 0.778 0.340 0.330 0.335 0.177), asserted within 15 %
+// (the "sign" reverse-flow model, F_Z 0.74, would fail).
 TEST(Response, BoxBeamBaselineNearTable6) {
   const double table6[6] = {0.792, 0.724, 0.343, 0.337, 0.335, 0.193};
   const Solved s = solve(shipped("boxbeam.toml"));

@@ -138,7 +138,8 @@ ResponseSettings make_response_settings(const input::CaseInput& c) {
   ResponseSettings s;
   s.time.elements = c.analysis.time_elements;
   s.time.order = c.analysis.time_order;
-  // order + 1 points: exact for the linear terms (degree 2·order); + 2 changes the 4/rev loads < 1e-5.
+  // order + 1 points: exact for the ψ-independent linear terms (degree 2·order); order + 2 changes
+  // the 4/rev loads by < 1e-5 relative (docs/model.md).
   s.time.gauss = c.analysis.time_order + 1;
   s.tolerance = c.analysis.tolerance;
   s.max_iterations = c.analysis.max_iterations;
@@ -354,7 +355,7 @@ PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleM
   Eigen::MatrixXd tangent = std::move(sys.jacobian);
   std::optional<Eigen::PartialPivLU<Eigen::Ref<Eigen::MatrixXd>>> lu(std::in_place, tangent);
   bool fresh = true;
-  int it = 0;
+  int it = 0, factorizations = 1;
   for (; it < settings.max_iterations; ++it) {
     if (resp < settings.tolerance && trim_r < settings.tolerance) break;
     const Eigen::VectorXd dz = lu->solve(-sys.residual);
@@ -372,14 +373,16 @@ PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleM
       sys = coupled_system(model, vehicle, time, z, initial, true, std::move(tangent));
       tangent = std::move(sys.jacobian);
       lu.emplace(tangent);
+      ++factorizations;
       fresh = true;
     } else {
-      sys = trial;
+      sys = std::move(trial);
       fresh = false;
     }
     measures(sys.residual, resp, trim_r, worst);
   }
   out.iterations = it;
+  out.tangent_factorizations = factorizations;
   out.response_residual = resp;
   out.trim_residual = trim_r;
   if (!(resp < settings.tolerance && trim_r < settings.tolerance)) {

@@ -22,7 +22,7 @@ namespace rotoropt::response {
 struct TimeMesh {
   int elements = 6;
   int order = 4;  // Lagrange polynomial order in each element (order + 1 nodes)
-  int gauss = 6;  // Gauss points per element
+  int gauss = 5;  // Gauss points per element (order + 1, as make_response_settings)
   int nodes() const { return elements * order; }  // periodic: the last node is the first
   double span() const;                            // 2π / elements
   int node(int element, int local) const { return (element * order + local) % nodes(); }
@@ -69,6 +69,7 @@ struct PeriodicResponse {
   Vector6 hub_mean = Vector6::Zero();  // hub-fixed frame H, all blades
   double beta1c = 0.0, beta1s = 0.0;   // first-harmonic tip flap / blade length
   int iterations = 0;
+  int tangent_factorizations = 0;  // of the modified Newton iteration (not counting the kept one)
   double response_residual = 0.0;  // scaled max-norm of the time-element residual
   double trim_residual = 0.0;      // max-norm of the trim equations (forces / weight)
   std::vector<std::string> trim_unknowns;
