@@ -1,0 +1,65 @@
+#include "rotoropt/sensitivity/structure_sensitivity.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "rotoropt/core/jet.hpp"
+
+namespace rotoropt::sensitivity {
+
+StructureSensitivity structure_sensitivity(const structure::BladeMesh& mesh,
+                                           const section::SectionModel& model, const Eigen::VectorXd& design,
+                                           const structure::StructureResult& structure,
+                                           double baseline_inertia, const std::vector<int>& shape_modes) {
+  using J1 = Jet<1>;
+  const int nd = static_cast<int>(design.size()), n = mesh.free_dofs;
+  const structure::RotatingModes& md = structure.modes;
+  const Eigen::MatrixXd& Phi = md.shapes;
+  const int nm = static_cast<int>(md.omega2.size());
+  StructureSensitivity s;
+  s.domega2.resize(nm, nd);
+  s.dfrequency.resize(nm, nd);
+  s.dautorotation_ratio.resize(nd);
+  s.shape_modes = shape_modes;
+  for (int i : shape_modes)
+    for (int k = 0; k < nm; ++k)
+      if (k != i && std::abs(md.omega2[i] - md.omega2[k]) <= 1e-10 * std::max(1.0, std::abs(md.omega2[i])))
+        throw std::runtime_error(
+            fmt::format("mode shape sensitivity: mode {} has a repeated frequency ({:.6g}/rev)",
+                        md.info[i].label, std::sqrt(std::max(md.omega2[i], 0.0))));
+  for (int j = 0; j < nd; ++j) {
+    Eigen::Matrix<J1, Eigen::Dynamic, 1> Dj = design.cast<J1>();
+    Dj[j] = J1(design[j], 0);
+    const auto sec = section::element_sections<J1>(model, Dj);
+    const auto sm = structure::assemble_structure<J1>(mesh, sec);
+    Eigen::MatrixXd dK(n, n), dM(n, n);
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) dK(a, b) = sm.K(a, b).v[0], dM(a, b) = sm.M(a, b).v[0];
+    dK = 0.5 * (dK + dK.transpose()).eval();  // rotating_modes solves with the symmetric parts
+    dM = 0.5 * (dM + dM.transpose()).eval();
+    // Eq. (7) for every mode at once: the diagonals of Φᵀ dK Φ and Φᵀ dM Φ.
+    const Eigen::MatrixXd Kp = Phi.transpose() * dK * Phi, Mp = Phi.transpose() * dM * Phi;
+    for (int i = 0; i < nm; ++i) {
+      s.domega2(i, j) = Kp(i, i) - md.omega2[i] * Mp(i, i);
+      s.dfrequency(i, j) = s.domega2(i, j) / (2.0 * std::sqrt(std::max(md.omega2[i], 1e-300)));
+    }
+    Eigen::MatrixXd dshape(n, shape_modes.size());
+    for (std::size_t c = 0; c < shape_modes.size(); ++c) {
+      const int i = shape_modes[c];
+      Eigen::VectorXd coef(nm);
+      for (int k = 0; k < nm; ++k)
+        coef[k] =
+            k == i ? -0.5 * Mp(i, i) : (Kp(k, i) - md.omega2[i] * Mp(k, i)) / (md.omega2[i] - md.omega2[k]);
+      dshape.col(c) = Phi * coef;
+    }
+    s.dK.push_back(std::move(dK));
+    s.dM.push_back(std::move(dM));
+    s.dshapes.push_back(std::move(dshape));
+    s.dautorotation_ratio[j] = structure::autorotation_inertia<J1>(mesh, sec).v[0] / baseline_inertia;
+  }
+  return s;
+}
+
+}  // namespace rotoropt::sensitivity
