@@ -19,6 +19,19 @@ constexpr double kDeg = kPi / 180.0;
 constexpr double kGamma = 5.5, kMu = 0.3, kLambda = 0.04, kTheta0 = 8.0 * kDeg, kTheta1c = 0.0,
                  kTheta1s = -4.0 * kDeg, kSigma = 0.07;
 
+// Time-march the rigid flap equation one revolution at a time from rest until the state at ψ = 0
+// repeats to 1e-14 (at most 200 revolutions, counted in `revolutions`).
+rigid_flap_detail::Vec2 march_to_periodic(const rigid_flap_detail::Params& P, int steps, int& revolutions) {
+  rigid_flap_detail::Vec2 y{0.0, 0.0}, yprev{1.0, 1.0};
+  revolutions = 0;
+  while (revolutions < 200 && (std::abs(y[0] - yprev[0]) > 1e-14 || std::abs(y[1] - yprev[1]) > 1e-14)) {
+    yprev = y;
+    y = rigid_flap_detail::propagate(P, y, 1.0, steps);
+    ++revolutions;
+  }
+  return y;
+}
+
 void print(const char* tag, const RigidFlapSolution& s) {
   std::printf("  %-22s beta0=%.10f beta1c=%.10f beta1s=%.10f CT/sigma=%.10f\n", tag, s.beta0, s.beta1c,
               s.beta1s, s.CT_over_sigma);
@@ -130,13 +143,8 @@ TEST(ReferenceRigidFlap, TimeMarchingConvergesToShootingSolution) {
   const double nu2 = 1.21;
   const Params P{kGamma, nu2, kMu, kLambda, kTheta0, kTheta1c, kTheta1s};
   const int steps = 2000;
-  Vec2 y{0.0, 0.0}, yprev{1.0, 1.0};
   int rev = 0;
-  while (rev < 200 && (std::abs(y[0] - yprev[0]) > 1e-14 || std::abs(y[1] - yprev[1]) > 1e-14)) {
-    yprev = y;
-    y = propagate(P, y, 1.0, steps);
-    ++rev;
-  }
+  const Vec2 y = march_to_periodic(P, steps, rev);
   const auto orbit = rigid_flap_periodic_orbit(kGamma, nu2, kMu, kLambda, kTheta0, kTheta1c, kTheta1s, steps);
   EXPECT_LT(rev, 200);
   EXPECT_NEAR(y[0], orbit.beta[0], 1e-13);
@@ -433,13 +441,8 @@ TEST(ReferenceRigidFlapOptions, PitchRateLift) {
   EXPECT_NEAR(y1[0], orb.beta[0], 1e-10);
   EXPECT_NEAR(y1[1], orb.dbeta[0], 1e-10);
 
-  Vec2 y{0.0, 0.0}, yprev{1.0, 1.0};
   int rev = 0;
-  while (rev < 200 && (std::abs(y[0] - yprev[0]) > 1e-14 || std::abs(y[1] - yprev[1]) > 1e-14)) {
-    yprev = y;
-    y = propagate(P, y, 1.0, steps);
-    ++rev;
-  }
+  const Vec2 y = march_to_periodic(P, steps, rev);
   EXPECT_LT(rev, 200);
   EXPECT_NEAR(y[0], orb.beta[0], 1e-12);
   EXPECT_NEAR(y[1], orb.dbeta[0], 1e-12);
