@@ -9,8 +9,12 @@
 //   acceleration    a = R̈ + 2 ẑ × Ṙ + ẑ × (ẑ × R),  R = e x̂_h + P r  (P: precone rotation)
 // Section = point mass m at the c.g. plus a lamina of radii k_m1, (k_m2² − e_g²)^½ about it, so the
 // torsional inertia is m k_m² and the propeller moment −m (k_m2² − k_m1²) sin θ_t cos θ_t.
-// Generalized forces are the virtual work of the loads through ∂r/∂s and ∂r_cg/∂s; the axial load
-// also works through δu_f, which gives the centrifugal stiffening (see modal_residual.hpp).
+// Air velocities and airloads are resolved in the section frame of section_frame(), orthonormal to
+// second order in the slopes (lag, then flap). Generalized forces are the virtual work of the loads
+// through ∂r/∂s and ∂r_cg/∂s; the axial load also works through δu_f (centrifugal stiffening, see
+// modal_residual.hpp), with the foreshortening's fourth-order part as the local term ½ T ε² (v', w').
+// Every term of the equations to third order in the slopes is then kept exactly or not at all
+// (docs/model.md, "Kinematics ordering").
 // Elastic energy density (u_e the elastic stretch, T(x) the centrifugal tension of the undeformed
 // blade in the tension–torsion and tension-axis-offset terms):
 //   U = ½ EIz κ_z² + ½ EIy κ_y² + ½ (GJ + T k_A²) κ_x² + ½ EA u_e'² − (EA u_e' + T) e_A κ_z
@@ -66,6 +70,80 @@ struct LocalOutput {
                             // F_x, F_y, F_z, M_x, M_y, M_z (force the blade puts on the hub)
 };
 
+// Deformed section frame before pitch, second order in the slopes (docs/model.md, "Kinematics
+// ordering"): lag ζ about z, then flap β about the lagged −y, with sin β = w', cos β sin ζ = v'
+// (e1 the unit tangent of the inextensible elastic axis). Orthonormal to O(ε³); the first-order
+// frame (1, v', w'), (−v', 1, 0), (−w', 0, 1) is not of unit length (|e1|² = 1 + ε²).
+template <class T>
+struct SectionFrame {
+  T e1[3], e2[3], e3[3];  // e2[2] = 0
+};
+
+template <class T>
+SectionFrame<T> section_frame(const T& vp, const T& wp) {
+  const T hv = 0.5 * (vp * vp), hw = 0.5 * (wp * wp);
+  return {{1.0 - hv - hw, vp, wp}, {-vp, 1.0 - hv, T(0.0)}, {-wp, -(vp * wp), 1.0 - hw}};
+}
+
+// Elastic-axis position r (frame b) and R = e x̂_h + P r (frame h) with their time rates.
+template <class T>
+struct AxisPosition {
+  TimeVec3<T> r, R;
+};
+
+template <class T>
+TimeVec3<T> blade_to_hub(const structure::RotorGeometry& rotor, const TimeVec3<T>& b) {
+  const double cb = std::cos(rotor.precone), sb = std::sin(rotor.precone);
+  return {TimeJet<T>(T(rotor.hub_offset)) + cb * b[0] - sb * b[2], b[1], sb * b[0] + cb * b[2]};
+}
+
+template <class T>
+AxisPosition<T> axis_position(const SectionPoint& pt, const structure::RotorGeometry& rotor,
+                              const LocalState<T>& st) {
+  using TJ = TimeJet<T>;
+  const auto& s = st.s;
+  AxisPosition<T> a;
+  a.r = {TJ(T(pt.x)) + TJ(s[kSu], st.u_t, st.u_tt) + TJ(st.uf, st.uf_t, st.uf_tt),
+         TJ(s[kSv], st.v_t, st.v_tt), TJ(s[kSw], st.w_t, st.w_tt)};
+  a.R = blade_to_hub(rotor, a.r);
+  return a;
+}
+
+// Air velocity relative to the section resolved in the section frame (u_T = −W·e2, u_P = −W·e3,
+// u_R = W·e1), the airloads, and the airload resolved back to frame b, F = Fx e1 + Fy e2 + Fz e3.
+template <class T>
+struct SectionAir {
+  T uT, uP, uR;
+  aero::SectionAirloads<T> A;
+  T Fb[3];
+};
+
+template <class T>
+SectionAir<T> section_air(const SectionPoint& pt, const structure::RotorGeometry& rotor,
+                          const aero::AeroModel& aero, const TimeVec3<T>& R, const T& vp, const T& wp,
+                          const Controls<T>& ctl, const TimeJet<T>& theta, double psi) {
+  const double cb = std::cos(rotor.precone), sb = std::sin(rotor.precone);
+  const double cp = std::cos(psi), sp = std::sin(psi);
+  const T lambda_s = aero.advance_ratio * tan(ctl.alpha_s);
+  const double radius = rotor.hub_offset + pt.x * cb;
+  const T lam = aero::inflow_at<T>(aero, ctl.lambda, lambda_s, radius, psi);
+  // Air velocity relative to the elastic axis: free stream and inflow minus Ṙ + ẑ × R.
+  const T Wh[3] = {aero.advance_ratio * cp - (R[0].d - R[1].x), -aero.advance_ratio * sp - (R[1].d + R[0].x),
+                   -lam - R[2].d};
+  const T W[3] = {cb * Wh[0] + sb * Wh[2], Wh[1], -sb * Wh[0] + cb * Wh[2]};
+  const SectionFrame<T> f = section_frame(vp, wp);
+  SectionAir<T> out;
+  out.uT = -(f.e2[0] * W[0] + f.e2[1] * W[1]);
+  out.uP = -(f.e3[0] * W[0] + f.e3[1] * W[1] + f.e3[2] * W[2]);
+  out.uR = f.e1[0] * W[0] + f.e1[1] * W[1] + f.e1[2] * W[2];
+  out.A = aero::section_airloads<T>(aero, out.uT, out.uP, out.uR, theta.x, theta.d);
+  const auto& A = out.A;
+  out.Fb[0] = f.e1[0] * A.Fx + f.e2[0] * A.Fy + f.e3[0] * A.Fz;
+  out.Fb[1] = f.e1[1] * A.Fx + f.e2[1] * A.Fy + f.e3[1] * A.Fz;
+  out.Fb[2] = f.e1[2] * A.Fx + f.e3[2] * A.Fz;
+  return out;
+}
+
 template <class T>
 LocalOutput<T> section_loads(const SectionPoint& pt, const section::SectionProperties<T>& sec,
                              const structure::RotorGeometry& rotor, const aero::AeroModel& aero,
@@ -80,15 +158,13 @@ LocalOutput<T> section_loads(const SectionPoint& pt, const section::SectionPrope
   const TJ th = pitch + TJ(s[kSphi], st.phi_t, st.phi_tt);
   const TJ c = cos(th), sn = sin(th);
   const TJ vp(s[kSdv], st.dv_t, st.dv_tt), wp(s[kSdw], st.dw_t, st.dw_tt);
-  const TimeVec3<T> r = {TJ(T(pt.x)) + TJ(s[kSu], st.u_t, st.u_tt) + TJ(st.uf, st.uf_t, st.uf_tt),
-                         TJ(s[kSv], st.v_t, st.v_tt), TJ(s[kSw], st.w_t, st.w_tt)};
+  const AxisPosition<T> axis = axis_position(pt, rotor, st);
+  const TimeVec3<T>& r = axis.r;
+  const TimeVec3<T>& R = axis.R;
   const TJ eg(sec.eg);
   const TimeVec3<T> ys = {-(vp * c) - wp * sn, c, sn};
   const TimeVec3<T> rcg = r + eg * ys;
-  auto to_hub = [&](const TimeVec3<T>& b) -> TimeVec3<T> {
-    return {TJ(T(rotor.hub_offset)) + cb * b[0] - sb * b[2], b[1], sb * b[0] + cb * b[2]};
-  };
-  const TimeVec3<T> R = to_hub(r), Rcg = to_hub(rcg);
+  const TimeVec3<T> Rcg = blade_to_hub(rotor, rcg);
 
   // Inertial load on the blade at the c.g., −m a, in frame h then b.
   const T ax = Rcg[0].dd - 2.0 * Rcg[1].d - Rcg[0].x;
@@ -100,20 +176,11 @@ LocalOutput<T> section_loads(const SectionPoint& pt, const section::SectionPrope
   const T lam2 = sec.km2 * sec.km2 - sec.eg * sec.eg;  // chordwise radius² of the lamina about the c.g.
   const T torque = -sec.mass * (lam2 + km1sq) * th.dd - sec.mass * (lam2 - km1sq) * (sn.x * c.x) * (cb * cb);
 
-  // Air velocity relative to the elastic axis, then in the deformed section frame.
-  const T lambda_s = aero.advance_ratio * tan(ctl.alpha_s);
-  const double radius = rotor.hub_offset + pt.x * cb;
-  const T lam = aero::inflow_at<T>(aero, ctl.lambda, lambda_s, radius, psi);
-  const T Wh[3] = {aero.advance_ratio * cp - (R[0].d - R[1].x), -aero.advance_ratio * sp - (R[1].d + R[0].x),
-                   -lam - R[2].d};
-  const T Wb[3] = {cb * Wh[0] + sb * Wh[2], Wh[1], -sb * Wh[0] + cb * Wh[2]};
+  const SectionAir<T> air = section_air(pt, rotor, aero, R, s[kSdv], s[kSdw], ctl, th, psi);
+  const aero::SectionAirloads<T>& A = air.A;
+  const T(&Fab)[3] = air.Fb;
   const T& dv = s[kSdv];
   const T& dw = s[kSdw];
-  const T uT = -Wb[1] + dv * Wb[0];
-  const T uP = -Wb[2] + dw * Wb[0];
-  const T uR = Wb[0] + dv * Wb[1] + dw * Wb[2];
-  const aero::SectionAirloads<T> A = aero::section_airloads<T>(aero, uT, uP, uR, th.x, th.d);
-  const T Fab[3] = {A.Fx - dv * A.Fy - dw * A.Fz, A.Fy + dv * A.Fx, A.Fz + dw * A.Fx};
 
   // Elastic generalized forces.
   const T& ct = c.x;
@@ -132,10 +199,15 @@ LocalOutput<T> section_loads(const SectionPoint& pt, const section::SectionPrope
   // Torsion curvature with the Hodges–Dowell kinematic twist: κ_x = φ' + w'' v'.
   const T kx = s[kSdphi] + s[kSddw] * dv;
   const T Mt = (sec.GJ + pt.tension * kA2) * kx;
-  out.g[kSdv] = sec.eg * ct * Fib[0] + Mt * s[kSddw];  // −Q_v' = e_g cos θ_t F_x (c.g. moves with v')
+  // Axial load through the foreshortening to fourth order, δu_f' = −(1 + ½ε²)(v'δv' + w'δw'),
+  // ε² = v'² + w'²: the part beyond −(v'δv' + w'δw') (which modal_residual carries with the actual
+  // axial load) is local, ½ T ε² on the slopes, with T the centrifugal tension (docs/model.md).
+  const T cf3 = (0.5 * pt.tension) * (dv * dv + dw * dw);
+  out.g[kSdv] = sec.eg * ct * Fib[0] + Mt * s[kSddw] + cf3 * dv;  // e_g cos θ_t F_x: c.g. moves with v'
+
   out.g[kSddv] = NeA * ct - sec.EIy * ky * st_;
   out.g[kSw] = -Fz;
-  out.g[kSdw] = sec.eg * st_ * Fib[0];
+  out.g[kSdw] = sec.eg * st_ * Fib[0] + cf3 * dw;
   out.g[kSddw] = NeA * st_ + sec.EIy * ky * ct + Mt * dv;
   const T Qphi = sec.eg * ((dv * st_ - dw * ct) * Fib[0] - st_ * Fib[1] + ct * Fib[2]) + torque + A.Mx;
   out.g[kSphi] = NeA * ky - sec.EIy * ky * kz - Qphi;
@@ -144,8 +216,8 @@ LocalOutput<T> section_loads(const SectionPoint& pt, const section::SectionPrope
 
   // Root-load contributions at the hub centre (frame h): forces and their moments.
   const T Fah[3] = {cb * Fab[0] - sb * Fab[2], Fab[1], sb * Fab[0] + cb * Fab[2]};
-  const T tq = torque + A.Mx;  // about the deformed blade axis (1, v', w') in b
-  const T tb[3] = {tq, tq * dv, tq * dw};
+  const T tq = torque + A.Mx;  // about the deformed blade axis e1 (section_frame) in b
+  const T tb[3] = {tq * (1.0 - 0.5 * (dv * dv + dw * dw)), tq * dv, tq * dw};
   const T th_[3] = {cb * tb[0] - sb * tb[2], tb[1], sb * tb[0] + cb * tb[2]};
   const T rc[3] = {Rcg[0].x, Rcg[1].x, Rcg[2].x};
   const T re[3] = {R[0].x, R[1].x, R[2].x};
