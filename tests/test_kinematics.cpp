@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "reference/exact_rigid_blade.hpp"
+#include "rotoropt/core/quadrature.hpp"
 #include "rotoropt/hubloads/hub_loads.hpp"
 #include "rotoropt/input/case_input.hpp"
 #include "rotoropt/pipeline/analysis.hpp"
@@ -233,4 +234,102 @@ TEST(KinematicsSection, BentBladeVelocitiesAndForcesMatchExactFrameToThirdOrder)
     }
   EXPECT_LT(e[0][0], 1e-4);
   EXPECT_LT(e[0][1], 1e-4);
+}
+
+// Item 2 for a bent blade: the centrifugal generalized force of a hingeless blade bent in its own
+// flap modes (slope varying from zero at the root), in vacuum, static, zero pitch. Its cubic part in
+// the amplitude ε (odd part, by Richardson from ±ε, ±2ε) against the inextensible beam,
+// u' = √(1 − w'²) − 1: dV/dε = ∫ N ε φ'² / √(1 − ε² φ'²), N(x) = ∫ₓᴸ m (e + ξ + u) dξ, whose ε³
+// coefficient is ∫ [½ T φ'⁴ + φ'² ΔN] dx with T = ∫ₓᴸ m (e + ξ) and ΔN = −½ ∫ₓᴸ m ∫₀^ξ φ'².
+// The foreshortening's centrifugal force (ΔN) alone, or neither term, would be exact only for a
+// uniform slope. Elastic forces (H–D, ½ EI w''²) are linear here and drop out of the cubic part.
+TEST(KinematicsCentrifugal, BentBladeCubicTermMatchesInextensibleBeam) {
+  auto c = test::uniform_case(5, 1.0, 0.0108, 0.0268, 0.00615, 1e4, 0.0132, 0.0247, 0.0);
+  c.rotor.hub_offset = 0.05;
+  c.aero = input::AeroInput{};
+  c.aero->lock_number = 0.0;
+  c.flight = input::FlightInput{0.0};
+  const pipeline::Analysis a = pipeline::run(c, {false, false});
+  response::BladeModel model = response::make_blade_model(c, a.mesh, a.structure, a.sections, 12);
+  constexpr int kGp = 8;  // exact for the products of the quadratic slopes below
+  model.basis = response::make_modal_basis(a.mesh, a.structure.modes, model.basis.index, kGp);
+  const auto& b = model.basis;
+  const double e = model.rotor.hub_offset, L = b.blade_length;
+  const auto& rule = gauss_legendre_01(kGp);
+  for (const char* label : {"1F", "2F"}) {
+    int k = 0;
+    while (b.labels[k] != label) ++k;
+    // φ' per element: the quadratic through its Gauss-point values (least squares, exact).
+    const int ne = static_cast<int>(a.mesh.elements.size());
+    std::vector<Eigen::Vector3d> coef(ne);
+    for (int el = 0; el < ne; ++el) {
+      Eigen::MatrixXd V(kGp, 3);
+      Eigen::VectorXd y(kGp);
+      for (int q = 0; q < kGp; ++q) {
+        const double xi = rule.xi[q];
+        V.row(q) << 1.0, xi, xi * xi;
+        y[q] = b.B[el * kGp + q](response::kSdw, k);
+      }
+      coef[el] = V.colPivHouseholderQr().solve(y);
+    }
+    auto x0 = [&](int el) { return a.mesh.elements[el].x0; };
+    auto len = [&](int el) { return a.mesh.elements[el].length(); };
+    auto slope = [&](int el, double x) {
+      const double xi = (x - x0(el)) / len(el);
+      return coef[el][0] + coef[el][1] * xi + coef[el][2] * xi * xi;
+    };
+    auto integrate = [&](int el, double lo, double hi, const auto& f) {
+      double s = 0.0;
+      for (int q = 0; q < kGp; ++q) s += rule.weight[q] * f(el, lo + rule.xi[q] * (hi - lo));
+      return s * (hi - lo);
+    };
+    auto elem_of = [&](double x) {
+      int el = 0;
+      while (el + 1 < ne && x > a.mesh.elements[el].x1) ++el;
+      return el;
+    };
+    auto F = [&](double x) {  // ∫₀ˣ φ'²
+      const int el = elem_of(x);
+      double s = integrate(el, x0(el), x, [&](int j, double t) { return slope(j, t) * slope(j, t); });
+      for (int j = 0; j < el; ++j)
+        s += integrate(j, x0(j), x0(j) + len(j), [&](int i, double t) { return slope(i, t) * slope(i, t); });
+      return s;
+    };
+    auto suffix = [&](double x, const auto& f) {  // ∫ₓᴸ m f, m = 1
+      const int el = elem_of(x);
+      double s = integrate(el, x, x0(el) + len(el), f);
+      for (int j = el + 1; j < ne; ++j) s += integrate(j, x0(j), x0(j) + len(j), f);
+      return s;
+    };
+    double cubic_T = 0.0, cubic_dN = 0.0;  // the ½ T φ'⁴ and φ'² ΔN parts
+    for (int el = 0; el < ne; ++el) {
+      cubic_T += integrate(el, x0(el), x0(el) + len(el), [&](int j, double x) {
+        const double s2 = slope(j, x) * slope(j, x);
+        return 0.5 * (e * (L - x) + 0.5 * (L * L - x * x)) * s2 * s2;
+      });
+      cubic_dN += integrate(el, x0(el), x0(el) + len(el), [&](int j, double x) {
+        return -0.5 * suffix(x, [&](int, double t) { return F(t); }) * slope(j, x) * slope(j, x);
+      });
+    }
+    const double cubic_exact = cubic_T + cubic_dN;
+    // rotoropt: odd part of the modal residual of the mode.
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(b.modes);
+    const Eigen::Matrix<double, response::kControls, 1> ctl =
+        Eigen::Matrix<double, response::kControls, 1>::Zero();
+    auto D = [&](double eps) {
+      Eigen::VectorXd p = zero;
+      p[k] = eps;
+      const double rp = response::evaluate_blade(model, p, zero, zero, ctl, 0.0, false).r[k];
+      const double rm = response::evaluate_blade(model, -p, zero, zero, ctl, 0.0, false).r[k];
+      return 0.5 * (rp - rm);
+    };
+    const double eps = 0.02;
+    const double cubic_code = (D(2 * eps) - 2 * D(eps)) / (6 * eps * eps * eps);
+    std::printf(
+        "%s: cubic coefficient rotoropt %.6e, inextensible beam %.6e (ratio %.5f); the T part "
+        "%.4e or the foreshortening-centrifugal part %.4e alone would give %.3f or %.3f\n",
+        label, cubic_code, cubic_exact, cubic_code / cubic_exact, cubic_T, cubic_dN, cubic_T / cubic_exact,
+        cubic_dN / cubic_exact);
+    EXPECT_NEAR(cubic_code / cubic_exact, 1.0, 0.01) << label;
+  }
 }
