@@ -13,8 +13,8 @@
 // second order in the slopes (lag, then flap). Generalized forces are the virtual work of the loads
 // through ∂r/∂s and ∂r_cg/∂s; the axial load also works through δu_f (centrifugal stiffening, see
 // modal_residual.hpp), with the foreshortening's fourth-order part as the local term ½ T ε² (v', w').
-// Every term of the equations to third order in the slopes is then kept exactly or not at all
-// (docs/model.md, "Kinematics ordering").
+// The third-order terms on the centrifugal tension and the rotational air speed are then kept with
+// their partners or not at all (docs/model.md, "Kinematics ordering").
 // Elastic energy density (u_e the elastic stretch, T(x) the centrifugal tension of the undeformed
 // blade in the tension–torsion and tension-axis-offset terms):
 //   U = ½ EIz κ_z² + ½ EIy κ_y² + ½ (GJ + T k_A²) κ_x² + ½ EA u_e'² − (EA u_e' + T) e_A κ_z

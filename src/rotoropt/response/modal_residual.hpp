@@ -4,7 +4,8 @@
 // foreshortening matrix G(x) = ∫₀ˣ (Φ_v'ᵀ Φ_v' + Φ_w'ᵀ Φ_w') dξ, so that u_f = −½ pᵀ G p and
 //   r = Σ_gp w [Bᵀ g + (G p) N_x] + root springs and dampers + 2 ζ ω ṗ,
 // where g are the generalized force densities of blade_section.hpp and N_x the axial load density,
-// which works through δu_f = −(G p)ᵀ δp (centrifugal stiffening from the actual axial loads).
+// which works through δu_f = −(G p)ᵀ δp (centrifugal stiffening from the actual axial loads; the
+// fourth-order part of the foreshortening is the local term ½ T ε² in g, blade_section.hpp).
 #pragma once
 
 #include <Eigen/Core>
