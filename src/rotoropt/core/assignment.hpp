@@ -7,7 +7,8 @@
 
 namespace rotoropt {
 
-// cost is rows × cols with rows <= cols; returns the column assigned to each row.
+// cost is rows × cols with rows <= cols; returns the column assigned to each row. A non-finite cost
+// throws ConvergenceError (callers check their own quantities first, to name the stage).
 std::vector<int> solve_assignment(const Eigen::MatrixXd& cost);
 
 }  // namespace rotoropt
