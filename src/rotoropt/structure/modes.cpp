@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "rotoropt/core/assignment.hpp"
+#include "rotoropt/core/errors.hpp"
 
 namespace rotoropt::structure {
 
@@ -31,13 +32,34 @@ int RotatingModes::find(const std::string& label) const {
 
 namespace {
 
+// Eq. (5). A failed or non-finite solution is a ConvergenceError naming the stage (exit 3): the
+// inputs were finite (checked by the caller), so the numbers overflowed or M is not definite.
 Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> solve_generalized(const Eigen::MatrixXd& K,
-                                                                            const Eigen::MatrixXd& M) {
+                                                                            const Eigen::MatrixXd& M,
+                                                                            const char* what) {
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(K, M,
                                                                Eigen::ComputeEigenvectors | Eigen::Ax_lBx);
   if (es.info() != Eigen::Success)
-    throw std::runtime_error("rotating modes: eigen-solution failed (mass matrix not positive definite?)");
+    throw ConvergenceError(fmt::format(
+        "rotating modes: {} eigen-solution failed: the mass matrix is not positive definite to working "
+        "precision (largest |M| {:.3e}, largest |K| {:.3e})",
+        what, M.cwiseAbs().maxCoeff(), K.cwiseAbs().maxCoeff()));
+  if (!es.eigenvalues().allFinite() || !es.eigenvectors().allFinite())
+    throw ConvergenceError(fmt::format(
+        "rotating modes: non-finite {} eigen-solution (overflow: largest |M| {:.3e}, largest |K| {:.3e})",
+        what, M.cwiseAbs().maxCoeff(), K.cwiseAbs().maxCoeff()));
   return es;
+}
+
+// The first element (1-based) that carries a non-finite entry of A, or 0.
+int nonfinite_element(const BladeMesh& mesh, const Eigen::MatrixXd& A) {
+  for (int e = 0; e < mesh.num_elements(); ++e) {
+    const auto dofs = mesh.element_free_dofs(e);
+    for (int i : dofs)
+      for (int j : dofs)
+        if (i >= 0 && j >= 0 && !std::isfinite(A(i, j))) return e + 1;
+  }
+  return 0;
 }
 
 }  // namespace
@@ -46,9 +68,22 @@ RotatingModes rotating_modes(const BladeMesh& mesh, const StructuralMatrices<dou
   const int n = mesh.free_dofs;
   const Eigen::MatrixXd K = 0.5 * (sm.K + sm.K.transpose());
   const Eigen::MatrixXd M = 0.5 * (sm.M + sm.M.transpose());
-  const auto es = solve_generalized(K, M);
+  for (const auto& [A, name] : {std::pair{&K, "stiffness"}, std::pair{&M, "mass"}})
+    if (!A->allFinite()) {
+      const int e = nonfinite_element(mesh, *A);
+      throw ConvergenceError(e > 0 ? fmt::format("rotating modes: non-finite {} at element {}", name, e)
+                                   : fmt::format("rotating modes: non-finite {} at the root springs", name));
+    }
+  const auto es = solve_generalized(K, M, "coupled");
   RotatingModes out;
   out.omega2 = es.eigenvalues();
+  // ω² < 0 beyond round-off (Eq. 5 noise is ~ε cond(M) max|ω²|, docs/model.md) is a static divergence of
+  // the rotating blade: no response or stability analysis exists about it, and no frequency to print.
+  const double noise = 1e-9 * std::max(1.0, out.omega2.cwiseAbs().maxCoeff());
+  if (out.omega2[0] < -noise)
+    throw ConvergenceError(fmt::format(
+        "rotating modes: the rotating blade is statically divergent (lowest omega^2 = {:.4e} /rev^2 < 0)",
+        out.omega2[0]));
   out.shapes = es.eigenvectors();  // M-normalised by the solver
 
   // Uncoupled families: the eigenvectors of the diagonal blocks of each motion type.
@@ -64,7 +99,7 @@ RotatingModes rotating_modes(const BladeMesh& mesh, const StructuralMatrices<dou
     Eigen::MatrixXd Kb(k, k), Mb(k, k);
     for (int i = 0; i < k; ++i)
       for (int j = 0; j < k; ++j) Kb(i, j) = K(idx[i], idx[j]), Mb(i, j) = M(idx[i], idx[j]);
-    const auto eb = solve_generalized(Kb, Mb);
+    const auto eb = solve_generalized(Kb, Mb, "uncoupled");
     for (int j = 0; j < k; ++j, ++col) {
       for (int i = 0; i < k; ++i) parents(idx[i], col) = eb.eigenvectors()(i, j);
       parent_motion.push_back(static_cast<Motion>(t));
@@ -82,7 +117,7 @@ RotatingModes rotating_modes(const BladeMesh& mesh, const StructuralMatrices<dou
     mi.order = ++count[static_cast<int>(mi.motion)];  // ascending frequency within the family
     mi.label = fmt::format("{}{}", mi.order, motion_letter(mi.motion));
     const double w2 = out.omega2[i];
-    mi.per_rev = w2 >= 0 ? std::sqrt(w2) : -std::sqrt(-w2);
+    mi.per_rev = std::sqrt(std::max(w2, 0.0));  // |ω²| < noise here: a rigid-body mode, 0
     const Eigen::VectorXd& phi = out.shapes.col(i);
     double total = 0.0;
     for (int d = 0; d < n; ++d)
@@ -90,6 +125,8 @@ RotatingModes rotating_modes(const BladeMesh& mesh, const StructuralMatrices<dou
         if (mesh.free_motion[d] == mesh.free_motion[e])
           mi.energy_fraction[static_cast<int>(mesh.free_motion[d])] += phi[d] * M(d, e) * phi[e];
     for (double f : mi.energy_fraction) total += f;
+    if (!(total > 0.0) || !std::isfinite(total))
+      throw ConvergenceError(fmt::format("rotating modes: non-finite kinetic energy of mode {}", mi.label));
     for (double& f : mi.energy_fraction) f /= total;
   }
   return out;

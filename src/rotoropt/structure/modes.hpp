@@ -14,7 +14,7 @@ struct ModeInfo {
   std::string label;  // "1L", "1F", "1T", "1A", ...: family and order within the family
   Motion motion = Motion::flap;
   int order = 0;
-  double per_rev = 0.0;  // ω/Ω; negative means ω² < 0 (static divergence), value −√|ω²|
+  double per_rev = 0.0;  // ω/Ω ≥ 0; 0 for a rigid-body mode (ω² within round-off of 0)
   std::array<double, 4> energy_fraction{};  // kinetic-energy share in lag, flap, torsion, axial DOFs
 };
 
@@ -29,7 +29,8 @@ char motion_letter(Motion m);
 
 // All modes of the free-DOF system, labelled by a one-to-one match (largest total mass-weighted
 // overlap, Hungarian assignment) with the uncoupled lag, flap, torsion and axial modes; the order
-// within a family then follows ascending frequency.
+// within a family then follows ascending frequency. Throws ConvergenceError (exit 3) naming the stage
+// and the quantity on non-finite matrices or eigen-solutions, and on ω² < 0 (static divergence).
 RotatingModes rotating_modes(const BladeMesh& mesh, const StructuralMatrices<double>& sm);
 
 }  // namespace rotoropt::structure
