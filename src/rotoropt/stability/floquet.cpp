@@ -7,13 +7,17 @@
 #include <numbers>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include <fmt/format.h>
+
 #include "rotoropt/core/assignment.hpp"
+#include "rotoropt/core/errors.hpp"
 
 namespace rotoropt::stability {
 
 namespace {
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
-}
+constexpr double kDeg = 180.0 / std::numbers::pi;
+}  // namespace
 
 const StabilityRoot* FloquetResult::find(const std::string& label) const {
   for (const auto& r : roots)
@@ -80,7 +84,14 @@ Eigen::MatrixXd transition_matrix(const PerturbationModel& pm, int steps) {
   for (int k = 0; k < steps; ++k) {
     const Eigen::MatrixXd A1 = pm.state_matrix((k + c1) * h), A2 = pm.state_matrix((k + c2) * h);
     const Eigen::MatrixXd Omega = 0.5 * h * (A1 + A2) + (std::sqrt(3.0) / 12.0) * h * h * (A2 * A1 - A1 * A2);
+    if (!Omega.allFinite())  // a singular M(ψ) or a non-finite base state
+      throw ConvergenceError(fmt::format(
+          "Floquet stability: non-finite state matrix A(psi) at psi = {:.1f} deg", (k + 0.5) * h * kDeg));
     Phi = Eigen::MatrixXd(Omega.exp()) * Phi;
+    if (!Phi.allFinite())
+      throw ConvergenceError(
+          fmt::format("Floquet stability: non-finite transition matrix (overflow at psi = {:.1f} deg)",
+                      (k + 1) * h * kDeg));
   }
   return Phi;
 }
@@ -92,10 +103,21 @@ FloquetResult floquet_stability(const PerturbationModel& pm, const StabilitySett
   out.omega = pm.omega();
   out.steps = settings.steps;
   out.transition = transition_matrix(pm, settings.steps);
+  if (!out.transition.allFinite()) throw ConvergenceError("Floquet stability: non-finite transition matrix");
   Eigen::EigenSolver<Eigen::MatrixXd> es(out.transition);
+  // Without this check a failed QR iteration leaves eigenvalues() and eigenvectors() uninitialised.
+  if (es.info() != Eigen::Success)
+    throw ConvergenceError("Floquet stability: eigen-solution of the transition matrix did not converge");
   out.multipliers = es.eigenvalues();
   out.right = es.eigenvectors();
   out.left = out.right.inverse().transpose();  // rows of X⁻¹: y_kᵀ x_j = δ_kj
+  if (!out.multipliers.allFinite() || !out.right.allFinite())
+    throw ConvergenceError("Floquet stability: non-finite multipliers or eigenvectors");
+  if (!out.left.allFinite())
+    throw ConvergenceError("Floquet stability: defective transition matrix (singular eigenvector matrix)");
+  for (int k = 0; k < 2 * n; ++k)
+    if (!(std::abs(out.multipliers[k]) > 0.0))  // α = ln|λ| / 2π = −∞
+      throw ConvergenceError(fmt::format("Floquet stability: zero multiplier (root {} of {})", k + 1, 2 * n));
 
   // Candidate roots: one of each complex-conjugate pair (Im λ > 0) and every real multiplier.
   std::vector<int> cand;
@@ -111,11 +133,17 @@ FloquetResult floquet_stability(const PerturbationModel& pm, const StabilitySett
       share(j, c) = w2 * std::norm(x[j]) + std::norm(x[n + j]);
       total += share(j, c);
     }
+    if (!(total > 0.0) || !std::isfinite(total))
+      throw ConvergenceError(
+          fmt::format("Floquet stability: non-finite modal share of multiplier {}", cand[c] + 1));
     share.col(c) /= total;
   }
   Eigen::MatrixXd cost = -share;
   for (std::size_t c = 0; c < cand.size(); ++c)  // tie-break toward the less damped root
     cost.col(c).array() -= 1e-9 * std::log(std::abs(out.multipliers[cand[c]]));
+  // One candidate per conjugate pair plus every real multiplier: at least n of the 2n (exact pairs).
+  if (static_cast<int>(cand.size()) < n)
+    throw ConvergenceError(fmt::format("Floquet stability: {} candidate roots for {} modes", cand.size(), n));
   std::vector<int> match = solve_assignment(cost);
   // A mode locked to a multiple of 1/2 rev has two real multipliers: report the less damped one
   // (the constraint-critical root) of the pair its eigenvectors share.
@@ -144,15 +172,19 @@ FloquetResult floquet_stability(const PerturbationModel& pm, const StabilitySett
     r.multiplier = out.multipliers[r.eigen_index];
     r.real = std::log(std::abs(r.multiplier)) / kTwoPi;
     // ω = ±|arg λ| / 2π + n, the candidate nearest the mode's rotating frequency.
+    // The nearest k is round(ω ∓ θ); its neighbours cover the w ≥ 0 restriction (no loop up to ω).
     const double theta = std::abs(std::arg(r.multiplier)) / kTwoPi;
     double best = 1e300;
-    for (double sign : {1.0, -1.0})
-      for (int k = -1; k <= static_cast<int>(out.omega[j]) + 2; ++k) {
+    for (double sign : {1.0, -1.0}) {
+      const double k0 = std::round(out.omega[j] - sign * theta);
+      for (double k = k0 - 1.0; k <= k0 + 1.0; k += 1.0) {
         const double w = sign * theta + k;
         if (w >= 0 && std::abs(w - out.omega[j]) < std::abs(best - out.omega[j])) best = w;
       }
+    }
     r.imag = best;
-    r.damping_ratio = -r.real / std::hypot(r.real, r.imag);
+    const double mag = std::hypot(r.real, r.imag);
+    r.damping_ratio = mag > 0.0 ? -r.real / mag : 0.0;  // a root at s = 0: neutral
     out.roots.push_back(r);
   }
   return out;
