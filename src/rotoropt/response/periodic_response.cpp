@@ -141,7 +141,7 @@ ResponseSettings make_response_settings(const input::CaseInput& c) {
   // order + 1 points: exact for the ψ-independent linear terms (degree 2·order); order + 2 changes
   // the 4/rev loads by < 1e-5 relative (docs/model.md).
   s.time.gauss = c.analysis.time_order + 1;
-  s.tolerance = c.analysis.tolerance;
+  s.tolerance = c.analysis.tolerance > 0.0 ? std::min(c.analysis.tolerance, kLoosestTolerance) : 0.0;
   s.max_iterations = c.analysis.max_iterations;
   return s;
 }
@@ -330,6 +330,33 @@ PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleM
   const int nt = static_cast<int>(tidx.size());
   Eigen::VectorXd z = Eigen::VectorXd::Zero(nx + nt);
   for (int k = 0; k < nt; ++k) z[nx + k] = trim_value(initial, tidx[k]);
+  if (!z.allFinite()) throw ConvergenceError("periodic response: non-finite initial trim");
+  // A tolerance looser than kLoosestTolerance would accept a trim that misses the weight by more than
+  // 0.1 %; NaN or ≤ 0 can never be met and ends in the stagnation test.
+  const double tol = settings.tolerance > 0.0 ? std::min(settings.tolerance, kLoosestTolerance) : 0.0;
+
+  static const char* eqs_prop[6] = {
+      "longitudinal force",          "lateral force", "vertical force", "roll moment about the c.g.",
+      "pitch moment about the c.g.", "inflow"};
+  static const char* eqs_wt[4] = {"thrust", "longitudinal flapping", "lateral flapping", "inflow"};
+  // The unknown or equation of row i, for messages.
+  auto where = [&](int i) {
+    if (i < nx) return fmt::format("mode {}, time node {}", model.basis.labels[i % m], i / m);
+    const int k = i - nx;
+    return fmt::format("{} equation", vehicle.type == input::TrimType::propulsive ? eqs_prop[k] : eqs_wt[k]);
+  };
+  auto first_nonfinite = [](const Eigen::VectorXd& v) {
+    for (int i = 0; i < v.size(); ++i)
+      if (!std::isfinite(v[i])) return i;
+    return -1;
+  };
+  auto check_tangent = [&](const Eigen::MatrixXd& K, int it) {
+    if (K.allFinite()) return;
+    for (int i = 0; i < K.rows(); ++i)
+      if (!K.row(i).allFinite())
+        throw ConvergenceError(
+            fmt::format("periodic response: non-finite tangent at iteration {} ({})", it, where(i)));
+  };
 
   // Residual measures: the response rows scaled by their diagonal stiffness (a displacement).
   Eigen::VectorXd row_scale = Eigen::VectorXd::Ones(nx + nt);
@@ -344,6 +371,10 @@ PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleM
   out.time = time;
   out.trim_unknowns = trim_unknown_names(vehicle.type);
   CoupledSystem sys = coupled_system(model, vehicle, time, z, initial, true);
+  if (const int i = first_nonfinite(sys.residual); i >= 0)
+    throw ConvergenceError(
+        fmt::format("periodic response: non-finite residual at iteration 0 ({})", where(i)));
+  check_tangent(sys.jacobian, 0);
   for (int i = 0; i < nx; ++i) row_scale[i] = std::max(std::abs(sys.jacobian(i, i)), 1e-12);
   double resp = 0, trim_r = 0;
   int worst = 0;
@@ -354,23 +385,43 @@ PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleM
   // The iteration tangent is factorized in place (no copy of the large matrix).
   Eigen::MatrixXd tangent = std::move(sys.jacobian);
   std::optional<Eigen::PartialPivLU<Eigen::Ref<Eigen::MatrixXd>>> lu(std::in_place, tangent);
-  bool fresh = true;
+  bool fresh = true, stagnated = false;
   int it = 0, factorizations = 1;
+  // Stagnation: the best merit has not fallen by kStagnationDrop within kStagnationWindow iterations
+  // (round-off floor above the tolerance, or no solution nearby).
+  double best = merit(sys.residual);
+  int best_it = 0;
   for (; it < settings.max_iterations; ++it) {
-    if (resp < settings.tolerance && trim_r < settings.tolerance) break;
+    if (resp < tol && trim_r < tol) break;
+    if (it - best_it >= kStagnationWindow) {
+      stagnated = true;
+      break;
+    }
     const Eigen::VectorXd dz = lu->solve(-sys.residual);
+    if (const int i = first_nonfinite(dz); i >= 0)
+      throw ConvergenceError(
+          fmt::format("periodic response: singular tangent at iteration {} (non-finite Newton step, {})",
+                      it + 1, where(i)));
     const double m0 = merit(sys.residual);
     double step = 1.0;
     CoupledSystem trial;
+    int bad = -1;  // a non-finite residual row of the last trial
     for (int ls = 0; ls < 8; ++ls, step *= 0.5) {
       trial = coupled_system(model, vehicle, time, z + step * dz, initial, false);
+      bad = first_nonfinite(trial.residual);
+      if (bad >= 0) continue;  // too far: halve the step
       if (merit(trial.residual) < m0 || ls == 7) break;
     }
+    if (bad >= 0)
+      throw ConvergenceError(
+          fmt::format("periodic response: non-finite residual at iteration {} ({})", it + 1, where(bad)));
     z += step * dz;
-    const bool slow = merit(trial.residual) > 0.5 * m0;
+    const double m1 = merit(trial.residual);
+    const bool slow = m1 > 0.5 * m0;
     if (slow && !fresh) {  // refresh the tangent and retry from here
       lu.reset();
       sys = coupled_system(model, vehicle, time, z, initial, true, std::move(tangent));
+      check_tangent(sys.jacobian, it + 1);
       tangent = std::move(sys.jacobian);
       lu.emplace(tangent);
       ++factorizations;
@@ -379,31 +430,30 @@ PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleM
       sys = std::move(trial);
       fresh = false;
     }
+    if (m1 < (1.0 - kStagnationDrop) * best) best = m1, best_it = it + 1;
     measures(sys.residual, resp, trim_r, worst);
   }
   out.iterations = it;
   out.tangent_factorizations = factorizations;
   out.response_residual = resp;
   out.trim_residual = trim_r;
-  if (!(resp < settings.tolerance && trim_r < settings.tolerance)) {
-    if (!(trim_r < settings.tolerance) && (trim_r >= resp || resp < settings.tolerance)) {
+  if (!(resp < tol && trim_r < tol)) {
+    const std::string how = stagnated ? fmt::format("stagnated after {} iterations", it)
+                                      : fmt::format("did not converge in {} iterations", it);
+    if (!(trim_r < tol) && (trim_r >= resp || resp < tol)) {
       int k = 0;
       for (int i = 1; i < nt; ++i)
         if (std::abs(sys.residual[nx + i]) > std::abs(sys.residual[nx + k])) k = i;
-      static const char* eqs_prop[6] = {
-          "longitudinal force",          "lateral force", "vertical force", "roll moment about the c.g.",
-          "pitch moment about the c.g.", "inflow"};
-      static const char* eqs_wt[4] = {"thrust", "longitudinal flapping", "lateral flapping", "inflow"};
       const char* name = vehicle.type == input::TrimType::propulsive ? eqs_prop[k] : eqs_wt[k];
-      throw ConvergenceError(
-          fmt::format("trim did not converge in {} iterations: {} residual {:.3e} (tolerance {:.1e})", it,
-                      name, std::abs(sys.residual[nx + k]), settings.tolerance));
+      throw ConvergenceError(fmt::format("trim {}: {} residual {:.3e} (tolerance {:.1e})", how, name,
+                                         std::abs(sys.residual[nx + k]), tol));
     }
     throw ConvergenceError(
-        fmt::format("periodic response did not converge in {} iterations: mode {} at time node {} residual "
-                    "{:.3e} (tolerance {:.1e})",
-                    it, model.basis.labels[worst % m], worst / m, resp, settings.tolerance));
+        fmt::format("periodic response {}: mode {} at time node {} residual {:.3e} (tolerance {:.1e})", how,
+                    model.basis.labels[worst % m], worst / m, resp, tol));
   }
+  if (!sys.hub_mean.allFinite() || !std::isfinite(sys.beta1c) || !std::isfinite(sys.beta1s))
+    throw ConvergenceError("periodic response: non-finite mean hub loads at the solution");
   out.nodes = Eigen::Map<const Eigen::MatrixXd>(z.data(), m, time.nodes());
   out.trim = unpack_trim(z, nx, tidx, initial);
   out.hub_mean = sys.hub_mean;
@@ -413,6 +463,7 @@ PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleM
   if (settings.keep_tangent) {
     lu.reset();
     out.tangent = coupled_system(model, vehicle, time, z, initial, true, std::move(tangent)).jacobian;
+    check_tangent(out.tangent, it);
     out.lu.compute(out.tangent);
   }
   project_harmonics(out);

@@ -54,9 +54,16 @@ struct VehicleModel {
 VehicleModel make_vehicle_model(const input::CaseInput& c);
 TrimVariables initial_trim(const input::CaseInput& c);
 
+// The Newton iteration accepts no tolerance looser than this (forces / weight, scaled displacement):
+// a looser one would report a trim that misses the weight by more than 0.1 % as converged.
+inline constexpr double kLoosestTolerance = 1e-3;
+// Stagnation test: stop when the best merit has not fallen by 10 % within 8 iterations.
+inline constexpr int kStagnationWindow = 8;
+inline constexpr double kStagnationDrop = 0.1;
+
 struct ResponseSettings {
   TimeMesh time;
-  double tolerance = 1e-8;
+  double tolerance = 1e-8;  // taken as min(tolerance, kLoosestTolerance)
   int max_iterations = 50;
   bool keep_tangent = true;  // compute and factorize the exact tangent at the solution (Eq. 8)
 };
@@ -89,7 +96,9 @@ struct PeriodicResponse {
 
 ResponseSettings make_response_settings(const input::CaseInput& c);
 
-// Solve. Throws ConvergenceError naming the residual that failed and its value.
+// Solve. Throws ConvergenceError naming the residual that failed and its value: not converged in
+// max_iterations, stagnated (kStagnationWindow), or a non-finite residual, tangent or step (named by
+// iteration, mode and time node or trim equation). Never returns non-finite results.
 PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleModel& vehicle,
                                          const TrimVariables& initial, const ResponseSettings& settings);
 
