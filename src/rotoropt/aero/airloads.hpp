@@ -44,13 +44,16 @@ AeroModel make_aero_model(const input::CaseInput& c);
 // λ is the total (disk-mean) inflow, λ_s = μ tan α_s its free-stream part. Drees (1949):
 // λ = λ_s + λ_i [1 + κ_x r cos ψ + κ_y r sin ψ], κ_x = (4/3)(1 − cos χ − 1.8 μ²)/sin χ, κ_y = −2μ,
 // χ = atan(μ / λ) the wake skew angle (ψ = 0 over the tail, where the inflow is largest).
+// With ρ = √(μ² + λ²), sin χ = μ/ρ, cos χ = λ/ρ, the form used is smooth at μ = 0 (hover, χ = 0):
+//   κ_x = (4/3) [tan(χ/2) − 1.8 μ ρ],  tan(χ/2) = μ / (ρ + λ)  (= (ρ − λ)/μ, used for λ < 0).
 template <class T>
 T inflow_at(const AeroModel& a, const T& lambda, const T& lambda_s, double r, double psi) {
   if (a.inflow == input::InflowModel::uniform) return lambda;
   const double mu = a.advance_ratio;
   const T lambda_i = lambda - lambda_s;
-  const T chi = atan2(T(mu), lambda);
-  const T kx = (4.0 / 3.0) * (1.0 - cos(chi) - 1.8 * mu * mu) / sin(chi);
+  const T rho = sqrt(mu * mu + lambda * lambda);
+  const T half = value_of(lambda) >= 0.0 ? T(mu) / (rho + lambda) : (rho - lambda) / mu;
+  const T kx = (4.0 / 3.0) * (half - (1.8 * mu) * rho);
   const double ky = -2.0 * mu;
   return lambda_s + lambda_i * (1.0 + kx * (r * std::cos(psi)) + ky * r * std::sin(psi));
 }
