@@ -330,6 +330,8 @@ PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleM
   const int nt = static_cast<int>(tidx.size());
   Eigen::VectorXd z = Eigen::VectorXd::Zero(nx + nt);
   for (int k = 0; k < nt; ++k) z[nx + k] = trim_value(initial, tidx[k]);
+  if (settings.initial_nodes.rows() == m && settings.initial_nodes.cols() == time.nodes())
+    z.head(nx) = Eigen::Map<const Eigen::VectorXd>(settings.initial_nodes.data(), nx);
   if (!z.allFinite()) throw ConvergenceError("periodic response: non-finite initial trim");
   // A tolerance looser than kLoosestTolerance would accept a trim that misses the weight by more than
   // 0.1 %; NaN or ≤ 0 can never be met and ends in the stagnation test.

@@ -65,7 +65,8 @@ struct ResponseSettings {
   TimeMesh time;
   double tolerance = 1e-8;  // taken as min(tolerance, kLoosestTolerance)
   int max_iterations = 50;
-  bool keep_tangent = true;  // compute and factorize the exact tangent at the solution (Eq. 8)
+  bool keep_tangent = true;       // compute and factorize the exact tangent at the solution (Eq. 8)
+  Eigen::MatrixXd initial_nodes;  // modes × time nodes to start from (continuation); empty: at rest
 };
 
 struct PeriodicResponse {
