@@ -50,7 +50,8 @@ TrimContinuation continue_propulsive_trim(const response::BladeModel& model_in,
   y.mu = mu_start;
   std::vector<double> arclength;
   auto record = [&](const State& s, double arc) {
-    TrimBranchPoint p{s.mu, trim_of(s.z, nx), s.mu / std::cos(s.z[nx + 3])};
+    TrimBranchPoint p{s.mu, trim_of(s.z, nx), s.mu / std::cos(s.z[nx + 3]),
+                      Eigen::Map<const Eigen::MatrixXd>(s.z.data(), m, time.nodes())};
     out.branch.push_back(p);
     arclength.push_back(arc);
   };

@@ -25,6 +25,7 @@ struct TrimBranchPoint {
   double mu = 0.0;
   response::TrimVariables trim;
   double flight_mu = 0.0;  // μ / cos α_s: flight speed / ΩR (the drag's μ_V)
+  Eigen::MatrixXd nodes;   // the response there (modes × time nodes), a warm start
 };
 
 struct TrimContinuation {

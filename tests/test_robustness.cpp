@@ -1,0 +1,235 @@
+// Issue 8, solver side: every iterative loop bounded and NaN-safe. Hostile values go in through the
+// library API (an optimizer reaches designs no input range covers); each must end in a
+// ConvergenceError (exit 3) naming the stage, quickly, never a hang, another exception or NaN.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <climits>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <numeric>
+#include <random>
+
+#include "rotoropt/aero/airloads.hpp"
+#include "rotoropt/core/assignment.hpp"
+#include "rotoropt/core/errors.hpp"
+#include "rotoropt/core/jet.hpp"
+#include "rotoropt/input/case_input.hpp"
+#include "rotoropt/pipeline/analysis.hpp"
+#include "test_support.hpp"
+
+using namespace rotoropt;
+
+namespace {
+
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+input::CaseInput shipped(const char* name) {
+  return input::read_case(test::source_path(std::string("cases/") + name));
+}
+
+// Runs the full analysis (with stability) and returns the ConvergenceError's message; fails the
+// test on success, on any other exception, or when it takes more than `seconds`.
+std::string convergence_error(const input::CaseInput& c, double seconds = 10.0) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string msg;
+  try {
+    pipeline::run(c);
+    ADD_FAILURE() << "expected ConvergenceError";
+  } catch (const ConvergenceError& e) {
+    msg = e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "not a ConvergenceError (exit 1): " << e.what();
+  }
+  const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(dt, seconds) << msg;
+  EXPECT_EQ(msg.find("nan"), std::string::npos) << msg;
+  return msg;
+}
+
+bool has(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+// Brute force over all injective maps rows → columns: the reference for the Hungarian solver.
+double brute_force_cost(const Eigen::MatrixXd& C) {
+  std::vector<int> cols(C.cols());
+  std::iota(cols.begin(), cols.end(), 0);
+  double best = 1e300;
+  do {
+    double s = 0.0;
+    for (int i = 0; i < C.rows(); ++i) s += C(i, cols[i]);
+    best = std::min(best, s);
+  } while (std::next_permutation(cols.begin(), cols.end()));
+  return best;
+}
+
+}  // namespace
+
+TEST(Robustness, AssignmentMatchesBruteForceAndRefusesNaN) {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    const int n = 1 + trial % 5, m = n + trial % 3;
+    Eigen::MatrixXd C(n, m);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < m; ++j) C(i, j) = U(rng) * (trial % 2 ? 1e300 : 1.0);  // 1e300: overflow-safe
+    const std::vector<int> a = solve_assignment(C);
+    double s = 0.0;
+    std::vector<bool> used(m, false);
+    for (int i = 0; i < n; ++i) {
+      ASSERT_GE(a[i], 0);
+      EXPECT_FALSE(used[a[i]]);
+      used[a[i]] = true;
+      s += C(i, a[i]);
+    }
+    EXPECT_NEAR(s, brute_force_cost(C), 1e-12 * std::max(1.0, std::abs(s)));
+  }
+  Eigen::MatrixXd C = Eigen::MatrixXd::Random(4, 4);
+  C(2, 1) = kNaN;  // looped forever before
+  EXPECT_THROW(solve_assignment(C), ConvergenceError);
+  C(2, 1) = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(solve_assignment(C), ConvergenceError);
+}
+
+// κ_x in the smooth form equals Drees's (4/3)(1 − cos χ − 1.8 μ²)/sin χ, χ = atan2(μ, λ), where the
+// latter is defined, and its λ-derivative (Jet) equals central differences, also in hover.
+TEST(Robustness, DreesInflowSmoothFormMatchesDreesAndIsDifferentiableInHover) {
+  aero::AeroModel a;
+  a.inflow = input::InflowModel::drees;
+  const double r = 0.7, psi = 0.4, ls = 0.01;
+  for (double mu : {0.05, 0.2, 0.4})
+    for (double lam : {0.02, 0.05, 0.12, -0.03}) {
+      a.advance_ratio = mu;
+      const double chi = std::atan2(mu, lam);
+      const double kx = (4.0 / 3.0) * (1.0 - std::cos(chi) - 1.8 * mu * mu) / std::sin(chi);
+      const double ref = ls + (lam - ls) * (1.0 + kx * r * std::cos(psi) - 2.0 * mu * r * std::sin(psi));
+      EXPECT_NEAR(aero::inflow_at<double>(a, lam, ls, r, psi), ref, 1e-14) << mu << " " << lam;
+    }
+  for (double mu : {0.0, 0.3}) {
+    a.advance_ratio = mu;
+    const double lam = 0.05, h = 1e-6;
+    const Jet<1> J = aero::inflow_at<Jet<1>>(a, Jet<1>(lam, 0), Jet<1>(ls), r, psi);
+    const double fd =
+        (aero::inflow_at<double>(a, lam + h, ls, r, psi) - aero::inflow_at<double>(a, lam - h, ls, r, psi)) /
+        (2 * h);
+    EXPECT_TRUE(std::isfinite(J.a) && std::isfinite(J.v[0])) << mu;
+    EXPECT_NEAR(J.v[0], fd, 1e-8) << mu;
+  }
+  a.advance_ratio = 0.0;  // hover: κ_x = κ_y = 0, the inflow is uniform
+  EXPECT_NEAR(aero::inflow_at<double>(a, 0.05, 0.0, r, psi), 0.05, 1e-16);
+}
+
+// Hover with Drees inflow (NaN before): the same trim as uniform inflow, since κ = 0 at μ = 0.
+TEST(Robustness, DreesHoverTrimsLikeUniformHover) {
+  for (const char* name : {"generic.toml", "boxbeam.toml"}) {
+    auto c = shipped(name);
+    c.flight->advance_ratio = 0.0;
+    const auto u = pipeline::run(c, {true, false, false});
+    c.aero->inflow = input::InflowModel::drees;
+    const auto d = pipeline::run(c, {true, false, false});
+    EXPECT_NEAR(d.response->trim.theta0, u.response->trim.theta0, 1e-9) << name;
+    EXPECT_NEAR(d.response->trim.lambda, u.response->trim.lambda, 1e-9) << name;
+    // Momentum theory in hover: λ = √(C_T / 2), C_T = σ C_W/σ.
+    EXPECT_NEAR(d.response->trim.lambda, std::sqrt(c.aero->solidity * c.trim->CW_over_sigma / 2), 1e-6);
+  }
+}
+
+TEST(Robustness, HostileStructureEndsInANamedConvergenceError) {
+  auto c = shipped("generic.toml");
+  c.blade.properties.km2.values = {1e300};  // k_m2² overflows: exit 1 before
+  std::string msg = convergence_error(c);
+  EXPECT_TRUE(has(msg, "rotating modes: non-finite") && has(msg, "element 1")) << msg;
+
+  c = shipped("generic.toml");
+  c.blade.properties.mass.values = {1e300};  // axial ω² = EA-term / m − 1 → −1: hung before
+  msg = convergence_error(c);
+  EXPECT_TRUE(has(msg, "rotating modes") && has(msg, "divergent")) << msg;
+
+  c = shipped("generic.toml");
+  c.blade.properties.EIy.values = {1e300};  // hung before
+  msg = convergence_error(c);
+  EXPECT_FALSE(msg.empty());
+}
+
+// The rest of the issue's repros: each ends in exit 3, quickly, and names a stage.
+TEST(Robustness, HostileTrimAndFlightEndInANamedConvergenceError) {
+  struct Repro {
+    const char* what;
+    std::function<void(input::CaseInput&)> edit;
+  };
+  const std::vector<Repro> repros = {
+      {"theta1c_deg = 1e6", [](input::CaseInput& c) { c.trim->theta1c_deg = 1e6; }},
+      {"advance_ratio = 0.999", [](input::CaseInput& c) { c.flight->advance_ratio = 0.999; }},
+      {"CW_over_sigma = 1.0", [](input::CaseInput& c) { c.trim->CW_over_sigma = 1.0; }},
+      {"eg = 0.5", [](input::CaseInput& c) { c.blade.properties.eg.values = {0.5}; }},
+      {"theta0_deg = NaN", [](input::CaseInput& c) { c.trim->theta0_deg = kNaN; }},
+  };
+  for (const auto& r : repros) {
+    auto c = shipped("generic.toml");
+    r.edit(c);
+    const std::string msg = convergence_error(c);
+    EXPECT_TRUE(has(msg, "trim") || has(msg, "periodic response") || has(msg, "Floquet"))
+        << r.what << ": " << msg;
+  }
+}
+
+// A NaN inside the blade model is caught at the first residual, named by iteration, mode and node.
+TEST(Robustness, NonFiniteResidualIsNamed) {
+  const auto c = shipped("generic.toml");
+  auto a = pipeline::run(c, {false, false, false});
+  auto blade = response::make_blade_model(c, a.mesh, a.structure, a.sections, c.analysis.modes);
+  blade.sections[2].mass = kNaN;
+  try {
+    response::solve_periodic_response(blade, response::make_vehicle_model(c), response::initial_trim(c),
+                                      response::make_response_settings(c));
+    FAIL() << "expected ConvergenceError";
+  } catch (const ConvergenceError& e) {
+    const std::string msg = e.what();
+    EXPECT_TRUE(has(msg, "periodic response: non-finite") && has(msg, "iteration 0") && has(msg, "time node"))
+        << msg;
+  }
+}
+
+// A NaN base state reaches the Floquet stage: named, never passed to the eigen-solver (whose
+// eigenvalues were then uninitialised memory) or the assignment.
+TEST(Robustness, NonFiniteFloquetInputIsNamed) {
+  const auto c = shipped("boxbeam.toml");
+  auto a = pipeline::run(c, {true, false, false});
+  a.response->harmonics(1, 3) = kNaN;
+  const stability::PerturbationModel pm(*a.blade, a.mesh, a.structure.modes, *a.response,
+                                        c.analysis.stability_modes);
+  try {
+    stability::floquet_stability(pm, {c.analysis.stability_modes, c.analysis.floquet_steps});
+    FAIL() << "expected ConvergenceError";
+  } catch (const ConvergenceError& e) {
+    EXPECT_TRUE(has(e.what(), "Floquet stability: non-finite")) << e.what();
+  }
+}
+
+// tolerance = 1e300 reported "converged in 0 iterations" with a trim residual of 0.49: the solver
+// takes no tolerance looser than kLoosestTolerance, so the vehicle balances to 1e-3 (checked here
+// from the mean hub loads, independently of the solver's residual).
+TEST(Robustness, HugeToleranceDoesNotReportAnUnbalancedTrim) {
+  auto c = shipped("generic.toml");
+  c.analysis.tolerance = 1e300;
+  const auto a = pipeline::run(c, {true, false, false});
+  const auto& r = *a.response;
+  EXPECT_GE(r.iterations, 1);
+  const double Fc = c.aero->lock_number * c.rotor.blades / (3 * c.aero->cl_alpha);
+  const double W = c.trim->CW_over_sigma * Fc, as = r.trim.alpha_s, ps = r.trim.phi_s;
+  const auto& F = r.hub_mean;
+  const double Fz_level = std::sin(as) * F[0] + std::cos(as) * (-std::sin(ps) * F[1] + std::cos(ps) * F[2]);
+  EXPECT_LT(std::abs(Fz_level - W) / W, response::kLoosestTolerance);
+}
+
+// No stagnation test before: max_iterations = INT_MAX with tolerance 1e-300 ran past 60 s.
+TEST(Robustness, UnreachableToleranceStopsAtStagnation) {
+  auto c = shipped("generic.toml");
+  c.analysis.tolerance = 1e-300;
+  c.analysis.max_iterations = INT_MAX;
+  const std::string msg = convergence_error(c, 5.0);
+  EXPECT_TRUE(has(msg, "stagnated")) << msg;
+}
