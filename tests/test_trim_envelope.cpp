@@ -129,3 +129,25 @@ TEST(TrimEnvelope, TwoTrimsBelowTheFoldNoneAbove) {
     EXPECT_THROW(response::solve_periodic_response(blade, vehicle, upper, warm), ConvergenceError) << name;
   }
 }
+
+// When the direct solution fails below the fold (here: too few iterations allowed for the poor start
+// at μ = 0.405), the analysis continues from μ = 0.3 and reaches the case's μ: the same trim as the
+// direct solution given enough iterations, and it balances the vehicle.
+TEST(TrimEnvelope, ContinuationReachesATrimTheDirectSolutionMisses) {
+  auto c = envelope_case("generic.toml", input::InflowModel::uniform, 0.405);
+  const auto reference = pipeline::run(c, {true, false, false});
+  c.analysis.max_iterations = 11;
+  {
+    const auto base = pipeline::run(c, {false, false, false});
+    const auto blade =
+        response::make_blade_model(c, base.mesh, base.structure, base.sections, c.analysis.modes);
+    EXPECT_THROW(
+        response::solve_periodic_response(blade, response::make_vehicle_model(c), response::initial_trim(c),
+                                          response::make_response_settings(c)),
+        ConvergenceError);
+  }
+  const auto a = pipeline::run(c, {true, false, false});
+  EXPECT_LT(equilibrium_error(c, *a.response), 1e-6);
+  EXPECT_NEAR(a.response->trim.theta0, reference.response->trim.theta0, 1e-7);
+  EXPECT_NEAR(a.response->trim.alpha_s, reference.response->trim.alpha_s, 1e-7);
+}

@@ -144,9 +144,7 @@ TrimContinuation continue_propulsive_trim(const response::BladeModel& model_in,
     record(y, arclength.back() + ds);
     if (iters <= 3) ds = std::min(ds * 1.5, ds_max);  // after record(): ds was this step's length
     if ((y.mu - mu_target) * (mu_prev - mu_target) <= 0.0 && t[n] > 0.0) {
-      // Crossed μ_target: solve there from the interpolated state.
-      const double f = (mu_target - mu_prev) / (y.mu - mu_prev);
-      (void)f;
+      // Crossed μ_target: solve there from this branch point (response and trim).
       response::ResponseSettings s = settings;
       s.initial_nodes = Eigen::Map<const Eigen::MatrixXd>(y.z.data(), m, time.nodes());
       model.aero.advance_ratio = mu_target;
