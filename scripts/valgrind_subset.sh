@@ -3,8 +3,8 @@
 # uninitialised memory, which is what made one case's outcome depend on its path length (an
 # EigenSolver's eigenvalues read after its QR iteration failed). Builds an -O1 -g tree in
 # ${BUILD_DIR:-build-vg} if needed, then runs the stages end to end (modes, response and trim,
-# hub loads, Floquet, the hostile-value guards, the high-mu continuation) and the CLI on a shipped
-# case and on the path-length repro. Any memcheck error fails the script (--error-exitcode=1).
+# hub loads, Floquet, the non-finite guards) in the tests and the CLI on a shipped case and two
+# hostile ones. Any memcheck error fails the script (--error-exitcode=1).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=${BUILD_DIR:-build-vg}
@@ -15,25 +15,32 @@ else
   cmake --build "$BUILD_DIR" -j"$(nproc)" >/dev/null
 fi
 VG=(valgrind --tool=memcheck --error-exitcode=1 --track-origins=yes --num-callers=30 -q)
+# About 2-3 minutes: memcheck runs ~50 times slower than native, so the slow hostile sweeps and the
+# high-mu continuation (a minute each under memcheck) run natively in the full suite only.
 FILTER='GenericBlade.ModesAreMassOrthonormal:ModeLabels.*:Response.TrimmedShippedCasesBalanceTheVehicle'
 FILTER+=':Response.NonConvergenceNamesTheResidual:Floquet.HoverRigidFlapRootsMatchClosedForm'
-FILTER+=':Floquet.BoxBeamBaselineRootsOfThePapersOrder:Robustness.*:StructureSensitivity.GenericBlade*'
+FILTER+=':Robustness.*-Robustness.HostileTrimAndFlightEndInANamedConvergenceError'
+FILTER+=':Robustness.UnreachableToleranceStopsAtStagnation'
 echo "== valgrind: rotoropt_tests --gtest_filter=$FILTER"
-"${VG[@]}" "$BUILD_DIR/tests/rotoropt_tests" --gtest_filter="$FILTER" --gtest_brief=1
+ROTOROPT_TIME_SCALE=100 "${VG[@]}" "$BUILD_DIR/tests/rotoropt_tests" --gtest_filter="$FILTER" --gtest_brief=1
+echo "== valgrind: rotoropt analyze cases/boxbeam.toml (structure, trim, hub loads, Floquet)"
+"${VG[@]}" "$BUILD_DIR/rotoropt" analyze cases/boxbeam.toml >/dev/null
+# Hostile input through the CLI: exit 3 (or 2 once input ranges refuse it), never 1 (1 is also
+# memcheck's error code).
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-echo "== valgrind: rotoropt analyze cases/boxbeam.toml"
-"${VG[@]}" "$BUILD_DIR/rotoropt" analyze cases/boxbeam.toml >/dev/null
-# The path-dependent repro of issue 8: exit 3 (no trim beyond the fold), never 1, whatever the path.
-sed 's/^advance_ratio = .*/advance_ratio = 0.999/' cases/generic.toml >"$tmp/mu.toml"
-echo "== valgrind: rotoropt analyze (generic, advance_ratio = 0.999)"
-set +e
-"${VG[@]}" "$BUILD_DIR/rotoropt" analyze "$tmp/mu.toml" >/dev/null 2>"$tmp/err"
-rc=$?
-set -e
-if [ "$rc" -ne 3 ]; then
-  cat "$tmp/err"
-  echo "expected exit 3, got $rc"
-  exit 1
-fi
+sed 's/^km2 = .*/km2 = 1e300/' cases/generic.toml >"$tmp/km2.toml"
+sed 's/^theta1c_deg = .*/theta1c_deg = 1e6/' cases/generic.toml >"$tmp/theta1c.toml"
+for f in "$tmp/km2.toml" "$tmp/theta1c.toml"; do
+  echo "== valgrind: rotoropt analyze $(basename "$f")"
+  set +e
+  "${VG[@]}" "$BUILD_DIR/rotoropt" analyze "$f" >/dev/null 2>"$tmp/err"
+  rc=$?
+  set -e
+  if [ "$rc" -ne 3 ] && [ "$rc" -ne 2 ]; then
+    cat "$tmp/err"
+    echo "expected exit 2 or 3, got $rc"
+    exit 1
+  fi
+done
 echo "valgrind subset: clean"

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <climits>
 #include <cmath>
+#include <cstdlib>
 #include <functional>
 #include <limits>
 #include <numeric>
@@ -30,6 +31,12 @@ input::CaseInput shipped(const char* name) {
   return input::read_case(test::source_path(std::string("cases/") + name));
 }
 
+// Wall-time limits are multiplied by ROTOROPT_TIME_SCALE (scripts/valgrind_subset.sh sets 100).
+double time_scale() {
+  const char* s = std::getenv("ROTOROPT_TIME_SCALE");
+  return s ? std::max(1.0, std::atof(s)) : 1.0;
+}
+
 // Runs the full analysis (with stability) and returns the ConvergenceError's message; fails the
 // test on success, on any other exception, or when it takes more than `seconds`.
 std::string convergence_error(const input::CaseInput& c, double seconds = 10.0) {
@@ -44,7 +51,7 @@ std::string convergence_error(const input::CaseInput& c, double seconds = 10.0) 
     ADD_FAILURE() << "not a ConvergenceError (exit 1): " << e.what();
   }
   const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_LT(dt, seconds) << msg;
+  EXPECT_LT(dt, seconds * time_scale()) << msg;
   EXPECT_EQ(msg.find("nan"), std::string::npos) << msg;
   return msg;
 }
