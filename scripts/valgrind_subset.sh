@@ -20,7 +20,7 @@ VG=(valgrind --tool=memcheck --error-exitcode=1 --track-origins=yes --num-caller
 FILTER='GenericBlade.ModesAreMassOrthonormal:ModeLabels.*:Response.TrimmedShippedCasesBalanceTheVehicle'
 FILTER+=':Response.NonConvergenceNamesTheResidual:Floquet.HoverRigidFlapRootsMatchClosedForm'
 FILTER+=':Robustness.*-Robustness.HostileTrimAndFlightEndInANamedConvergenceError'
-FILTER+=':Robustness.UnreachableToleranceStopsAtStagnation'
+FILTER+=':Robustness.UnreachableToleranceStopsAtStagnation:Robustness.PathLengthDoesNotChangeTheOutcome'
 echo "== valgrind: rotoropt_tests --gtest_filter=$FILTER"
 ROTOROPT_TIME_SCALE=100 "${VG[@]}" "$BUILD_DIR/tests/rotoropt_tests" --gtest_filter="$FILTER" --gtest_brief=1
 echo "== valgrind: rotoropt analyze cases/boxbeam.toml (structure, trim, hub loads, Floquet)"

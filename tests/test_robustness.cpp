@@ -3,15 +3,22 @@
 // ConvergenceError (exit 3) naming the stage, quickly, never a hang, another exception or NaN.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <algorithm>
 #include <chrono>
+
 #include <climits>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <limits>
 #include <numeric>
 #include <random>
+#include <sstream>
 
 #include "rotoropt/aero/airloads.hpp"
 #include "rotoropt/core/assignment.hpp"
@@ -239,4 +246,42 @@ TEST(Robustness, UnreachableToleranceStopsAtStagnation) {
   c.analysis.max_iterations = INT_MAX;
   const std::string msg = convergence_error(c, 5.0);
   EXPECT_TRUE(has(msg, "stagnated")) << msg;
+}
+
+// Issue 8's path-dependent outcome: the generic case at μ = 0.999 exited 1 for 13–15-character paths
+// and hung for 19–47 (uninitialised eigenvalues of a failed EigenSolver, docs/model.md). Now every
+// path gives exit 3 and the same message: no trim beyond the fold. μ = 0.45 takes the same route
+// (direct failure, continuation, fold) and stays valid should the input ranges refuse 0.999 (exit 2).
+TEST(Robustness, PathLengthDoesNotChangeTheOutcome) {
+  std::ifstream in(test::source_path("cases/generic.toml"));
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string generic = text.str();
+  const auto at = generic.find("advance_ratio = 0.30");
+  ASSERT_NE(at, std::string::npos);
+  const std::string tag = std::to_string(::getpid() % 10000 + 10000).substr(1);  // 4 digits
+  for (const char* mu : {"0.999", "0.45"}) {
+    std::string toml = generic;
+    toml.replace(at, 20, std::string("advance_ratio = ") + mu);
+    std::string first;
+    for (int len : {15, 19, 30}) {
+      const std::string path = "/tmp/r" + tag + std::string(len - 15, 'q') + ".toml";
+      ASSERT_EQ(static_cast<int>(path.size()), len);
+      std::ofstream(path) << toml;
+      const std::string err = path + ".err";
+      FILE* p = popen((std::string(ROTOROPT_CLI) + " analyze " + path + " >/dev/null 2>" + err).c_str(), "r");
+      ASSERT_NE(p, nullptr);
+      const int st = pclose(p);
+      std::ifstream e(err);
+      const std::string msg((std::istreambuf_iterator<char>(e)), {});
+      std::filesystem::remove(path);
+      std::filesystem::remove(err);
+      ASSERT_TRUE(WIFEXITED(st));
+      if (WEXITSTATUS(st) == 2 && std::string(mu) == "0.999") break;  // refused as input: fine
+      EXPECT_EQ(WEXITSTATUS(st), 3) << "mu " << mu << ", path length " << len << ": " << msg;
+      EXPECT_EQ(msg.rfind("not converged: no propulsive trim beyond mu = 0.41", 0), 0u) << msg;
+      if (first.empty()) first = msg;
+      EXPECT_EQ(msg, first) << "mu " << mu << ", path length " << len;
+    }
+  }
 }
