@@ -14,6 +14,8 @@
 
 #include "rotoropt/core/errors.hpp"
 #include "rotoropt/input/case_input.hpp"
+#include "rotoropt/input/plausibility.hpp"
+#include "rotoropt/input/remesh.hpp"
 
 namespace {
 
@@ -397,15 +399,15 @@ TEST(CaseInputErrors, StationRequiredForArrays) {
 
 TEST(CaseInputErrors, NegativeStiffness) {
   const std::string text = replace(kGeneric, "EIz = 0.0268", "EIz = -0.01");
-  EXPECT_TRUE(rejects(
-      text, {at_line(line_of(text, "EIz = -0.01")), "blade.properties.EIz", "must be positive (got -0.01)"}));
+  EXPECT_TRUE(rejects(text, {at_line(line_of(text, "EIz = -0.01")), "blade.properties.EIz",
+                             "must be in [1e-05, 1] (got -0.01)"}));
   EXPECT_TRUE(rejects(replace(kGeneric, "EIy = [0.0108, 0.0100, 0.0090]", "EIy = [0.0108, -0.0100, 0.0090]"),
-                      {"blade.properties.EIy[1]", "must be positive"}));
+                      {"blade.properties.EIy[1]", "must be in [1e-05, 1]"}));
 }
 
 TEST(CaseInputErrors, ZeroMass) {
-  EXPECT_TRUE(
-      rejects(replace(kGeneric, "mass = 1", "mass = 0"), {"blade.properties.mass", "must be positive"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "mass = 1", "mass = 0"),
+                      {"blade.properties.mass", "must be in [0.01, 100] (got 0)"}));
 }
 
 TEST(CaseInputErrors, StationsOutOfOrder) {
@@ -463,12 +465,12 @@ TEST(CaseInputErrors, NanValue) {
 
 TEST(CaseInputErrors, OtherRangeAndConsistencyChecks) {
   EXPECT_TRUE(rejects(replace(kGeneric, "hub_offset = 0.05", "hub_offset = 1.0"),
-                      {"rotor.hub_offset", "must be in [0, 1)"}));
+                      {"rotor.hub_offset", "must be in [0, 0.25] (got 1)"}));
   EXPECT_TRUE(rejects(replace(kGeneric, "precone_deg = 2.5", "precone_deg = -30"), {"rotor.precone_deg"}));
   EXPECT_TRUE(rejects(replace(kBoxbeam, "root = \"hingeless\"", "root = \"hingeless\"\nlag_damper = 0.1"),
                       {"rotor.lag_damper", "articulated"}));
   EXPECT_TRUE(
-      rejects(replace(kGeneric, "elements = 4", "elements = 101"), {"blade.elements", "between 1 and 100"}));
+      rejects(replace(kGeneric, "elements = 4", "elements = 51"), {"blade.elements", "between 1 and 50"}));
   EXPECT_TRUE(rejects(replace(kBoxbeam, "t_b = 0.3", "t_b = 0.6"), {"blade.boxbeam.t_b", "2*t_b < h_s"}));
   EXPECT_TRUE(rejects(replace(kBoxbeam, "t_h = [0.3, 0.25, 0.2]", "t_h = [0.3, 0.25, 1.3]"),
                       {"blade.boxbeam.t_h[2]", "2*t_h < b_s"}));
@@ -484,6 +486,120 @@ TEST(CaseInputErrors, OtherRangeAndConsistencyChecks) {
       rejects(replace(kGeneric, "modes = 10", "modes = 10\nfloquet_steps = 2"), {"analysis.floquet_steps"}));
   EXPECT_TRUE(rejects(replace(kGeneric, "modes = 10", "modes = 10\nfloquet_steps = 8.5"),
                       {"analysis.floquet_steps"}));
+}
+
+// Plausibility (docs/input.md): values that are valid numbers but no rotor has.
+TEST(CasePlausibility, EveryIssueReproIsRefusedWithItsKeyAndRange) {
+  struct Repro {
+    std::string_view from, to, key, range;
+  };
+  const Repro repros[] = {
+      {"mass = 1", "mass = 1e300", "blade.properties.mass", "[0.01, 100]"},
+      {"EIy = [0.0108, 0.0100, 0.0090]", "EIy = 1e300", "blade.properties.EIy", "[1e-05, 1]"},
+      {"km2 = 0.0247", "km2 = 1e300", "blade.properties.km2", "(0, 0.25]"},
+      {"blades = 4", "blades = 4000000", "rotor.blades", "between 2 and 12"},
+      {"blades = 4", "blades = 2147483647", "rotor.blades", "between 2 and 12"},
+      {"blades = 4", "blades = 1", "rotor.blades", "between 2 and 12"},
+      {"CW_over_sigma = 0.08", "CW_over_sigma = 1.0", "trim.CW_over_sigma", "(0, 0.2]"},
+      {"advance_ratio = 0.3", "advance_ratio = 0.999", "flight.advance_ratio", "[0, 0.5]"},
+      {"tolerance = 1e-6", "tolerance = 1e300", "analysis.tolerance", "[1e-13, 0.001]"},
+      {"tolerance = 1e-6", "tolerance = 1e-300", "analysis.tolerance", "[1e-13, 0.001]"},
+      {"modes = 10", "modes = 10\nmax_iterations = 2147483647", "analysis.max_iterations",
+       "between 1 and 200"},
+      {"theta0_deg = 10", "theta0_deg = 10\ntheta1c_deg = 1e6", "trim.theta1c_deg", "[-30, 30]"},
+  };
+  for (const Repro& r : repros) {
+    const std::string text = replace(kGeneric, r.from, r.to);
+    EXPECT_TRUE(rejects(text, {r.key, r.range})) << r.to;
+  }
+}
+
+TEST(CasePlausibility, OffsetsLieOnTheChordAndWithinTheRadiusOfGyration) {
+  // eg in R; the chord is 0.055 R and the elastic axis is at the quarter chord: eg in [-0.04125, 0.01375].
+  EXPECT_TRUE(
+      rejects(replace(kGeneric, "kA = 0.029", "kA = 0.029\neg = 0.5"), {"blade.properties.eg", "0.5"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "kA = 0.029", "kA = 0.029\neg = 0.02"),
+                      {"blade.properties.eg", "on the chord", "0.01375"}));
+  // eg = -0.03 lies on the chord but beyond km2 = 0.0247: no mass distribution has that.
+  EXPECT_TRUE(rejects(replace(kGeneric, "kA = 0.029", "kA = 0.029\neg = -0.03"),
+                      {"blade.properties.eg", "km2 = 0.0247"}));
+  EXPECT_NO_THROW(parse_case(replace(kGeneric, "kA = 0.029", "kA = 0.029\neg = -0.02"), kFile));
+  // y0 adds to eg, in chords: -0.5 c = -0.0275 R > km2.
+  EXPECT_TRUE(rejects(replace(kGeneric, "y_ns = 0.05", "y_ns = 0.05\ny0 = -0.5"), {"design.y0", "km2"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "y_ns = 0.05", "y_ns = 0.3"), {"design.y_ns", "[-0.75, 0.25]"}));
+  EXPECT_TRUE(
+      rejects(replace(kGeneric, "kA = 0.029", "kA = 0.029\neA = 0.014"), {"blade.properties.eA", "chord"}));
+  // Radii of gyration cannot exceed the chord.
+  EXPECT_TRUE(rejects(replace(kGeneric, "km1 = 0.0132", "km1 = 0.06"), {"blade.properties.km1", "chord"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "kA = 0.029", "kA = 0.07"), {"blade.properties.kA", "chord"}));
+  // Nor can the polar radius of gyration be a vanishing part of it.
+  EXPECT_TRUE(rejects(replace(replace(kGeneric, "km1 = 0.0132", "km1 = 0"), "km2 = 0.0247", "km2 = 1e-300"),
+                      {"blade.properties.km2", "5% of the chord"}));
+}
+
+TEST(CasePlausibility, DesignScalesKeepTheElementStiffnessInRange) {
+  // EIz = 0.0268 x 20 = 0.536 is within [1e-5, 1]; x 40 is out of the scale's own range; 0.0268 x 19 on
+  // a stiffer baseline: 0.06 x 19 = 1.14 is out.
+  EXPECT_NO_THROW(parse_case(replace(kGeneric, "EIy_scale = 1.2", "EIy_scale = 1.2\nEIz_scale = 20"), kFile));
+  EXPECT_TRUE(rejects(replace(kGeneric, "EIy_scale = 1.2", "EIy_scale = 1.2\nEIz_scale = 40"),
+                      {"design.EIz_scale", "[0.05, 20]"}));
+  EXPECT_TRUE(rejects(replace(replace(kGeneric, "EIz = 0.0268", "EIz = 0.06"), "EIy_scale = 1.2",
+                              "EIy_scale = 1.2\nEIz_scale = [1, 1, 19, 1]"),
+                      {"design.EIz_scale[2]", "element 2", "lag stiffness"}));
+}
+
+TEST(CasePlausibility, BoxBeamResultsAndDimensionsAreChecked) {
+  // At 10 rpm the same box is 1296 times stiffer relative to its centrifugal stiffening.
+  EXPECT_TRUE(rejects(replace(kBoxbeam, "rpm = 360", "rpm = 10"), {"blade.boxbeam", "flap stiffness"}));
+  EXPECT_TRUE(rejects(replace(kBoxbeam, "G = 2.6e6", "G = 20e6"), {"blade.boxbeam.G", "must not exceed E"}));
+  // Without [aero] the chord is 0.055 R = 10.6 in: a 12 in spar does not fit.
+  EXPECT_TRUE(rejects(replace(kBoxbeam, "b_s = [3.0, 2.8, 2.5]", "b_s = [3.0, 12.0, 2.5]"),
+                      {"blade.boxbeam.b_s[1]", "chord"}));
+  EXPECT_TRUE(rejects(replace(kBoxbeam, "h_s = 1.2", "h_s = 3.0"), {"blade.boxbeam.h_s", "thickness"}));
+}
+
+TEST(CasePlausibility, ArticulatedRootMustCarryTorque) {
+  const std::string base =
+      replace(replace(kGeneric, "hub_offset = 0.05", "hub_offset = 0"), "lag_spring = 0.2", "lag_spring = 0");
+  EXPECT_TRUE(rejects(base, {"rotor.hub_offset", "articulated", "cannot carry torque"}));
+  EXPECT_NO_THROW(parse_case(replace(base, "lag_spring = 0", "lag_spring = 0.01"), kFile));
+  EXPECT_NO_THROW(parse_case(replace(base, "hub_offset = 0", "hub_offset = 0.01"), kFile));
+}
+
+TEST(CasePlausibility, SolidityAndLockNumberMatchTheBlade) {
+  // σ = N c / π = 4 x 0.055 / π = 0.0700.
+  EXPECT_TRUE(rejects(replace(kGeneric, "solidity = 0.07", "solidity = 0.2"), {"aero.solidity", "0.070028"}));
+  // A blade ten times heavier than the m0 of the Lock number has γ_eff = 5.5 / 10.
+  EXPECT_TRUE(
+      rejects(replace(kGeneric, "mass = 1", "mass = 10"), {"aero.lock_number", "effective Lock number"}));
+}
+
+TEST(CasePlausibility, ProblemsTooLargeAreRefusedNamingTheSizeKeys) {
+  // 40 modes x 20 time elements x 8 = 6400 response unknowns.
+  EXPECT_TRUE(rejects(replace(kGeneric, "modes = 10", "modes = 40\ntime_elements = 20\ntime_order = 8"),
+                      {"analysis.modes", "analysis.time_elements", "6407 unknowns"}));
+  EXPECT_TRUE(
+      rejects(replace(kGeneric, "modes = 10", "modes = 40\nstability_modes = 40\nfloquet_steps = 1024"),
+              {"analysis.floquet_steps", "analysis.stability_modes"}));
+  // The memory estimate against a given budget: the default case needs a few MB.
+  const CaseInput c = parse_case(kGeneric, kFile);
+  const ProblemSize z = estimate_size(c);
+  EXPECT_DOUBLE_EQ(z.response_unknowns, 10.0 * 6 * 5 + 7);
+  EXPECT_GT(z.memory_bytes, 8.0 * z.response_unknowns * z.response_unknowns);
+  EXPECT_FALSE(find_implausible(c, 1e9).has_value());
+  const auto p = find_implausible(c, 1e5);
+  ASSERT_TRUE(p.has_value());
+  EXPECT_NE(p->problem.find("GB"), std::string::npos) << p->problem;
+  EXPECT_NE(p->problem.find("analysis.time_elements"), std::string::npos) << p->problem;
+  EXPECT_GT(memory_budget_bytes(), 1e8);
+  EXPECT_LE(memory_budget_bytes(), 16.0 * 1024 * 1024 * 1024);
+}
+
+TEST(CasePlausibility, RemeshChecksTheSizeAgain) {
+  const CaseInput c = parse_case(replace(kGeneric, "m_ns = [0.0, 0.0, 0.01, 0.02]", "m_ns = 0.01"), kFile);
+  EXPECT_TRUE(throws_input_error([&] { with_elements(c, 51); }, kFile, {"--elements", "between 1 and 50"}));
+  EXPECT_TRUE(throws_input_error([&] { with_elements(c, 0); }, kFile, {"--elements", "between 1 and 50"}));
+  EXPECT_EQ(with_elements(c, 50).blade.elements, 50);
 }
 
 }  // namespace

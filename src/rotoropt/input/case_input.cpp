@@ -23,12 +23,14 @@
 #include <vector>
 
 #include "rotoropt/core/errors.hpp"
+#include "rotoropt/input/plausibility.hpp"
 
 namespace rotoropt::input {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr int kMaxElements = 100;
+constexpr int kMaxElements = kMaxBladeElements;
+constexpr double kMaxChord = kChordRange.second;
 
 // ---------------------------------------------------------------------------------------------
 // Messages
@@ -113,9 +115,13 @@ struct Range {
 };
 
 constexpr Range kAny{};
-constexpr Range kPositive{0.0, kInf, false, false};
-constexpr Range kNonNegative{0.0, kInf, true, false};
-constexpr Range kUnitHalfOpen{0.0, 1.0, true, false};  // [0, 1)
+// A closed interval [lo, hi]; (lo, hi] with `lo_open`.
+constexpr Range closed(double lo, double hi) {
+  return {lo, hi, true, true};
+}
+constexpr Range open_closed(double lo, double hi) {
+  return {lo, hi, false, true};
+}
 
 // A closed interval of allowed integers.
 struct IntRange {
@@ -354,13 +360,14 @@ RotorInput read_rotor(const TableView& t) {
   check_unknown_keys(
       t, {"blades", "hub_offset", "precone_deg", "root", "flap_spring", "lag_spring", "lag_damper"});
   RotorInput r;
-  r.blades = require_int(t, "blades", {1, INT_MAX});
-  r.hub_offset = get_number(t, "hub_offset", kUnitHalfOpen, r.hub_offset);
-  r.precone_deg = get_number(t, "precone_deg", {-30.0, 30.0, false, false}, r.precone_deg);
+  // Plausibility ranges: docs/input.md gives the reason for each.
+  r.blades = require_int(t, "blades", {2, 12});
+  r.hub_offset = get_number(t, "hub_offset", closed(0.0, 0.25), r.hub_offset);
+  r.precone_deg = get_number(t, "precone_deg", closed(-10.0, 10.0), r.precone_deg);
   r.root = require_string_enum(t, "root", kRootNames);
-  constexpr RealKey<RotorInput> kHinge[] = {{"flap_spring", kNonNegative, &RotorInput::flap_spring},
-                                            {"lag_spring", kNonNegative, &RotorInput::lag_spring},
-                                            {"lag_damper", kNonNegative, &RotorInput::lag_damper}};
+  constexpr RealKey<RotorInput> kHinge[] = {{"flap_spring", closed(0.0, 10.0), &RotorInput::flap_spring},
+                                            {"lag_spring", closed(0.0, 10.0), &RotorInput::lag_spring},
+                                            {"lag_damper", closed(0.0, 1.0), &RotorInput::lag_damper}};
   read_optional(t, r, kHinge);
   if (r.root == RootType::hingeless) {
     for (const auto& k : kHinge) {
@@ -384,17 +391,23 @@ struct PropertyKey {
 };
 
 constexpr PropertyKey kProperties[] = {
-    {"mass", kPositive, Need::required, Need::forbidden, 0.0, &BladeProperties::mass},
-    {"EIy", kPositive, Need::required, Need::forbidden, 0.0, &BladeProperties::EIy},
-    {"EIz", kPositive, Need::required, Need::forbidden, 0.0, &BladeProperties::EIz},
-    {"GJ", kPositive, Need::required, Need::forbidden, 0.0, &BladeProperties::GJ},
-    {"EA", kPositive, Need::required, Need::forbidden, 0.0, &BladeProperties::EA},
-    {"km1", kNonNegative, Need::required, Need::required, 0.0, &BladeProperties::km1},
-    {"km2", kPositive, Need::required, Need::required, 0.0, &BladeProperties::km2},
-    {"kA", kNonNegative, Need::optional, Need::forbidden, 0.0, &BladeProperties::kA},
-    {"eg", kAny, Need::optional, Need::optional, 0.0, &BladeProperties::eg},
-    {"eA", kAny, Need::optional, Need::optional, 0.0, &BladeProperties::eA},
-    {"twist_deg", kAny, Need::optional, Need::optional, 0.0, &BladeProperties::twist_deg},
+    {"mass", closed(kMassRange.first, kMassRange.second), Need::required, Need::forbidden, 0.0,
+     &BladeProperties::mass},
+    {"EIy", closed(kBendingRange.first, kBendingRange.second), Need::required, Need::forbidden, 0.0,
+     &BladeProperties::EIy},
+    {"EIz", closed(kBendingRange.first, kBendingRange.second), Need::required, Need::forbidden, 0.0,
+     &BladeProperties::EIz},
+    {"GJ", closed(kBendingRange.first, kBendingRange.second), Need::required, Need::forbidden, 0.0,
+     &BladeProperties::GJ},
+    {"EA", closed(kAxialRange.first, kAxialRange.second), Need::required, Need::forbidden, 0.0,
+     &BladeProperties::EA},
+    // Radii of gyration and offsets are checked against the chord once [aero] is read.
+    {"km1", closed(0.0, kMaxChord), Need::required, Need::required, 0.0, &BladeProperties::km1},
+    {"km2", open_closed(0.0, kMaxChord), Need::required, Need::required, 0.0, &BladeProperties::km2},
+    {"kA", closed(0.0, kMaxChord), Need::optional, Need::forbidden, 0.0, &BladeProperties::kA},
+    {"eg", closed(-kMaxChord, kMaxChord), Need::optional, Need::optional, 0.0, &BladeProperties::eg},
+    {"eA", closed(-kMaxChord, kMaxChord), Need::optional, Need::optional, 0.0, &BladeProperties::eA},
+    {"twist_deg", closed(-45.0, 45.0), Need::optional, Need::optional, 0.0, &BladeProperties::twist_deg},
 };
 
 BladeProperties read_properties(const TableView& t, SectionKind section) {
@@ -434,10 +447,10 @@ BladeProperties read_properties(const TableView& t, SectionKind section) {
 BoxBeamInput read_boxbeam(const TableView& t, int elements) {
   check_unknown_keys(t, {"b_s", "h_s", "t_b", "t_h", "E", "G", "weight_density", "rpm", "radius"});
   BoxBeamInput bb;
-  const Numbers b_s = require_per_element(t, "b_s", kPositive, elements);
-  const Numbers h_s = require_per_element(t, "h_s", kPositive, elements);
-  const Numbers t_b = require_per_element(t, "t_b", kPositive, elements);
-  const Numbers t_h = require_per_element(t, "t_h", kPositive, elements);
+  const Numbers b_s = require_per_element(t, "b_s", closed(0.1, 100.0), elements);
+  const Numbers h_s = require_per_element(t, "h_s", closed(0.1, 100.0), elements);
+  const Numbers t_b = require_per_element(t, "t_b", closed(0.001, 10.0), elements);
+  const Numbers t_h = require_per_element(t, "t_h", closed(0.001, 10.0), elements);
   // Each wall pair must leave a hollow: 2 t_b < h_s and 2 t_h < b_s.
   const auto check_wall = [&](const Numbers& wall, const Numbers& side, std::string_view wall_name,
                               std::string_view side_name) {
@@ -455,11 +468,15 @@ BoxBeamInput read_boxbeam(const TableView& t, int elements) {
   bb.h_s = h_s.values;
   bb.t_b = t_b.values;
   bb.t_h = t_h.values;
-  bb.youngs_modulus_psi = require_number(t, "E", kPositive);
-  bb.shear_modulus_psi = require_number(t, "G", kPositive);
-  bb.weight_density_lb_in3 = require_number(t, "weight_density", kPositive);
-  bb.rotor_speed_rpm = require_number(t, "rpm", kPositive);
-  bb.radius_in = require_number(t, "radius", kPositive);
+  bb.youngs_modulus_psi = require_number(t, "E", closed(1e5, 1e8));
+  bb.shear_modulus_psi = require_number(t, "G", closed(1e4, 1e8));
+  if (bb.shear_modulus_psi > bb.youngs_modulus_psi)
+    t.fail(t.find("G"), t.path("G"),
+           fmt::format("must not exceed E (got G = {}, E = {}; G = E/(2(1+nu)) < E for any solid)",
+                       bb.shear_modulus_psi, bb.youngs_modulus_psi));
+  bb.weight_density_lb_in3 = require_number(t, "weight_density", closed(0.005, 1.0));
+  bb.rotor_speed_rpm = require_number(t, "rpm", closed(10.0, 20000.0));
+  bb.radius_in = require_number(t, "radius", closed(5.0, 2000.0));
   return bb;
 }
 
@@ -506,12 +523,13 @@ struct DesignKey {
 };
 
 constexpr DesignKey kDesign[] = {
-    {"m_ns", kNonNegative, 0.0, false, &DesignInput::m_ns},
-    {"y_ns", kAny, 0.0, false, &DesignInput::y_ns},
-    {"y0", kAny, 0.0, true, &DesignInput::y0},
-    {"EIy_scale", kPositive, 1.0, true, &DesignInput::EIy_scale},
-    {"EIz_scale", kPositive, 1.0, true, &DesignInput::EIz_scale},
-    {"GJ_scale", kPositive, 1.0, true, &DesignInput::GJ_scale},
+    {"m_ns", closed(0.0, 5.0), 0.0, false, &DesignInput::m_ns},
+    // Points on the chord, whose elastic axis is at the quarter chord (MODEL.md §1).
+    {"y_ns", closed(-0.75, 0.25), 0.0, false, &DesignInput::y_ns},
+    {"y0", closed(-0.75, 0.25), 0.0, true, &DesignInput::y0},
+    {"EIy_scale", closed(0.05, 20.0), 1.0, true, &DesignInput::EIy_scale},
+    {"EIz_scale", closed(0.05, 20.0), 1.0, true, &DesignInput::EIz_scale},
+    {"GJ_scale", closed(0.05, 20.0), 1.0, true, &DesignInput::GJ_scale},
 };
 
 // `t` is absent when the case has no [design] table: every key takes its default.
@@ -545,12 +563,12 @@ AeroInput read_aero(const TableView& t) {
   check_unknown_keys(
       t, {"lock_number", "solidity", "chord", "cl_alpha", "cd0", "cm0", "inflow", "reverse_flow"});
   AeroInput a;
-  a.lock_number = require_number(t, "lock_number", kPositive);
-  a.solidity = require_number(t, "solidity", kPositive);
-  a.chord = require_number(t, "chord", kPositive);
-  constexpr RealKey<AeroInput> kOptional[] = {{"cl_alpha", kPositive, &AeroInput::cl_alpha},
-                                              {"cd0", kNonNegative, &AeroInput::cd0},
-                                              {"cm0", kAny, &AeroInput::cm0}};
+  a.lock_number = require_number(t, "lock_number", closed(kLockRange.first, kLockRange.second));
+  a.solidity = require_number(t, "solidity", closed(0.01, 0.3));
+  a.chord = require_number(t, "chord", closed(0.01, kMaxChord));
+  constexpr RealKey<AeroInput> kOptional[] = {{"cl_alpha", closed(1.0, 10.0), &AeroInput::cl_alpha},
+                                              {"cd0", closed(0.0, 0.1), &AeroInput::cd0},
+                                              {"cm0", closed(-0.2, 0.2), &AeroInput::cm0}};
   read_optional(t, a, kOptional);
   a.inflow = get_string_enum(t, "inflow", kInflowNames).value_or(a.inflow);
   a.reverse_flow = get_string_enum(t, "reverse_flow", kReverseFlowNames).value_or(a.reverse_flow);
@@ -560,7 +578,7 @@ AeroInput read_aero(const TableView& t) {
 FlightInput read_flight(const TableView& t) {
   check_unknown_keys(t, {"advance_ratio"});
   FlightInput f;
-  f.advance_ratio = require_number(t, "advance_ratio", kUnitHalfOpen);
+  f.advance_ratio = require_number(t, "advance_ratio", closed(0.0, 0.5));
   return f;
 }
 
@@ -569,8 +587,8 @@ TrimInput read_trim(const TableView& t) {
                          "theta0_deg", "theta1c_deg", "theta1s_deg", "shaft_tilt_deg", "inflow_ratio"});
   TrimInput tr;
   tr.type = require_string_enum(t, "type", kTrimNames);
-  const std::optional<double> cw = find_number(t, "CW_over_sigma", kPositive);
-  const std::optional<double> ct = find_number(t, "CT_over_sigma", kPositive);
+  const std::optional<double> cw = find_number(t, "CW_over_sigma", open_closed(0.0, 0.2));
+  const std::optional<double> ct = find_number(t, "CT_over_sigma", open_closed(0.0, 0.2));
   // The target each trim type needs, and the one that would contradict it.
   const auto need = [&](const std::optional<double>& v, std::string_view key, std::string_view type) {
     if (!v) t.missing(key, fmt::format("type = \"{}\"", type));
@@ -587,13 +605,14 @@ TrimInput read_trim(const TableView& t) {
   }
   tr.CW_over_sigma = cw.value_or(tr.CW_over_sigma);
   tr.CT_over_sigma = ct.value_or(tr.CT_over_sigma);
-  constexpr RealKey<TrimInput> kOptional[] = {{"fuselage_drag", kNonNegative, &TrimInput::fuselage_drag},
-                                              {"cg_below_hub", kAny, &TrimInput::cg_below_hub},
-                                              {"theta0_deg", kAny, &TrimInput::theta0_deg},
-                                              {"theta1c_deg", kAny, &TrimInput::theta1c_deg},
-                                              {"theta1s_deg", kAny, &TrimInput::theta1s_deg},
-                                              {"shaft_tilt_deg", kAny, &TrimInput::shaft_tilt_deg},
-                                              {"inflow_ratio", kAny, &TrimInput::inflow_ratio}};
+  constexpr RealKey<TrimInput> kOptional[] = {
+      {"fuselage_drag", closed(0.0, 0.1), &TrimInput::fuselage_drag},
+      {"cg_below_hub", closed(-0.5, 1.0), &TrimInput::cg_below_hub},
+      {"theta0_deg", closed(-20.0, 40.0), &TrimInput::theta0_deg},
+      {"theta1c_deg", closed(-30.0, 30.0), &TrimInput::theta1c_deg},
+      {"theta1s_deg", closed(-30.0, 30.0), &TrimInput::theta1s_deg},
+      {"shaft_tilt_deg", closed(-30.0, 30.0), &TrimInput::shaft_tilt_deg},
+      {"inflow_ratio", closed(-0.5, 0.5), &TrimInput::inflow_ratio}};
   read_optional(t, tr, kOptional);
   return tr;
 }
@@ -602,19 +621,28 @@ AnalysisInput read_analysis(const TableView& t) {
   check_unknown_keys(t, {"modes", "time_elements", "time_order", "stability_modes", "floquet_steps",
                          "structural_damping", "tolerance", "max_iterations"});
   AnalysisInput a;
-  constexpr IntKey<AnalysisInput> kInts[] = {
-      {"modes", {1, 40}, &AnalysisInput::modes},
-      {"time_elements", {1, 100}, &AnalysisInput::time_elements},
-      {"time_order", {1, 8}, &AnalysisInput::time_order},
-      {"floquet_steps", {4, 4096}, &AnalysisInput::floquet_steps},
-      {"stability_modes", {1, 40}, &AnalysisInput::stability_modes},
-      {"max_iterations", {1, INT_MAX}, &AnalysisInput::max_iterations}};
+  constexpr IntKey<AnalysisInput> kInts[] = {{"modes", {1, 40}, &AnalysisInput::modes},
+                                             {"time_elements", {1, 100}, &AnalysisInput::time_elements},
+                                             {"time_order", {1, 8}, &AnalysisInput::time_order},
+                                             {"floquet_steps", {4, 1024}, &AnalysisInput::floquet_steps},
+                                             {"stability_modes", {1, 40}, &AnalysisInput::stability_modes},
+                                             {"max_iterations", {1, 200}, &AnalysisInput::max_iterations}};
   constexpr RealKey<AnalysisInput> kReals[] = {
-      {"structural_damping", kUnitHalfOpen, &AnalysisInput::structural_damping},
-      {"tolerance", kPositive, &AnalysisInput::tolerance}};
+      {"structural_damping", closed(0.0, 0.5), &AnalysisInput::structural_damping},
+      {"tolerance", closed(1e-13, 1e-3), &AnalysisInput::tolerance}};
   read_optional(t, a, kInts);
   read_optional(t, a, kReals);
   return a;
+}
+
+// The node that `dotted_key` ("a.b", "a.b[2]") names, or the nearest enclosing one that exists.
+const toml::node* locate(const toml::table& root, std::string key) {
+  while (!key.empty()) {
+    if (const toml::node* n = root.at_path(key).node()) return n;
+    const auto cut = key.find_last_of(".[");
+    key.resize(cut == std::string::npos ? 0 : cut);
+  }
+  return nullptr;
 }
 
 }  // namespace
@@ -640,6 +668,7 @@ CaseInput parse_case(const std::string& toml_text, const std::string& name) {
   if (auto t = find_table(top, "flight")) c.flight = read_flight(*t);
   if (auto t = find_table(top, "trim")) c.trim = read_trim(*t);
   if (auto t = find_table(top, "analysis")) c.analysis = read_analysis(*t);
+  if (auto p = find_implausible(c)) top.fail(locate(root, p->key), p->key, p->problem);
   return c;
 }
 

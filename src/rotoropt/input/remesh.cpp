@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "rotoropt/core/errors.hpp"
+#include "rotoropt/input/plausibility.hpp"
 
 namespace rotoropt::input {
 
@@ -19,8 +20,9 @@ void rebroadcast(std::vector<double>& v, int elements, const CaseInput& c, const
 }  // namespace
 
 CaseInput with_elements(const CaseInput& c, int elements) {
-  if (elements < 1 || elements > 100)
-    throw InputError(fmt::format("{}: --elements: must be between 1 and 100 (got {})", c.path, elements));
+  if (elements < 1 || elements > kMaxBladeElements)
+    throw InputError(fmt::format("{}: --elements: must be between 1 and {} (got {})", c.path,
+                                 kMaxBladeElements, elements));
   CaseInput out = c;
   out.blade.elements = elements;
   out.blade.element_edges.clear();
@@ -39,6 +41,7 @@ CaseInput with_elements(const CaseInput& c, int elements) {
     rebroadcast(b.t_b, elements, c, "blade.boxbeam.t_b");
     rebroadcast(b.t_h, elements, c, "blade.boxbeam.t_h");
   }
+  check_plausible(out);  // the problem size grows with the elements
   return out;
 }
 

@@ -1,0 +1,274 @@
+// Cross-key plausibility and problem size of a case (docs/input.md, "Plausibility").
+#include "rotoropt/input/plausibility.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string_view>
+#include <vector>
+
+#include "rotoropt/core/errors.hpp"
+#include "rotoropt/section/design.hpp"
+
+namespace rotoropt::input {
+namespace {
+
+constexpr double kDefaultChord = 0.055;     // c/R used without [aero] (section::SectionModel)
+constexpr double kMinLagFrequency2 = 1e-3;  // (0.032/rev)²: below this the lag hinge carries no torque
+
+bool within(double v, std::pair<double, double> r) {
+  return v >= r.first && v <= r.second;
+}
+
+std::string range_text(std::pair<double, double> r) {
+  return fmt::format("[{}, {}]", r.first, r.second);
+}
+
+// "key" or "key[i]" for per-element data given as an array.
+std::string element_key(std::string_view key, std::size_t n, int e) {
+  return n > 1 ? fmt::format("{}[{}]", key, e) : std::string(key);
+}
+std::string dist_key(std::string_view key, const Distribution& d, std::size_t i) {
+  return d.values.size() > 1 ? fmt::format("{}[{}]", key, i) : std::string(key);
+}
+
+// Raw property values against the chord: radii of gyration no larger than the chord, offsets on it.
+std::optional<Implausible> check_against_chord(const CaseInput& c, double chord) {
+  const BladeProperties& p = c.blade.properties;
+  struct Radius {
+    std::string_view key;
+    const Distribution* d;
+  };
+  for (const Radius& r : {Radius{"blade.properties.km1", &p.km1}, Radius{"blade.properties.km2", &p.km2},
+                          Radius{"blade.properties.kA", &p.kA}}) {
+    for (std::size_t i = 0; i < r.d->values.size(); ++i) {
+      if (r.d->values[i] <= chord) continue;
+      return Implausible{dist_key(r.key, *r.d, i),
+                         fmt::format("must not exceed the chord aero.chord = {} (got {}): all of the "
+                                     "section lies within the chord, so its radii of gyration do too",
+                                     chord, r.d->values[i])};
+    }
+  }
+  for (const Radius& r : {Radius{"blade.properties.eg", &p.eg}, Radius{"blade.properties.eA", &p.eA}}) {
+    for (std::size_t i = 0; i < r.d->values.size(); ++i) {
+      const double v = r.d->values[i];
+      if (v >= -0.75 * chord && v <= 0.25 * chord) continue;
+      return Implausible{dist_key(r.key, *r.d, i),
+                         fmt::format("must be in [{}, {}] (got {}): a point on the chord, between the "
+                                     "trailing edge 0.75c behind and the leading edge 0.25c ahead of the "
+                                     "elastic axis at the quarter chord (aero.chord = {})",
+                                     -0.75 * chord, 0.25 * chord, v, chord)};
+    }
+  }
+  return std::nullopt;
+}
+
+// The section each element ends up with: inertia consistent with the c.g. offset, mass and stiffness
+// within the schema's ranges (a product of a property and a design scale, or a box beam's result).
+std::optional<Implausible> check_element_sections(const CaseInput& c, double chord) {
+  const section::SectionModel model = section::make_section_model(c);
+  const Eigen::VectorXd D = section::initial_design(c);
+  const auto sections = section::element_sections<double>(model, D);
+  const bool generic = c.blade.section == SectionKind::generic;
+  const auto n = static_cast<std::size_t>(c.blade.elements);
+  const DesignInput& d = c.design;
+  // Uniform design values are written as one number; otherwise name the element.
+  const auto uniform = [](const std::vector<double>& v) {
+    return std::all_of(v.begin(), v.end(), [&](double x) { return x == v.front(); });
+  };
+  const auto dkey = [&](std::string_view key, const std::vector<double>& v, int e) {
+    return element_key(key, uniform(v) ? 1 : n, e);
+  };
+  for (int e = 0; e < c.blade.elements; ++e) {
+    const section::SectionProperties<double>& b = model.baseline[e];
+    const section::SectionProperties<double>& s = sections[e];
+    // The structural c.g. and its chordwise radius of gyration: km2² = ∫ρη²/m ≥ (∫ρη/m)² = eg².
+    const double y0 = generic ? d.y0[e] : 0.0;
+    const double eg_s = b.eg + y0 * chord;
+    const std::string eg_key = y0 != 0.0 ? dkey("design.y0", d.y0, e) : std::string("blade.properties.eg");
+    if (eg_s < -0.75 * chord || eg_s > 0.25 * chord)
+      return Implausible{eg_key, fmt::format("element {}: the c.g. offset eg + y0*c = {:.6g} must lie on the "
+                                             "chord, in [{}, {}] (elastic axis at the quarter chord)",
+                                             e, eg_s, -0.75 * chord, 0.25 * chord)};
+    if (!(std::abs(eg_s) < b.km2))
+      return Implausible{
+          eg_key,
+          fmt::format("element {}: the c.g. offset eg + y0*c = {:.6g} must be smaller in size than the "
+                      "chordwise radius of gyration km2 = {:.6g} (km2 >= |eg| for any mass "
+                      "distribution; equal only for all mass at one point)",
+                      e, eg_s, b.km2)};
+    const double km = std::hypot(b.km1, b.km2);
+    if (km < 0.05 * chord)
+      return Implausible{"blade.properties.km2",
+                         fmt::format("element {}: the polar radius of gyration sqrt(km1^2 + km2^2) = {:.6g} "
+                                     "must be at least 5% of the chord ({:.6g}): a blade section's mass "
+                                     "spreads over its chord",
+                                     e, km, 0.05 * chord)};
+    struct Stiff {
+      std::string_view name, key, scale_key;
+      double value;
+      std::pair<double, double> range;
+      const std::vector<double>* scale;
+    };
+    const Stiff stiff[] = {
+        {"mass m/m0", "blade.properties.mass", "design.m_ns", s.mass, kMassRange, &d.m_ns},
+        {"flap stiffness EIy", "blade.properties.EIy", "design.EIy_scale", s.EIy, kBendingRange,
+         &d.EIy_scale},
+        {"lag stiffness EIz", "blade.properties.EIz", "design.EIz_scale", s.EIz, kBendingRange, &d.EIz_scale},
+        {"torsional stiffness GJ", "blade.properties.GJ", "design.GJ_scale", s.GJ, kBendingRange,
+         &d.GJ_scale},
+        {"axial stiffness EA", "blade.properties.EA", "", s.EA, kAxialRange, nullptr}};
+    for (const Stiff& k : stiff) {
+      if (within(k.value, k.range)) continue;
+      if (!generic)
+        return Implausible{
+            "blade.boxbeam",
+            fmt::format("element {}: the box beam gives a nondimensional {} of {:.6g}, outside "
+                        "{} (from E, G, weight_density, rpm, radius and the element's b_s, "
+                        "h_s, t_b, t_h)",
+                        e, k.name, k.value, range_text(k.range))};
+      const bool scaled = k.scale != nullptr && (*k.scale)[e] != (k.scale == &d.m_ns ? 0.0 : 1.0);
+      return Implausible{scaled ? dkey(k.scale_key, *k.scale, e) : std::string(k.key),
+                         fmt::format("element {}: the {} of the design is {:.6g}, outside {}", e, k.name,
+                                     k.value, range_text(k.range))};
+    }
+    if (!generic && s.kA > chord)
+      return Implausible{"blade.boxbeam", fmt::format("element {}: the box's radius of gyration kA = {:.6g} "
+                                                      "exceeds the chord {} (the spar does not fit)",
+                                                      e, s.kA, chord)};
+  }
+  // The Lock number is defined with I0 = m0 R³/3 (MODEL.md §1): the blade's own flap inertia sets the
+  // Lock number it actually has.
+  if (c.aero) {
+    double Ib = 0.0;
+    const double e0 = c.rotor.hub_offset, len = 1.0 - e0;
+    for (int e = 0; e < c.blade.elements; ++e) {
+      const double r0 = e0 + len * c.blade.element_edges[e], r1 = e0 + len * c.blade.element_edges[e + 1];
+      Ib += sections[e].mass * (r1 * r1 * r1 - r0 * r0 * r0) / 3.0;
+    }
+    const double effective = c.aero->lock_number * (1.0 / 3.0) / Ib;
+    if (effective < kLockRange.first || effective > kLockRange.second)
+      return Implausible{
+          "aero.lock_number",
+          fmt::format("the blade's flap inertia is {:.4g} times m0 R^3/3, so its effective Lock number is "
+                      "{} x {:.4g} = {:.4g}, outside {} (the blade's mass does not match the m0 of the Lock "
+                      "number)",
+                      3.0 * Ib, c.aero->lock_number, 1.0 / (3.0 * Ib), effective, range_text(kLockRange))};
+  }
+  if (!generic) {
+    const BoxBeamInput& bx = *c.blade.boxbeam;
+    const double c_in = chord * bx.radius_in;
+    for (std::size_t e = 0; e < n; ++e) {
+      if (bx.b_s[e] > c_in)
+        return Implausible{element_key("blade.boxbeam.b_s", uniform(bx.b_s) ? 1 : n, static_cast<int>(e)),
+                           fmt::format("must fit in the chord, aero.chord * blade.boxbeam.radius = {:.6g} in "
+                                       "(got {})",
+                                       c_in, bx.b_s[e])};
+      if (bx.h_s[e] > 0.25 * c_in)
+        return Implausible{
+            element_key("blade.boxbeam.h_s", uniform(bx.h_s) ? 1 : n, static_cast<int>(e)),
+            fmt::format("must fit in the airfoil's thickness, at most 25% of the chord = {:.6g} "
+                        "in (got {})",
+                        0.25 * c_in, bx.h_s[e])};
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<Implausible> check_root(const CaseInput& c) {
+  const RotorInput& r = c.rotor;
+  if (r.root != RootType::articulated) return std::nullopt;
+  // Rotating lag frequency of a uniform articulated blade: ν² = (3/2) e/(1 − e) + K_ζ / I_b, I_b = 1/3.
+  const double nu2 = 1.5 * r.hub_offset / (1.0 - r.hub_offset) + 3.0 * r.lag_spring;
+  if (nu2 >= kMinLagFrequency2) return std::nullopt;
+  return Implausible{
+      "rotor.hub_offset",
+      fmt::format(
+          "with root = \"articulated\", hub_offset = {} and lag_spring = {} leave the lag hinge without "
+          "stiffness: the blade cannot carry torque (lag frequency about {:.3g}/rev); give a "
+          "hub_offset of at least 0.001 or a lag_spring of at least 0.00034",
+          r.hub_offset, r.lag_spring, std::sqrt(nu2))};
+}
+
+std::optional<Implausible> check_solidity(const CaseInput& c) {
+  if (!c.aero) return std::nullopt;
+  const double sigma = c.rotor.blades * c.aero->chord / M_PI;
+  if (std::abs(c.aero->solidity - sigma) <= 0.2 * sigma) return std::nullopt;
+  return Implausible{"aero.solidity",
+                     fmt::format("must agree within 20% with blades * chord / pi = {:.5g} (got {}): solidity "
+                                 "is the blade area over the disk area",
+                                 sigma, c.aero->solidity)};
+}
+
+std::optional<Implausible> check_size(const CaseInput& c, double memory_budget) {
+  const ProblemSize z = estimate_size(c);
+  const AnalysisInput& a = c.analysis;
+  if (z.response_unknowns > kMaxResponseUnknowns)
+    return Implausible{
+        "analysis.modes",
+        fmt::format("with analysis.time_elements and analysis.time_order: the response system "
+                    "would have {} x {} x {} = {:.0f} unknowns, more than {:.0f} (a dense "
+                    "Newton system that large takes minutes per iteration); use fewer modes, "
+                    "time elements or a lower time order",
+                    a.modes, a.time_elements, a.time_order, z.response_unknowns, kMaxResponseUnknowns)};
+  const int sm = std::min(a.stability_modes, a.modes);
+  if (z.floquet_work > kMaxFloquetWork)
+    return Implausible{
+        "analysis.floquet_steps",
+        fmt::format("with analysis.stability_modes: {} Magnus steps in {} modes is {:.3g} units of "
+                    "work (steps x modes^3), more than {:.3g}; use fewer steps or modes",
+                    a.floquet_steps, sm, z.floquet_work, kMaxFloquetWork)};
+  if (z.memory_bytes > memory_budget)
+    return Implausible{"analysis.modes",
+                       fmt::format("with analysis.time_elements, analysis.time_order, blade.elements: the "
+                                   "analysis would need about {:.3g} GB, more than the {:.3g} GB this "
+                                   "machine allows (half its memory, at most 16 GiB)",
+                                   z.memory_bytes / 1e9, memory_budget / 1e9)};
+  return std::nullopt;
+}
+
+}  // namespace
+
+ProblemSize estimate_size(const CaseInput& c) {
+  const AnalysisInput& a = c.analysis;
+  ProblemSize z;
+  constexpr double kTrimUnknowns = 7;
+  z.response_unknowns = double(a.modes) * a.time_elements * a.time_order + kTrimUnknowns;
+  // Per element: v, v', w, w' at a new node, two more axial and one more torsion node (15 per element).
+  z.structure_dofs = 9.0 * c.blade.elements + 6.0;
+  const double sm = std::min(a.stability_modes, a.modes);
+  z.floquet_work = double(a.floquet_steps) * sm * sm * sm;
+  const double n = z.response_unknowns, d = z.structure_dofs, s2 = 2.0 * sm;
+  // The coupled tangent and its copies (Jacobian, LU), the modes eigenproblem (K, M, shapes, parents,
+  // workspace), the Floquet state and transition matrices.
+  z.memory_bytes = 8.0 * (3.0 * n * n + 10.0 * d * d + 20.0 * s2 * s2);
+  return z;
+}
+
+double memory_budget_bytes() {
+  constexpr double kCap = 16.0 * 1024 * 1024 * 1024;
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
+  if (pages <= 0 || page <= 0) return kCap / 4;  // unknown machine: assume 8 GiB
+  return std::min(kCap, 0.5 * double(pages) * double(page));
+}
+
+std::optional<Implausible> find_implausible(const CaseInput& c, double memory_budget) {
+  const double chord = c.aero ? c.aero->chord : kDefaultChord;
+  if (auto p = check_size(c, memory_budget)) return p;
+  if (auto p = check_root(c)) return p;
+  if (auto p = check_solidity(c)) return p;
+  if (auto p = check_against_chord(c, chord)) return p;
+  return check_element_sections(c, chord);
+}
+
+std::optional<Implausible> find_implausible(const CaseInput& c) {
+  return find_implausible(c, memory_budget_bytes());
+}
+
+void check_plausible(const CaseInput& c) {
+  if (auto p = find_implausible(c)) throw InputError(fmt::format("{}: {}: {}", c.path, p->key, p->problem));
+}
+
+}  // namespace rotoropt::input
