@@ -11,6 +11,7 @@
 #include <set>
 #include <string>
 
+#include "rotoropt/core/output.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -161,4 +162,69 @@ TEST(Cli, AnalyzeSummaryNamesTheResponseModes) {
   const CliRun coarse = run("analyze " + path + " --elements 1 --no-stability");
   ASSERT_EQ(coarse.status, 0) << stderr_text();
   EXPECT_NE(coarse.out.find("9 response modes ("), std::string::npos) << coarse.out;
+}
+
+// Command-line flag errors have the program's one-line form, exit 2, and no value is silently ignored.
+TEST(Cli, FlagErrorsAreOneLineAndNeverIgnored) {
+  const std::string path = rotoropt::test::source_path("cases/generic.toml");
+  for (const char* value : {"0", "-1", "nan", "100000", "1e3", "12x", "\"\""}) {
+    const CliRun r = run("modes " + path + " --elements " + value);
+    EXPECT_EQ(r.status, 2) << value;
+    const std::string err = stderr_text();
+    EXPECT_EQ(err.rfind("error: --elements: ", 0), 0u) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+  const CliRun count = run("modes " + path + " --count 5");
+  EXPECT_EQ(count.status, 2);
+  EXPECT_EQ(stderr_text().rfind("error: --count: ", 0), 0u) << stderr_text();
+  const CliRun unknown = run("modes " + path + " --no-such-flag");
+  EXPECT_EQ(unknown.status, 2);
+  const std::string err = stderr_text();
+  EXPECT_EQ(err.rfind("error: ", 0), 0u) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+}
+
+TEST(Cli, JsonDestinationIsCheckedBeforeTheRun) {
+  const std::string path = rotoropt::test::source_path("cases/generic.toml");
+  const auto dir = scratch();
+  EXPECT_EQ(run("modes " + path + " --json " + (dir / "no_such_folder" / "x.json").string()).status, 2);
+  EXPECT_NE(stderr_text().find("--json"), std::string::npos) << stderr_text();
+  EXPECT_EQ(run("modes " + path + " --json " + dir.string()).status, 2);
+  EXPECT_NE(stderr_text().find("is a folder"), std::string::npos) << stderr_text();
+}
+
+// Output hygiene: numbers far from 1 in scientific notation, no "-0", rigid-body modes labelled.
+TEST(Output, NumbersFarFromOneUseScientificNotation) {
+  EXPECT_EQ(rotoropt::format_number(1e300, 4), "1.0000e+300");
+  EXPECT_EQ(rotoropt::format_number(-1e-300, 4), "-1.0000e-300");
+  EXPECT_EQ(rotoropt::format_number(2.5e-5, 4), "2.5000e-05");
+  EXPECT_EQ(rotoropt::format_number(12345678.0, 2), "1.23e+07");
+  EXPECT_EQ(rotoropt::format_number(0.69897, 4), "0.6990");
+  EXPECT_EQ(rotoropt::format_number(-4.0, 3), "-4.000");
+  EXPECT_EQ(rotoropt::format_number(-0.0, 4), "0.0000");
+  EXPECT_EQ(rotoropt::format_number(0.0, 4, 8), "  0.0000");
+  // Never hundreds of digits.
+  EXPECT_LT(rotoropt::format_number(-1.7e308, 5).size(), 16u);
+}
+
+TEST(Output, RigidAndDivergentModesAreLabelledNotPrintedAsNumbers) {
+  EXPECT_EQ(rotoropt::format_frequency(0.0, 4), "rigid");
+  EXPECT_EQ(rotoropt::format_frequency(-0.0, 4), "rigid");
+  EXPECT_EQ(rotoropt::format_frequency(-3e-9, 4), "rigid");
+  EXPECT_EQ(rotoropt::format_frequency(-1.0, 4), "divergent");
+  EXPECT_EQ(rotoropt::format_frequency(0.6990, 4, 10), "    0.6990");
+}
+
+TEST(Cli, ModesTableHasNoNegativeOrSignedZeroFrequencies) {
+  const CliRun r = run("modes " + rotoropt::test::source_path("cases/boxbeam.toml") + " --count 20");
+  ASSERT_EQ(r.status, 0) << stderr_text();
+  EXPECT_EQ(r.out.find("-0.0"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find(" -"), std::string::npos) << r.out;
+  const CliRun j = run("modes " + rotoropt::test::source_path("cases/boxbeam.toml") + " --json -");
+  ASSERT_EQ(j.status, 0);
+  for (const auto& f : nlohmann::json::parse(j.out)["frequencies"]) {
+    EXPECT_EQ(f["kind"], "elastic");
+    EXPECT_GT(f["per_rev"].get<double>(), 0.0);
+  }
 }

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "rotoropt/commands/commands.hpp"
+#include "rotoropt/core/output.hpp"
 #include "rotoropt/hubloads/hub_loads.hpp"
 #include "rotoropt/pipeline/analysis.hpp"
 
@@ -86,29 +87,30 @@ Report analyze(const input::CaseInput& c, bool with_stability) {
                       {"real", root.real},
                       {"imag", root.imag},
                       {"damping_ratio", root.damping_ratio}});
-      stab_table += fmt::format("    {:<5} {:>12.5f} {:>13.4f} {:>15.5f}\n", root.label, root.real, root.imag,
-                                root.damping_ratio);
+      stab_table += fmt::format("    {:<5} {} {} {}\n", root.label, format_number(root.real, 5, 12),
+                                format_number(root.imag, 4, 13), format_number(root.damping_ratio, 5, 15));
     }
     j["stability"] = list;
   }
 
-  std::string t = fmt::format("trimmed periodic response: {} ({} trim, mu = {:.3f}, {} inflow)\n", c.path,
-                              trim_name(vehicle.type), c.flight->advance_ratio,
+  std::string t = fmt::format("trimmed periodic response: {} ({} trim, mu = {}, {} inflow)\n", c.path,
+                              trim_name(vehicle.type), format_number(c.flight->advance_ratio, 3),
                               c.aero->inflow == input::InflowModel::uniform ? "uniform" : "Drees");
   t += fmt::format("  {} response modes ({}), {} time elements of order {}\n", blade.basis.modes,
                    fmt::join(blade.basis.labels, " "), settings.time.elements, settings.time.order);
   t += fmt::format("  converged in {} Newton iterations (response residual {:.1e}, trim residual {:.1e})\n",
                    r.iterations, r.response_residual, r.trim_residual);
-  t += fmt::format(
-      "  theta0 {:.3f} deg  theta1c {:.3f} deg  theta1s {:.3f} deg  shaft tilt {:.3f} deg  lateral tilt "
-      "{:.3f} deg\n",
-      r.trim.theta0 * kRad, r.trim.theta1c * kRad, r.trim.theta1s * kRad, r.trim.alpha_s * kRad,
-      r.trim.phi_s * kRad);
-  t += fmt::format("  inflow ratio {:.5f}  CT/sigma {:.5f}\n", r.trim.lambda, r.CT_over_sigma);
+  t +=
+      fmt::format("  theta0 {} deg  theta1c {} deg  theta1s {} deg  shaft tilt {} deg  lateral tilt {} deg\n",
+                  format_number(r.trim.theta0 * kRad, 3), format_number(r.trim.theta1c * kRad, 3),
+                  format_number(r.trim.theta1s * kRad, 3), format_number(r.trim.alpha_s * kRad, 3),
+                  format_number(r.trim.phi_s * kRad, 3));
+  t += fmt::format("  inflow ratio {}  CT/sigma {}\n", format_number(r.trim.lambda, 5),
+                   format_number(r.CT_over_sigma, 5));
   t += "  hub loads (hub-fixed frame)      Fx          Fy          Fz          Mx          My          Mz\n";
   auto line = [&](const char* name, const response::Vector6& v, double scale) {
     std::string s = fmt::format("  {:<30}", name);
-    for (int k = 0; k < 6; ++k) s += fmt::format(" {:>11.5f}", v[k] * scale);
+    for (int k = 0; k < 6; ++k) s += " " + format_number(v[k] * scale, 5, 11);
     return s + "\n";
   };
   t += line("mean", h.mean, 1.0);

@@ -1,9 +1,12 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <iostream>
+#include <stdexcept>
 
 #include "rotoropt/commands/commands.hpp"
+#include "rotoropt/core/errors.hpp"
 #include "rotoropt/core/output.hpp"
 #include "rotoropt/pipeline/analysis.hpp"
 #include "rotoropt/section/design.hpp"
@@ -16,8 +19,11 @@ nlohmann::ordered_json frequencies_json(const structure::RotatingModes& m, int c
   const int n = std::min<int>(count, static_cast<int>(m.info.size()));
   for (int i = 0; i < n; ++i) {
     const auto& mi = m.info[i];
+    // A zero-frequency (rigid-body) mode is labelled and its frequency written as exactly 0, never -0.
+    const bool rigid = std::abs(mi.per_rev) < kRigidPerRev;
     list.push_back({{"label", mi.label},
-                    {"per_rev", mi.per_rev},
+                    {"per_rev", rigid ? 0.0 : mi.per_rev},
+                    {"kind", rigid ? "rigid" : (mi.per_rev < 0 ? "divergent" : "elastic")},
                     {"energy_fraction",
                      {{"lag", mi.energy_fraction[0]},
                       {"flap", mi.energy_fraction[1]},
@@ -52,12 +58,14 @@ Report modes(const input::CaseInput& c, int count) {
                    "axial");
   for (const auto& f : r.json["frequencies"]) {
     const auto& e = f["energy_fraction"];
-    t += fmt::format("  {:>4}  {:>10.4f}   {:>6.3f} {:>6.3f} {:>6.3f} {:>6.3f}\n",
-                     f["label"].get<std::string>(), f["per_rev"].get<double>(), e["lag"].get<double>(),
-                     e["flap"].get<double>(), e["torsion"].get<double>(), e["axial"].get<double>());
+    t += fmt::format(
+        "  {:>4}  {}   {} {} {} {}\n", f["label"].get<std::string>(),
+        format_frequency(f["per_rev"].get<double>(), 4, 10), format_number(e["lag"].get<double>(), 3, 6),
+        format_number(e["flap"].get<double>(), 3, 6), format_number(e["torsion"].get<double>(), 3, 6),
+        format_number(e["axial"].get<double>(), 3, 6));
   }
-  t += fmt::format("autorotational inertia I = {:.5f} m0 R^3, I/I_b = {:.4f} (Eq. 6)\n",
-                   result.autorotation_inertia, a.autorotation_ratio);
+  t += fmt::format("autorotational inertia I = {} m0 R^3, I/I_b = {} (Eq. 6)\n",
+                   format_number(result.autorotation_inertia, 5), format_number(a.autorotation_ratio, 4));
   r.table = t;
   return r;
 }
@@ -69,7 +77,13 @@ void emit(const Report& r, const std::string& json_path) {
     std::cout << text;
     return;
   }
-  if (!json_path.empty()) write_file_atomic(json_path, text);
+  if (!json_path.empty()) {
+    try {
+      write_file_atomic(json_path, text);
+    } catch (const std::runtime_error& e) {
+      throw InputError(fmt::format("--json: {}", e.what()));  // a destination that cannot be written
+    }
+  }
   std::cout << r.table;
 }
 

@@ -35,6 +35,32 @@ void write_file_atomic(const std::string& path, const std::string& content) {
   }
 }
 
+std::string format_number(double x, int decimals, int width) {
+  std::string s;
+  const double a = std::abs(x);
+  if (!std::isfinite(x)) {
+    s = std::isnan(x) ? "nan" : (x > 0 ? "inf" : "-inf");
+  } else if (a == 0.0) {
+    s = fmt::format("{:.{}f}", 0.0, decimals);
+  } else if (a < std::pow(10.0, -decimals) || a >= 1e7) {
+    s = fmt::format("{:.{}e}", x, decimals);
+  } else {
+    s = fmt::format("{:.{}f}", x, decimals);
+  }
+  return width > 0 ? fmt::format("{:>{}}", s, width) : s;
+}
+
+std::string format_frequency(double per_rev, int decimals, int width) {
+  std::string s;
+  if (std::isfinite(per_rev) && std::abs(per_rev) < kRigidPerRev)
+    s = "rigid";
+  else if (per_rev < 0)
+    s = "divergent";
+  else
+    s = format_number(per_rev, decimals);
+  return width > 0 ? fmt::format("{:>{}}", s, width) : s;
+}
+
 void require_finite(const nlohmann::ordered_json& j, const std::string& where) {
   if (j.is_number_float() && !std::isfinite(j.get<double>()))
     throw std::runtime_error(fmt::format("non-finite result at {}", where.empty() ? "/" : where));
