@@ -575,12 +575,22 @@ TEST(CasePlausibility, SolidityAndLockNumberMatchTheBlade) {
 }
 
 TEST(CasePlausibility, ProblemsTooLargeAreRefusedNamingTheSizeKeys) {
-  // 40 modes x 20 time elements x 8 = 6400 response unknowns.
-  EXPECT_TRUE(rejects(replace(kGeneric, "modes = 10", "modes = 40\ntime_elements = 20\ntime_order = 8"),
-                      {"analysis.modes", "analysis.time_elements", "6407 unknowns"}));
+  // 40 modes x 20 time elements x 8 = 6400 response unknowns: a dense Newton system of 330 MB that took
+  // 19 s to solve when measured.
   EXPECT_TRUE(
-      rejects(replace(kGeneric, "modes = 10", "modes = 40\nstability_modes = 40\nfloquet_steps = 1024"),
-              {"analysis.floquet_steps", "analysis.stability_modes"}));
+      rejects(replace(kGeneric, "modes = 10", "modes = 40\ntime_elements = 20\ntime_order = 8"),
+              {"analysis.modes", "analysis.time_elements = 20", "6407 response unknowns", "run time"}));
+  // 1024 Magnus steps over 50 elements (measured: 28 s for 4096).
+  EXPECT_TRUE(rejects(replace(replace(replace(kGeneric, "modes = 10", "modes = 10\nfloquet_steps = 1024"),
+                                      "elements = 4", "elements = 50"),
+                              "m_ns = [0.0, 0.0, 0.01, 0.02]", "m_ns = 0.01"),
+                      {"analysis.floquet_steps", "blade.elements = 50", "run time"}));
+  // Each size key at its own maximum, the others at their defaults, is admitted: it runs quickly.
+  EXPECT_NO_THROW(parse_case(replace(replace(kGeneric, "elements = 4", "elements = 50"),
+                                     "m_ns = [0.0, 0.0, 0.01, 0.02]", "m_ns = 0.01"),
+                             kFile));
+  EXPECT_NO_THROW(parse_case(replace(kGeneric, "modes = 10", "modes = 40\nstability_modes = 40"), kFile));
+  EXPECT_NO_THROW(parse_case(replace(kGeneric, "modes = 10", "modes = 10\nfloquet_steps = 1024"), kFile));
   // The memory estimate against a given budget: the default case needs a few MB.
   const CaseInput c = parse_case(kGeneric, kFile);
   const ProblemSize z = estimate_size(c);

@@ -83,7 +83,12 @@ struct TableView {
   [[noreturn]] void fail(const toml::node* at, std::string_view dotted_key, std::string_view problem) const {
     const auto line = at != nullptr ? at->source().begin.line : 0u;
     std::string msg = line > 0 ? fmt::format("{}:{}: ", file, line) : fmt::format("{}: ", file);
-    if (!dotted_key.empty()) msg += fmt::format("{}: ", dotted_key);
+    // A key is named in full unless it is absurdly long (a hostile file): then its start is enough.
+    constexpr std::size_t kMaxKeyShown = 100;
+    if (dotted_key.size() > kMaxKeyShown)
+      msg += fmt::format("{}... ({} characters): ", dotted_key.substr(0, kMaxKeyShown), dotted_key.size());
+    else if (!dotted_key.empty())
+      msg += fmt::format("{}: ", dotted_key);
     msg += problem;
     throw InputError(one_line(std::move(msg)));
   }
@@ -678,6 +683,16 @@ CaseInput read_case(const std::string& path) {
   };
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw cannot_read("it is a directory");
+  // Only regular files: a FIFO or a device (/dev/zero) would block or never end.
+  const auto status = std::filesystem::status(path, ec);
+  if (!ec && status.type() != std::filesystem::file_type::regular) throw cannot_read("not a regular file");
+  constexpr std::uintmax_t kMaxBytes = 100u << 20;
+  if (!ec) {
+    const std::uintmax_t size = std::filesystem::file_size(path, ec);
+    if (!ec && size > kMaxBytes)
+      throw cannot_read(
+          fmt::format("{} bytes, more than the {} MiB a case file may have", size, kMaxBytes >> 20));
+  }
   errno = 0;
   std::ifstream in(path, std::ios::binary);
   if (!in) {

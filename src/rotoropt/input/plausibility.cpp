@@ -205,21 +205,26 @@ std::optional<Implausible> check_solidity(const CaseInput& c) {
 std::optional<Implausible> check_size(const CaseInput& c, double memory_budget) {
   const ProblemSize z = estimate_size(c);
   const AnalysisInput& a = c.analysis;
-  if (z.response_unknowns > kMaxResponseUnknowns)
-    return Implausible{
-        "analysis.modes",
-        fmt::format("with analysis.time_elements and analysis.time_order: the response system "
-                    "would have {} x {} x {} = {:.0f} unknowns, more than {:.0f} (a dense "
-                    "Newton system that large takes minutes per iteration); use fewer modes, "
-                    "time elements or a lower time order",
-                    a.modes, a.time_elements, a.time_order, z.response_unknowns, kMaxResponseUnknowns)};
   const int sm = std::min(a.stability_modes, a.modes);
-  if (z.floquet_work > kMaxFloquetWork)
-    return Implausible{
-        "analysis.floquet_steps",
-        fmt::format("with analysis.stability_modes: {} Magnus steps in {} modes is {:.3g} units of "
-                    "work (steps x modes^3), more than {:.3g}; use fewer steps or modes",
-                    a.floquet_steps, sm, z.floquet_work, kMaxFloquetWork)};
+  if (z.seconds() > kMaxRunSeconds) {
+    // Name the keys of the stage that costs most.
+    std::string key = "blade.elements", with = "";
+    if (z.response_seconds >= z.modes_seconds && z.response_seconds >= z.stability_seconds) {
+      key = "analysis.modes";
+      with =
+          fmt::format(" with analysis.time_elements = {}, analysis.time_order = {}: {:.0f} response unknowns",
+                      a.time_elements, a.time_order, z.response_unknowns);
+    } else if (z.stability_seconds >= z.modes_seconds) {
+      key = "analysis.floquet_steps";
+      with = fmt::format(" with analysis.stability_modes = {} (used: {}) and blade.elements = {}",
+                         a.stability_modes, sm, c.blade.elements);
+    }
+    return Implausible{key, fmt::format("too large a problem{}: estimated run time {:.3g} s (modes {:.2g} s, "
+                                        "response {:.2g} s, stability {:.2g} s), more than the {} s allowed; "
+                                        "use fewer elements, modes, time elements or Magnus steps",
+                                        with, z.seconds(), z.modes_seconds, z.response_seconds,
+                                        z.stability_seconds, kMaxRunSeconds)};
+  }
   if (z.memory_bytes > memory_budget)
     return Implausible{"analysis.modes",
                        fmt::format("with analysis.time_elements, analysis.time_order, blade.elements: the "
@@ -239,8 +244,14 @@ ProblemSize estimate_size(const CaseInput& c) {
   // Per element: v, v', w, w' at a new node, two more axial and one more torsion node (15 per element).
   z.structure_dofs = 9.0 * c.blade.elements + 6.0;
   const double sm = std::min(a.stability_modes, a.modes);
-  z.floquet_work = double(a.floquet_steps) * sm * sm * sm;
-  const double n = z.response_unknowns, d = z.structure_dofs, s2 = 2.0 * sm;
+  const double n = z.response_unknowns, d = z.structure_dofs, s2 = 2.0 * sm, E = c.blade.elements;
+  // Measured: the modes eigenproblems (solved twice by analyze) grow as dofs³; the response as the
+  // dense factorisations (N³) plus the residual assembly over the elements (E·N); the stability as
+  // the Magnus steps, each evaluating the perturbation matrices over the elements and exponentiating a
+  // (2·modes)² matrix.
+  z.modes_seconds = 3e-9 * d * d * d;
+  z.response_seconds = 1.2e-10 * n * n * n + 2.7e-5 * E * n;
+  z.stability_seconds = a.floquet_steps * (1.3e-4 * E + 4e-8 * sm * sm * sm);
   // The coupled tangent and its copies (Jacobian, LU), the modes eigenproblem (K, M, shapes, parents,
   // workspace), the Floquet state and transition matrices.
   z.memory_bytes = 8.0 * (3.0 * n * n + 10.0 * d * d + 20.0 * s2 * s2);
