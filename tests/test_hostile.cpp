@@ -1,0 +1,267 @@
+// Hostile input (issue 8): every case in tests/hostile/, every shipped case with each of its values
+// replaced by something hostile, and a few files made here (a folder, a FIFO, a 50 MB file) go
+// through the command-line program with a wall-clock limit. Each must exit 0, 2 or 3 — never 1 (an
+// internal error), never hang — print no NaN, and leave no result file behind on exit 2 or 3.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "test_support.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+// Per case. The slowest admitted cases take about 1.5 s alone; two cores are shared by the suite.
+constexpr auto kTimeout = 10s;
+
+struct Outcome {
+  bool timed_out = false;
+  int status = -1;  // exit status, or -1 for a signal
+  std::string out, err;
+  double seconds = 0;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// Runs the program with `args`, standard output and error to files in `dir`, killed after kTimeout.
+Outcome run_cli(const std::vector<std::string>& args, const fs::path& dir) {
+  const fs::path out = dir / "stdout", err = dir / "stderr";
+  const auto start = std::chrono::steady_clock::now();
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(o, 1);
+    ::dup2(e, 2);
+    std::vector<char*> argv{const_cast<char*>(ROTOROPT_CLI)};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(ROTOROPT_CLI, argv.data());
+    ::_exit(127);
+  }
+  Outcome r;
+  int st = 0;
+  while (true) {
+    const pid_t w = ::waitpid(pid, &st, WNOHANG);
+    if (w == pid) break;
+    if (std::chrono::steady_clock::now() - start > kTimeout) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &st, 0);
+      r.timed_out = true;
+      break;
+    }
+    std::this_thread::sleep_for(2ms);
+  }
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+fs::path scratch(const std::string& name) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string test = std::string(info->test_suite_name()) + "_" + info->name();
+  std::replace(test.begin(), test.end(), '/', '_');
+  const fs::path dir =
+      fs::temp_directory_path() / ("rotoropt_hostile_" + test + "_" + std::to_string(::getpid())) / name;
+  fs::create_directories(dir);
+  return dir;
+}
+
+bool has_nan(const std::string& s) {
+  static const std::regex kNan(R"((^|[^A-Za-z_])(nan|-?inf)([^A-Za-z_]|$))", std::regex::icase);
+  return std::regex_search(s, kNan);
+}
+
+// Cases that the solver branch of issue 8 fixes (items 1 and 4), not this branch: they may still
+// time out or exit 1 here. A listed case that passes fails the test, so the list cannot go stale:
+// remove its entry once the solver work is merged.
+const std::set<std::string> kPendingSolverFixes = {"repro_drees_hover_generic.toml",
+                                                   "repro_drees_hover_boxbeam.toml"};
+
+// Runs `command` on `case_path` and checks everything the issue asks of hostile input. Returns a
+// failure description, or "" when the run was well-behaved.
+std::string check_case(const std::string& command, const std::string& case_path, const fs::path& dir) {
+  const fs::path json = dir / "result.json";
+  fs::remove(json);
+  const Outcome r = run_cli({command, case_path, "--json", json.string()}, dir);
+  const std::string what = command + " " + case_path;
+  if (r.timed_out) return what + ": no answer within the time limit (killed)";
+  if (r.status != 0 && r.status != 2 && r.status != 3)
+    return what + ": exit " + std::to_string(r.status) + ": " + r.err;
+  if (has_nan(r.out)) return what + ": printed a non-finite number: " + r.out.substr(0, 400);
+  const bool wrote = fs::exists(json);
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename().string().rfind(".result.json.tmp", 0) == 0)
+      return what + ": left a temporary file " + e.path().string();
+  if (r.status == 0) {
+    if (!wrote) return what + ": exit 0 without the result file";
+    if (!nlohmann::json::accept(slurp(json))) return what + ": the result file is not JSON";
+    if (!r.err.empty()) return what + ": exit 0 with a message: " + r.err;
+    return "";
+  }
+  if (wrote) return what + ": exit " + std::to_string(r.status) + " but a result file was written";
+  if (!r.out.empty()) return what + ": exit " + std::to_string(r.status) + " but printed results: " + r.out;
+  if (std::count(r.err.begin(), r.err.end(), '\n') != 1 || r.err.back() != '\n')
+    return what + ": the message is not one line: " + r.err;
+  if (has_nan(r.err.substr(r.err.find(':') + 1)) && r.status == 3)
+    return what + ": the convergence message has a non-finite number: " + r.err;
+  return "";
+}
+
+std::vector<std::string> corpus_files() {
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(rotoropt::test::source_path("tests/hostile")))
+    if (e.path().extension() == ".toml") files.push_back(e.path().filename().string());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+class HostileCorpus : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(HostileCorpus, ExitsZeroTwoOrThreeInTime) {
+  const std::string name = GetParam();
+  const std::string path = rotoropt::test::source_path("tests/hostile/" + name);
+  const fs::path dir = scratch("run");
+  std::string failure = check_case("analyze", path, dir);
+  if (failure.empty()) failure = check_case("modes", path, dir);
+  if (kPendingSolverFixes.count(name)) {
+    EXPECT_FALSE(failure.empty()) << name << " now passes: remove it from kPendingSolverFixes";
+    if (!failure.empty()) GTEST_SKIP() << "pending the solver fixes of issue 8: " << failure;
+    return;
+  }
+  EXPECT_EQ(failure, "");
+  fs::remove_all(dir.parent_path());
+}
+
+INSTANTIATE_TEST_SUITE_P(Files, HostileCorpus, ::testing::ValuesIn(corpus_files()),
+                         [](const ::testing::TestParamInfo<std::string>& info) {
+                           std::string n = info.param.substr(0, info.param.size() - 5);
+                           for (char& ch : n)
+                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                           return n;
+                         });
+
+// Every `key = value` line of a shipped case with its value replaced by each hostile value.
+struct Mutation {
+  std::string shipped;  // cases/*.toml
+  std::string value;
+  std::string label;
+};
+
+class HostileMutations : public ::testing::TestWithParam<Mutation> {};
+
+TEST_P(HostileMutations, EveryKeyOfTheShippedCase) {
+  const Mutation& m = GetParam();
+  const std::string text = slurp(rotoropt::test::source_path(m.shipped));
+  const fs::path dir = scratch("run");
+  static const std::regex kLine(R"(^([A-Za-z_0-9]+) = ([^#\n]*))", std::regex::multiline);
+  int cases = 0;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), kLine); it != std::sregex_iterator(); ++it) {
+    const auto& match = *it;
+    const std::string mutated = text.substr(0, static_cast<std::size_t>(match.position(2))) + m.value + " " +
+                                text.substr(static_cast<std::size_t>(match.position(2) + match.length(2)));
+    const fs::path file = dir / (match.str(1) + ".toml");
+    std::ofstream(file, std::ios::binary) << mutated;
+    ++cases;
+    EXPECT_EQ(check_case("analyze", file.string(), dir), "") << match.str(1) << " = " << m.value;
+  }
+  EXPECT_GT(cases, 40) << "the shipped case has fewer keys than expected: is the pattern wrong?";
+  fs::remove_all(dir.parent_path());
+}
+
+std::vector<Mutation> mutations() {
+  const std::vector<std::pair<std::string, std::string>> values = {
+      {"nan", "nan"},
+      {"inf", "inf"},
+      {"neg_inf", "-inf"},
+      {"huge", "1e300"},
+      {"neg_huge", "-1e300"},
+      {"tiny", "1e-300"},
+      {"zero", "0"},
+      {"minus_one", "-1"},
+      {"int_max", "2147483647"},
+      {"int64_max", "9223372036854775807"},
+      {"string", "\"x\""},
+      {"empty_array", "[]"},
+      {"nested_array", "[[1.0], [2.0]]"},
+      {"boolean", "true"},
+      {"inline_table", "{ a = 1 }"},
+  };
+  std::vector<Mutation> out;
+  for (const char* shipped : {"cases/generic.toml", "cases/boxbeam.toml"})
+    for (const auto& [label, v] : values)
+      out.push_back({shipped, v, std::string(fs::path(shipped).stem().string()) + "_" + label});
+  return out;
+}
+
+INSTANTIATE_TEST_SUITE_P(Values, HostileMutations, ::testing::ValuesIn(mutations()),
+                         [](const ::testing::TestParamInfo<Mutation>& info) { return info.param.label; });
+
+// Paths that are not case files at all.
+TEST(HostilePaths, FolderFifoDeviceMissingAndEmpty) {
+  const fs::path dir = scratch("paths");
+  const fs::path fifo = dir / "fifo.toml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const fs::path empty = dir / "empty.toml";
+  std::ofstream(empty).close();
+  for (const std::string& p : {dir.string(), fifo.string(), std::string("/dev/zero"),
+                               (dir / "missing.toml").string(), empty.string()}) {
+    const fs::path run = scratch("run");
+    const std::string failure = check_case("analyze", p, run);
+    EXPECT_EQ(failure, "") << p;
+    // None of these is a case: all are bad input.
+    const Outcome r = run_cli({"modes", p}, run);
+    EXPECT_EQ(r.status, 2) << p << ": " << r.err;
+  }
+  fs::remove_all(dir.parent_path());
+}
+
+// A 50 MB file: a valid case followed by 50 MB of comment lines, and 50 MB of garbage.
+TEST(HostilePaths, FiftyMegabyteFiles) {
+  const fs::path dir = scratch("big");
+  const std::string shipped = slurp(rotoropt::test::source_path("cases/generic.toml"));
+  const std::string line = "# " + std::string(98, 'x') + "\n";
+  {
+    std::ofstream big(dir / "comments.toml", std::ios::binary);
+    big << shipped;
+    for (int i = 0; i < 530000; ++i) big << line;
+  }
+  {
+    std::ofstream big(dir / "garbage.toml", std::ios::binary);
+    std::string chunk(1 << 20, '\0');
+    unsigned x = 12345;
+    for (char& ch : chunk) ch = static_cast<char>((x = x * 1103515245u + 12345u) >> 24);
+    for (int i = 0; i < 50; ++i) big << chunk;
+  }
+  ASSERT_GE(fs::file_size(dir / "comments.toml"), 50u << 20);
+  const fs::path run = scratch("run");
+  const Outcome ok = run_cli({"modes", (dir / "comments.toml").string()}, run);
+  EXPECT_FALSE(ok.timed_out);
+  EXPECT_EQ(ok.status, 0) << ok.err;  // comments are still a valid case
+  EXPECT_EQ(check_case("analyze", (dir / "garbage.toml").string(), run), "");
+  fs::remove_all(dir.parent_path());
+}
+
+}  // namespace
