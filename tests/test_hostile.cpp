@@ -28,8 +28,13 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
-// Per case. The slowest admitted cases take about 1.5 s alone; two cores are shared by the suite.
+// Per case. The slowest admitted cases take about 1.5 s alone in a Release build; two cores are shared
+// by the suite. Sanitizer builds (.ci/run) run several times slower.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr auto kTimeout = 40s;
+#else
 constexpr auto kTimeout = 10s;
+#endif
 
 struct Outcome {
   bool timed_out = false;
