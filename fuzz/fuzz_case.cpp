@@ -9,6 +9,7 @@
 #include "rotoropt/core/errors.hpp"
 #include "rotoropt/core/output.hpp"
 #include "rotoropt/input/case_input.hpp"
+#include "rotoropt/input/plausibility.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
@@ -18,6 +19,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const rotoropt::InputError&) {
     return 0;  // refused: the expected outcome for most inputs
   }
+  // Large meshes add no coverage and run 30 times slower instrumented (50 elements: 10 s); the
+  // hostile-input test runs them through the Release program instead.
+  if (rotoropt::input::estimate_size(c).modes_seconds > 0.01) return 0;
   try {
     const rotoropt::commands::Report r = rotoropt::commands::modes(c, 12);
     rotoropt::require_finite(r.json);  // throws (a finding) on NaN in the results

@@ -208,6 +208,14 @@ TEST(Output, NumbersFarFromOneUseScientificNotation) {
   EXPECT_LT(rotoropt::format_number(-1.7e308, 5).size(), 16u);
 }
 
+TEST(Output, FractionsAreFixedPointWithoutNegativeZero) {
+  EXPECT_EQ(rotoropt::format_fixed(5.4e-22, 3), "0.000");
+  EXPECT_EQ(rotoropt::format_fixed(-2e-17, 3, 6), " 0.000");
+  EXPECT_EQ(rotoropt::format_fixed(0.0007, 3), "0.001");
+  EXPECT_EQ(rotoropt::format_fixed(0.9996, 3), "1.000");
+  EXPECT_EQ(rotoropt::format_fixed(-0.25, 2), "-0.25");
+}
+
 TEST(Output, RigidAndDivergentModesAreLabelledNotPrintedAsNumbers) {
   EXPECT_EQ(rotoropt::format_frequency(0.0, 4), "rigid");
   EXPECT_EQ(rotoropt::format_frequency(-0.0, 4), "rigid");

@@ -110,7 +110,7 @@ Report analyze(const input::CaseInput& c, bool with_stability) {
   t += "  hub loads (hub-fixed frame)      Fx          Fy          Fz          Mx          My          Mz\n";
   auto line = [&](const char* name, const response::Vector6& v, double scale) {
     std::string s = fmt::format("  {:<30}", name);
-    for (int k = 0; k < 6; ++k) s += " " + format_number(v[k] * scale, 5, 11);
+    for (int k = 0; k < 6; ++k) s += fmt::format(" {}", format_number(v[k] * scale, 5, 11));
     return s + "\n";
   };
   t += line("mean", h.mean, 1.0);

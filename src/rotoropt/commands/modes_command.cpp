@@ -58,11 +58,11 @@ Report modes(const input::CaseInput& c, int count) {
                    "axial");
   for (const auto& f : r.json["frequencies"]) {
     const auto& e = f["energy_fraction"];
-    t += fmt::format(
-        "  {:>4}  {}   {} {} {} {}\n", f["label"].get<std::string>(),
-        format_frequency(f["per_rev"].get<double>(), 4, 10), format_number(e["lag"].get<double>(), 3, 6),
-        format_number(e["flap"].get<double>(), 3, 6), format_number(e["torsion"].get<double>(), 3, 6),
-        format_number(e["axial"].get<double>(), 3, 6));
+    t += fmt::format("  {:>4}  {}   {} {} {} {}\n", f["label"].get<std::string>(),
+                     format_frequency(f["per_rev"].get<double>(), 4, 10),
+                     format_fixed(e["lag"].get<double>(), 3, 6), format_fixed(e["flap"].get<double>(), 3, 6),
+                     format_fixed(e["torsion"].get<double>(), 3, 6),
+                     format_fixed(e["axial"].get<double>(), 3, 6));
   }
   t += fmt::format("autorotational inertia I = {} m0 R^3, I/I_b = {} (Eq. 6)\n",
                    format_number(result.autorotation_inertia, 5), format_number(a.autorotation_ratio, 4));

@@ -50,6 +50,13 @@ std::string format_number(double x, int decimals, int width) {
   return width > 0 ? fmt::format("{:>{}}", s, width) : s;
 }
 
+std::string format_fixed(double x, int decimals, int width) {
+  if (!std::isfinite(x) || std::abs(x) >= 1e7) return format_number(x, decimals, width);
+  const bool shows_as_zero = std::abs(x) < 0.5 * std::pow(10.0, -decimals);
+  const std::string s = fmt::format("{:.{}f}", shows_as_zero ? 0.0 : x, decimals);
+  return width > 0 ? fmt::format("{:>{}}", s, width) : s;
+}
+
 std::string format_frequency(double per_rev, int decimals, int width) {
   std::string s;
   if (std::isfinite(per_rev) && std::abs(per_rev) < kRigidPerRev)

@@ -16,6 +16,10 @@ void write_file_atomic(const std::string& path, const std::string& content);
 // unsigned. Right-aligned in `width` characters (0: no padding).
 std::string format_number(double x, int decimals, int width = 0);
 
+// A bounded quantity (a fraction, a share) for a table: fixed-point with `decimals` decimals, where
+// values too small to show are 0 (unsigned, never "-0.000"); scientific only from 1e7 up.
+std::string format_fixed(double x, int decimals, int width = 0);
+
 // A rotating frequency in /rev for a table: "rigid" for a zero-frequency (rigid-body) mode, where
 // |ω| < 1e-6 /rev; "divergent" for ω² < 0 (static divergence, the value is then meaningless as a
 // frequency); otherwise format_number. Right-aligned in `width`.
