@@ -231,7 +231,8 @@ TEST(Cli, ModesTableHasNoNegativeOrSignedZeroFrequencies) {
   EXPECT_EQ(r.out.find(" -"), std::string::npos) << r.out;
   const CliRun j = run("modes " + rotoropt::test::source_path("cases/boxbeam.toml") + " --json -");
   ASSERT_EQ(j.status, 0);
-  for (const auto& f : nlohmann::json::parse(j.out)["frequencies"]) {
+  const auto parsed = nlohmann::json::parse(j.out);  // a named value: the loop must not outlive it
+  for (const auto& f : parsed["frequencies"]) {
     EXPECT_EQ(f["kind"], "elastic");
     EXPECT_GT(f["per_rev"].get<double>(), 0.0);
   }
