@@ -10,12 +10,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <set>
 #include <string>
 #include <thread>
@@ -29,11 +29,14 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
 // Per case. The slowest admitted cases take about 1.5 s alone in a Release build; two cores are shared
-// by the suite. Sanitizer builds (.ci/run) run several times slower.
+// by the suite. Under AddressSanitizer (.ci/run) the 50-element case alone takes 30 s: there the limit
+// only detects hangs, and the mutations use a subset of the values.
 #if defined(__SANITIZE_ADDRESS__)
-constexpr auto kTimeout = 40s;
+constexpr auto kTimeout = 120s;
+constexpr bool kSanitized = true;
 #else
 constexpr auto kTimeout = 10s;
+constexpr bool kSanitized = false;
 #endif
 
 struct Outcome {
@@ -94,9 +97,21 @@ fs::path scratch(const std::string& name) {
   return dir;
 }
 
+// Whether `s` has the word nan or inf (any case), as printed for a non-finite double. (No std::regex:
+// GCC 12 warns inside <regex> under -fsanitize=address.)
 bool has_nan(const std::string& s) {
-  static const std::regex kNan(R"((^|[^A-Za-z_])(nan|-?inf)([^A-Za-z_]|$))", std::regex::icase);
-  return std::regex_search(s, kNan);
+  const auto word_char = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+  std::string lower(s);
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](char c) { return static_cast<char>(std::tolower(static_cast<unsigned char>(c))); });
+  for (const std::string word : {"nan", "inf"}) {
+    for (auto at = lower.find(word); at != std::string::npos; at = lower.find(word, at + 1)) {
+      const bool starts = at == 0 || !word_char(lower[at - 1]);
+      const bool ends = at + word.size() == lower.size() || !word_char(lower[at + word.size()]);
+      if (starts && ends) return true;
+    }
+  }
+  return false;
 }
 
 // Cases that the solver branch of issue 8 fixes (items 1 and 4), not this branch: they may still
@@ -181,16 +196,27 @@ TEST_P(HostileMutations, EveryKeyOfTheShippedCase) {
   const Mutation& m = GetParam();
   const std::string text = slurp(rotoropt::test::source_path(m.shipped));
   const fs::path dir = scratch("run");
-  static const std::regex kLine(R"(^([A-Za-z_0-9]+) = ([^#\n]*))", std::regex::multiline);
   int cases = 0;
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), kLine); it != std::sregex_iterator(); ++it) {
-    const auto& match = *it;
-    const std::string mutated = text.substr(0, static_cast<std::size_t>(match.position(2))) + m.value + " " +
-                                text.substr(static_cast<std::size_t>(match.position(2) + match.length(2)));
-    const fs::path file = dir / (match.str(1) + ".toml");
-    std::ofstream(file, std::ios::binary) << mutated;
-    ++cases;
-    EXPECT_EQ(check_case("analyze", file.string(), dir), "") << match.str(1) << " = " << m.value;
+  // Each line "key = value" (a key at the start of the line): the value up to a comment or the end.
+  for (std::size_t line = 0; line < text.size();) {
+    const std::size_t end = std::min(text.find('\n', line), text.size());
+    const std::size_t eq = text.find(" = ", line);
+    const bool is_key =
+        eq < end && std::all_of(text.begin() + static_cast<std::ptrdiff_t>(line),
+                                text.begin() + static_cast<std::ptrdiff_t>(eq), [](char c) {
+                                  return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+                                });
+    if (is_key && eq > line) {
+      const std::string key = text.substr(line, eq - line);
+      const std::size_t value_at = eq + 3;
+      const std::size_t value_end = std::min(text.find('#', value_at), end);
+      const std::string mutated = text.substr(0, value_at) + m.value + " " + text.substr(value_end);
+      const fs::path file = dir / (key + ".toml");
+      std::ofstream(file, std::ios::binary) << mutated;
+      ++cases;
+      EXPECT_EQ(check_case("analyze", file.string(), dir), "") << key << " = " << m.value;
+    }
+    line = end + 1;
   }
   EXPECT_GT(cases, 40) << "the shipped case has fewer keys than expected: is the pattern wrong?";
   fs::remove_all(dir.parent_path());
@@ -214,15 +240,27 @@ std::vector<Mutation> mutations() {
       {"boolean", "true"},
       {"inline_table", "{ a = 1 }"},
   };
+  const std::set<std::string> sanitized_subset = {"nan", "huge", "zero", "string", "nested_array"};
   std::vector<Mutation> out;
   for (const char* shipped : {"cases/generic.toml", "cases/boxbeam.toml"})
     for (const auto& [label, v] : values)
-      out.push_back({shipped, v, std::string(fs::path(shipped).stem().string()) + "_" + label});
+      if (!kSanitized || sanitized_subset.count(label))
+        out.push_back({shipped, v, std::string(fs::path(shipped).stem().string()) + "_" + label});
   return out;
 }
 
 INSTANTIATE_TEST_SUITE_P(Values, HostileMutations, ::testing::ValuesIn(mutations()),
                          [](const ::testing::TestParamInfo<Mutation>& info) { return info.param.label; });
+
+// The checks above rely on this detector: it must see what printf prints for non-finite doubles and
+// nothing else.
+TEST(HostileHelpers, NonFiniteDetector) {
+  for (const char* yes : {"nan", "  -nan ", "Fx inf", "-inf\n", "NaN", "x=INF,"})
+    EXPECT_TRUE(has_nan(yes)) << yes;
+  for (const char* no :
+       {"uniform inflow", "Drees inflow", "nano", "info", "0.0000", "", "rotoropt_hostile_x"})
+    EXPECT_FALSE(has_nan(no)) << no;
+}
 
 // Paths that are not case files at all.
 TEST(HostilePaths, FolderFifoDeviceMissingAndEmpty) {
