@@ -16,6 +16,7 @@
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
+#include <ostream>
 #include <set>
 #include <string>
 #include <thread>
@@ -189,6 +190,11 @@ struct Mutation {
   std::string value;
   std::string label;
 };
+
+// For gtest's test names and messages (otherwise the bytes of the struct).
+void PrintTo(const Mutation& m, std::ostream* os) {
+  *os << m.shipped << " with " << m.value;
+}
 
 class HostileMutations : public ::testing::TestWithParam<Mutation> {};
 
