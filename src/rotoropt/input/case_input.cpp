@@ -406,12 +406,12 @@ constexpr PropertyKey kProperties[] = {
      &BladeProperties::GJ},
     {"EA", closed(kAxialRange.first, kAxialRange.second), Need::required, Need::forbidden, 0.0,
      &BladeProperties::EA},
-    // Radii of gyration and offsets are checked against the chord once [aero] is read.
+    // Radii of gyration and offsets are checked against the chord once [aero] is read (plausibility.cpp).
     {"km1", closed(0.0, kMaxChord), Need::required, Need::required, 0.0, &BladeProperties::km1},
     {"km2", open_closed(0.0, kMaxChord), Need::required, Need::required, 0.0, &BladeProperties::km2},
     {"kA", closed(0.0, kMaxChord), Need::optional, Need::forbidden, 0.0, &BladeProperties::kA},
-    {"eg", closed(-kMaxChord, kMaxChord), Need::optional, Need::optional, 0.0, &BladeProperties::eg},
-    {"eA", closed(-kMaxChord, kMaxChord), Need::optional, Need::optional, 0.0, &BladeProperties::eA},
+    {"eg", kAny, Need::optional, Need::optional, 0.0, &BladeProperties::eg},
+    {"eA", kAny, Need::optional, Need::optional, 0.0, &BladeProperties::eA},
     {"twist_deg", closed(-45.0, 45.0), Need::optional, Need::optional, 0.0, &BladeProperties::twist_deg},
 };
 
