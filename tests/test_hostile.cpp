@@ -115,12 +115,6 @@ bool has_nan(const std::string& s) {
   return false;
 }
 
-// Cases that the solver branch of issue 8 fixes (items 1 and 4), not this branch: they may still
-// time out or exit 1 here. A listed case that passes fails the test, so the list cannot go stale:
-// remove its entry once the solver work is merged.
-const std::set<std::string> kPendingSolverFixes = {"repro_drees_hover_generic.toml",
-                                                   "repro_drees_hover_boxbeam.toml"};
-
 // Runs `command` on `case_path` and checks everything the issue asks of hostile input. Returns a
 // failure description, or "" when the run was well-behaved.
 std::string check_case(const std::string& command, const std::string& case_path, const fs::path& dir) {
@@ -167,11 +161,6 @@ TEST_P(HostileCorpus, ExitsZeroTwoOrThreeInTime) {
   const fs::path dir = scratch("run");
   std::string failure = check_case("analyze", path, dir);
   if (failure.empty()) failure = check_case("modes", path, dir);
-  if (kPendingSolverFixes.count(name)) {
-    EXPECT_FALSE(failure.empty()) << name << " now passes: remove it from kPendingSolverFixes";
-    if (!failure.empty()) GTEST_SKIP() << "pending the solver fixes of issue 8: " << failure;
-    return;
-  }
   EXPECT_EQ(failure, "");
   fs::remove_all(dir.parent_path());
 }

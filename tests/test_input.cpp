@@ -585,6 +585,17 @@ TEST(CasePlausibility, ProblemsTooLargeAreRefusedNamingTheSizeKeys) {
                                       "elements = 4", "elements = 50"),
                               "m_ns = [0.0, 0.0, 0.01, 0.02]", "m_ns = 0.01"),
                       {"analysis.floquet_steps", "blade.elements = 50", "run time"}));
+  // The same case with the run-time allowance raised by the user is admitted; a tiny allowance refuses
+  // even the default case.
+  EXPECT_NO_THROW(parse_case(
+      replace(
+          replace(replace(kGeneric, "modes = 10", "modes = 10\nfloquet_steps = 1024\nmax_run_seconds = 600"),
+                  "elements = 4", "elements = 50"),
+          "m_ns = [0.0, 0.0, 0.01, 0.02]", "m_ns = 0.01"),
+      kFile));
+  EXPECT_TRUE(
+      rejects(replace(kGeneric, "modes = 10", "modes = 10\nmax_run_seconds = 0.1\ntime_elements = 60"),
+              {"analysis.max_run_seconds", "run time"}));
   // Each size key at its own maximum, the others at their defaults, is admitted: it runs quickly.
   EXPECT_NO_THROW(parse_case(replace(replace(kGeneric, "elements = 4", "elements = 50"),
                                      "m_ns = [0.0, 0.0, 0.01, 0.02]", "m_ns = 0.01"),

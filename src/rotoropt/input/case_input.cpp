@@ -624,7 +624,7 @@ TrimInput read_trim(const TableView& t) {
 
 AnalysisInput read_analysis(const TableView& t) {
   check_unknown_keys(t, {"modes", "time_elements", "time_order", "stability_modes", "floquet_steps",
-                         "structural_damping", "tolerance", "max_iterations"});
+                         "structural_damping", "tolerance", "max_iterations", "max_run_seconds"});
   AnalysisInput a;
   constexpr IntKey<AnalysisInput> kInts[] = {{"modes", {1, 40}, &AnalysisInput::modes},
                                              {"time_elements", {1, 100}, &AnalysisInput::time_elements},
@@ -634,7 +634,8 @@ AnalysisInput read_analysis(const TableView& t) {
                                              {"max_iterations", {1, 200}, &AnalysisInput::max_iterations}};
   constexpr RealKey<AnalysisInput> kReals[] = {
       {"structural_damping", closed(0.0, 0.5), &AnalysisInput::structural_damping},
-      {"tolerance", closed(1e-13, 1e-3), &AnalysisInput::tolerance}};
+      {"tolerance", closed(1e-13, 1e-3), &AnalysisInput::tolerance},
+      {"max_run_seconds", closed(0.1, 86400.0), &AnalysisInput::max_run_seconds}};
   read_optional(t, a, kInts);
   read_optional(t, a, kReals);
   return a;

@@ -101,6 +101,9 @@ struct AnalysisInput {
   double structural_damping = 0.0;  // viscous damping ratio added to every mode
   double tolerance = 1e-8;          // Newton convergence on the residual norms
   int max_iterations = 50;
+  // A case whose estimated run time (input/plausibility.hpp) exceeds this is refused: the default keeps
+  // the hundreds of analyses of an optimization practical; raise it for one large analysis.
+  double max_run_seconds = 5.0;
 };
 
 struct CaseInput {

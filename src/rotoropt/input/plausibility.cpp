@@ -206,7 +206,7 @@ std::optional<Implausible> check_size(const CaseInput& c, double memory_budget) 
   const ProblemSize z = estimate_size(c);
   const AnalysisInput& a = c.analysis;
   const int sm = std::min(a.stability_modes, a.modes);
-  if (z.seconds() > kMaxRunSeconds) {
+  if (z.seconds() > a.max_run_seconds) {
     // Name the keys of the stage that costs most.
     std::string key = "blade.elements", with = "";
     if (z.response_seconds >= z.modes_seconds && z.response_seconds >= z.stability_seconds) {
@@ -219,11 +219,13 @@ std::optional<Implausible> check_size(const CaseInput& c, double memory_budget) 
       with = fmt::format(" with analysis.stability_modes = {} (used: {}) and blade.elements = {}",
                          a.stability_modes, sm, c.blade.elements);
     }
-    return Implausible{key, fmt::format("too large a problem{}: estimated run time {:.3g} s (modes {:.2g} s, "
-                                        "response {:.2g} s, stability {:.2g} s), more than the {} s allowed; "
-                                        "use fewer elements, modes, time elements or Magnus steps",
-                                        with, z.seconds(), z.modes_seconds, z.response_seconds,
-                                        z.stability_seconds, kMaxRunSeconds)};
+    return Implausible{
+        key, fmt::format("too large a problem{}: estimated run time {:.3g} s (modes {:.2g} s, "
+                         "response {:.2g} s, stability {:.2g} s), more than the {} s allowed by "
+                         "analysis.max_run_seconds; use fewer elements, modes, time elements or "
+                         "Magnus steps, or raise it",
+                         with, z.seconds(), z.modes_seconds, z.response_seconds, z.stability_seconds,
+                         a.max_run_seconds)};
   }
   if (z.memory_bytes > memory_budget)
     return Implausible{"analysis.modes",

@@ -20,9 +20,6 @@ inline constexpr std::pair<double, double> kAxialRange{1.0, 1e7};     // EA/(m0 
 inline constexpr std::pair<double, double> kChordRange{0.01, 0.25};   // c/R
 inline constexpr std::pair<double, double> kLockRange{1.0, 20.0};     // γ
 inline constexpr int kMaxBladeElements = 50;
-// The estimated run time (seconds on one x86-64 core of 2024, measured on the shipped cases and
-// scaled) above which a case is refused: it keeps every admitted case within a few seconds.
-inline constexpr double kMaxRunSeconds = 5.0;
 
 // One implausible value: the dotted key (with "[i]" for an array element) and the problem.
 struct Implausible {
@@ -35,7 +32,7 @@ struct ProblemSize {
   double response_unknowns = 0;  // modes × time_elements × time_order + trim unknowns
   double structure_dofs = 0;     // beam degrees of freedom of the modes eigenproblem
   double memory_bytes = 0;       // peak, for the largest dense matrices
-  // Estimated run time of each stage, seconds (see kMaxRunSeconds).
+  // Estimated run time of each stage, seconds (refused above analysis.max_run_seconds).
   double modes_seconds = 0, response_seconds = 0, stability_seconds = 0;
   double seconds() const { return modes_seconds + response_seconds + stability_seconds; }
 };
