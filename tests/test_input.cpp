@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cstddef>
 #include <filesystem>
 #include <fstream>
@@ -621,6 +622,207 @@ TEST(CasePlausibility, RemeshChecksTheSizeAgain) {
   EXPECT_TRUE(throws_input_error([&] { with_elements(c, 51); }, kFile, {"--elements", "between 1 and 50"}));
   EXPECT_TRUE(throws_input_error([&] { with_elements(c, 0); }, kFile, {"--elements", "between 1 and 50"}));
   EXPECT_EQ(with_elements(c, 50).blade.elements, 50);
+}
+
+// ---------------------------------------------------------------------------------------------
+// [design_variables] (docs/input.md): defaults from MODEL.md §8, overrides, and every bad selection.
+
+// kGeneric with a [design_variables] table `table` before [aero].
+std::string with_dv(const std::string& base, const std::string& table) {
+  if (base.find("[aero]") == std::string::npos) return base + "\n" + table;
+  return replace(base, "[aero]", table + "\n[aero]");
+}
+
+TEST(CaseDesignVariables, DefaultsAreAllSixOnEveryElementWithTheBoundsOfModelMd) {
+  const CaseInput g = parse_case(kGeneric, kFile);
+  const DesignVariablesInput& dv = g.design_variables;
+  EXPECT_FALSE(dv.given);
+  EXPECT_EQ(dv.variables, (std::vector<int>{0, 1, 2, 3, 4, 5}));
+  EXPECT_FALSE(dv.elements_given);
+  EXPECT_EQ(free_elements(g), (std::vector<int>{1, 2, 3, 4}));  // kGeneric has 4 elements
+  // MODEL.md §8: m_ns in [0, 0.25], y_ns in [-0.2, 0.2], y0 in [-0.1, 0.1], scales in [0.5, 1.5].
+  const std::array<double, 6> lo{0.0, -0.20, -0.10, 0.5, 0.5, 0.5}, hi{0.25, 0.20, 0.10, 1.5, 1.5, 1.5};
+  EXPECT_EQ(dv.lower, lo);
+  EXPECT_EQ(dv.upper, hi);
+
+  const CaseInput b = parse_case(kBoxbeam, kFile);
+  EXPECT_EQ(free_elements(b), (std::vector<int>{1, 2, 3}));
+  // Box beam: b_s in [2.5, 3.5], h_s in [1.0, 1.27], t_b, t_h in [0.2, 0.5] in, except t_b's upper
+  // bound of 0.49 in that keeps 2 t_b < h_s (docs/input.md).
+  const std::array<double, 6> blo{0.0, -0.20, 2.50, 1.00, 0.20, 0.20},
+      bhi{0.25, 0.20, 3.50, 1.27, 0.49, 0.50};
+  EXPECT_EQ(b.design_variables.lower, blo);
+  EXPECT_EQ(b.design_variables.upper, bhi);
+  EXPECT_STREQ(design_variable_names(SectionKind::boxbeam)[2], "b_s");
+  EXPECT_STREQ(design_variable_names(SectionKind::generic)[3], "EIy_scale");
+}
+
+TEST(CaseDesignVariables, SelectionAndBoundsAreRead) {
+  const CaseInput c = parse_case(with_dv(kGeneric, R"([design_variables]
+names = ["GJ_scale", "m_ns"]
+elements = [4, 2]
+[design_variables.bounds]
+m_ns = [0.0, 0.1]
+GJ_scale = [0.8, 1.2]
+)"),
+                                 kFile);
+  const DesignVariablesInput& dv = c.design_variables;
+  EXPECT_TRUE(dv.given);
+  EXPECT_TRUE(dv.elements_given);
+  EXPECT_EQ(dv.mesh_elements, 4);
+  EXPECT_EQ(dv.variables, (std::vector<int>{0, 5}));  // in the order of D, whatever the order given
+  EXPECT_EQ(dv.elements, (std::vector<int>{2, 4}));
+  EXPECT_EQ(free_elements(c), (std::vector<int>{2, 4}));
+  EXPECT_EQ(dv.lower[0], 0.0);
+  EXPECT_EQ(dv.upper[0], 0.1);
+  EXPECT_EQ(dv.lower[5], 0.8);
+  EXPECT_EQ(dv.upper[5], 1.2);
+  EXPECT_EQ(dv.lower[1], -0.20);  // not overridden: the default
+  // A bound may be given for a variable that is not free (it is then unused).
+  EXPECT_NO_THROW(parse_case(with_dv(kGeneric,
+                                     "[design_variables]\nnames = [\"m_ns\"]\n"
+                                     "[design_variables.bounds]\ny0 = [-0.05, 0.05]\n"),
+                             kFile));
+}
+
+TEST(CaseDesignVariablesErrors, UnknownOrWrongKindVariable) {
+  std::string text = with_dv(kGeneric, "[design_variables]\nnames = [\"m_ns\", \"EIy\"]\n");
+  EXPECT_TRUE(
+      rejects(text, {at_line(line_of(text, "names =")), "design_variables.names[1]",
+                     "\"EIy\" is not a design variable", "m_ns, y_ns, y0, EIy_scale, EIz_scale, GJ_scale"}));
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables]\nnames = [\"b_s\"]\n"),
+                      {"design_variables.names[0]", "\"b_s\" is only for section = \"boxbeam\""}));
+  EXPECT_TRUE(rejects(with_dv(kBoxbeam, "[design_variables]\nnames = [\"m_ns\", \"y0\"]\n"),
+                      {"design_variables.names[1]", "\"y0\" is only for section = \"generic\""}));
+  EXPECT_TRUE(rejects(with_dv(kBoxbeam, "[design_variables]\nnames = [\"EIy_scale\"]\n"),
+                      {"design_variables.names[0]", "only for section = \"generic\""}));
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables]\nnames = [1]\n"),
+                      {"design_variables.names[0]", "expected a string"}));
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables]\nnames = \"m_ns\"\n"),
+                      {"design_variables.names", "expected an array"}));
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables]\nnames = []\n"),
+                      {"design_variables.names", "at least one"}));
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables]\nname = [\"m_ns\"]\n"),
+                      {"design_variables.name", "unknown key"}));
+}
+
+TEST(CaseDesignVariablesErrors, DuplicateNameOrElement) {
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables]\nnames = [\"m_ns\", \"y_ns\", \"m_ns\"]\n"),
+                      {"design_variables.names[2]", "\"m_ns\" is named twice", "names[0]"}));
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables]\nelements = [1, 3, 3]\n"),
+                      {"design_variables.elements[2]", "element 3 is listed twice", "elements[1]"}));
+}
+
+TEST(CaseDesignVariablesErrors, ElementOutOfRange) {
+  // kGeneric has 4 elements, counted from 1.
+  const std::string text = with_dv(kGeneric, "[design_variables]\nelements = [1, 5]\n");
+  EXPECT_TRUE(rejects(text, {at_line(line_of(text, "elements = [1, 5]")), "design_variables.elements[1]",
+                             "element 5 does not exist", "4 elements"}));
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables]\nelements = [0]\n"),
+                      {"design_variables.elements[0]", "element 0 does not exist"}));
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables]\nelements = [-1]\n"),
+                      {"design_variables.elements[0]", "does not exist"}));
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables]\nelements = [9223372036854775807]\n"),
+                      {"design_variables.elements[0]", "does not exist"}));
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables]\nelements = [1.0]\n"),
+                      {"design_variables.elements[0]", "expected an integer"}));
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables]\nelements = []\n"),
+                      {"design_variables.elements", "at least one"}));
+  EXPECT_NO_THROW(parse_case(with_dv(kGeneric, "[design_variables]\nelements = [4]\n"), kFile));
+}
+
+TEST(CaseDesignVariablesErrors, BadBounds) {
+  std::string text = with_dv(kGeneric, "[design_variables.bounds]\nGJ_scale = [1.5, 0.5]\n");
+  EXPECT_TRUE(rejects(text, {at_line(line_of(text, "GJ_scale = [1.5")), "design_variables.bounds.GJ_scale",
+                             "lower bound 1.5 must be below the upper bound 0.5"}));
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables.bounds]\nm_ns = [0.1, 0.1]\n"),
+                      {"design_variables.bounds.m_ns", "must be below"}));
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables.bounds]\nm_ns = [0.1]\n"),
+                      {"design_variables.bounds.m_ns", "expected [lower, upper]"}));
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables.bounds]\nm_ns = 0.1\n"),
+                      {"design_variables.bounds.m_ns", "expected an array of numbers"}));
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables.bounds]\nm_ns = [nan, 0.1]\n"),
+                      {"design_variables.bounds.m_ns[0]", "finite"}));
+  // A bound for a variable of the other section kind, or of none.
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables.bounds]\nt_b = [0.2, 0.4]\n"),
+                      {"design_variables.bounds.t_b", "only for section = \"boxbeam\""}));
+  EXPECT_TRUE(rejects(with_dv(kBoxbeam, "[design_variables.bounds]\nGJ_scale = [0.5, 1.5]\n"),
+                      {"design_variables.bounds.GJ_scale", "only for section = \"generic\""}));
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables.bounds]\nmass = [0.5, 1.5]\n"),
+                      {"design_variables.bounds.mass", "\"mass\" is not a design variable"}));
+}
+
+TEST(CaseDesignVariablesErrors, BoundsOutsideTheSchemaRanges) {
+  // The bounds obey the ranges of the initial values: scales in [0.05, 20], m_ns in [0, 5], y_ns
+  // and y0 on the chord [-0.75, 0.25], box sides [0.1, 100] in, walls [0.001, 10] in.
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables.bounds]\nEIy_scale = [0.01, 1.5]\n"),
+                      {"design_variables.bounds.EIy_scale[0]", "must be in [0.05, 20]"}));
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables.bounds]\nm_ns = [-0.1, 0.25]\n"),
+                      {"design_variables.bounds.m_ns[0]", "must be in [0, 5]"}));
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables.bounds]\ny_ns = [-0.2, 0.3]\n"),
+                      {"design_variables.bounds.y_ns[1]", "must be in [-0.75, 0.25]"}));
+  EXPECT_TRUE(rejects(with_dv(kBoxbeam, "[design_variables.bounds]\nt_h = [0.0, 0.3]\n"),
+                      {"design_variables.bounds.t_h[0]", "must be in [0.001, 10]"}));
+}
+
+TEST(CaseDesignVariablesErrors, InitialValueOutsideItsBounds) {
+  // kGeneric's m_ns = [0.0, 0.0, 0.01, 0.02]: element 1 (index 0) is below 0.005.
+  std::string text = with_dv(kGeneric, "[design_variables.bounds]\nm_ns = [0.005, 0.25]\n");
+  EXPECT_TRUE(
+      rejects(text, {at_line(line_of(text, "m_ns = [0.0, 0.0")), "design.m_ns[0]",
+                     "initial value 0 of free variable m_ns[1] is outside its bounds [0.005, 0.25]"}));
+  // Elements 1 and 2 fixed: the free ones (3, 4) are inside.
+  EXPECT_NO_THROW(parse_case(with_dv(kGeneric,
+                                     "[design_variables]\nelements = [3, 4]\n"
+                                     "[design_variables.bounds]\nm_ns = [0.005, 0.25]\n"),
+                             kFile));
+  // Not free: its bounds do not bind the initial value.
+  EXPECT_NO_THROW(parse_case(with_dv(kGeneric,
+                                     "[design_variables]\nnames = [\"y_ns\"]\n"
+                                     "[design_variables.bounds]\nm_ns = [0.005, 0.25]\n"),
+                             kFile));
+  // A uniform value is named without an index; the default initial scale 1 is outside [1.1, 1.5].
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables.bounds]\nEIy_scale = [0.5, 1.1]\n"),
+                      {"design.EIy_scale:", "initial value 1.2", "[0.5, 1.1]"}));
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables.bounds]\nEIz_scale = [1.1, 1.5]\n"),
+                      {"design.EIz_scale:", "initial value 1 ", "EIz_scale[1]"}));
+  // Box beam: kBoxbeam's b_s = [3.0, 2.8, 2.5] in.
+  EXPECT_TRUE(rejects(with_dv(kBoxbeam, "[design_variables.bounds]\nb_s = [2.6, 3.5]\n"),
+                      {"blade.boxbeam.b_s[2]", "initial value 2.5 of free variable b_s[3]"}));
+}
+
+TEST(CaseDesignVariablesErrors, WallBoundsThatLeaveNoHollow) {
+  // Both free: the thickest wall against the smallest side, 2 * 0.6 = 1.2 >= h_s lower bound 1.0.
+  std::string text = with_dv(kBoxbeam, "[design_variables.bounds]\nt_b = [0.2, 0.6]\n");
+  EXPECT_TRUE(rejects(text, {at_line(line_of(text, "t_b = [0.2")), "design_variables.bounds.t_b",
+                             "no hollow on element 1", "2*t_b = 1.2 >= h_s = 1"}));
+  EXPECT_TRUE(rejects(with_dv(kBoxbeam, "[design_variables.bounds]\nt_h = [0.2, 1.3]\n"),
+                      {"design_variables.bounds.t_h", "2*t_h = 2.6 >= b_s = 2.5"}));
+  // h_s fixed at 1.2 in: a t_b up to 0.59 leaves a hollow, 0.6 does not.
+  const std::string no_h =
+      "[design_variables]\nnames = [\"b_s\", \"t_b\", \"t_h\"]\n[design_variables.bounds]\n";
+  EXPECT_NO_THROW(parse_case(with_dv(kBoxbeam, no_h + "t_b = [0.2, 0.59]\n"), kFile));
+  EXPECT_TRUE(rejects(with_dv(kBoxbeam, no_h + "t_b = [0.2, 0.6]\n"),
+                      {"design_variables.bounds.t_b", "2*t_b = 1.2 >= h_s = 1.2", "fixed h_s"}));
+  // t_b fixed at 0.3 in: h_s may go down to just above 0.6 in.
+  const std::string no_t = "[design_variables]\nnames = [\"h_s\"]\n[design_variables.bounds]\n";
+  EXPECT_NO_THROW(parse_case(with_dv(kBoxbeam, no_t + "h_s = [0.61, 1.27]\n"), kFile));
+  EXPECT_TRUE(rejects(with_dv(kBoxbeam, no_t + "h_s = [0.6, 1.27]\n"),
+                      {"design_variables.bounds.h_s", "2*t_b = 0.6 >= h_s = 0.6", "fixed t_b"}));
+  // The paper's bounds with t_b up to 0.50 and h_s down to 1.00 allow exactly no hollow.
+  EXPECT_TRUE(rejects(with_dv(kBoxbeam, "[design_variables.bounds]\nt_b = [0.2, 0.5]\n"),
+                      {"design_variables.bounds.t_b", "2*t_b = 1 >= h_s = 1"}));
+}
+
+TEST(CaseDesignVariablesErrors, RemeshRefusesASelectionOfElements) {
+  const std::string uniform = replace(kGeneric, "m_ns = [0.0, 0.0, 0.01, 0.02]", "m_ns = 0.01");
+  const CaseInput picked = parse_case(with_dv(uniform, "[design_variables]\nelements = [1, 2]\n"), kFile);
+  EXPECT_TRUE(throws_input_error([&] { with_elements(picked, 8); }, kFile,
+                                 {"design_variables.elements", "4-element mesh", "now has 8", "--elements"}));
+  EXPECT_NO_THROW(with_elements(picked, 4));  // the same mesh: the selection still means the same
+  // Without `elements` the selection follows the new mesh: every element.
+  const CaseInput all = parse_case(with_dv(uniform, "[design_variables]\nnames = [\"m_ns\"]\n"), kFile);
+  EXPECT_EQ(free_elements(with_elements(all, 8)), (std::vector<int>{1, 2, 3, 4, 5, 6, 7, 8}));
 }
 
 }  // namespace

@@ -449,13 +449,17 @@ BladeProperties read_properties(const TableView& t, SectionKind section) {
   return out;
 }
 
+// Ranges of the box-beam dimensions, in (shared by [blade.boxbeam] and [design_variables.bounds]).
+constexpr Range kBoxSideRange = closed(0.1, 100.0);
+constexpr Range kBoxWallRange = closed(0.001, 10.0);
+
 BoxBeamInput read_boxbeam(const TableView& t, int elements) {
   check_unknown_keys(t, {"b_s", "h_s", "t_b", "t_h", "E", "G", "weight_density", "rpm", "radius"});
   BoxBeamInput bb;
-  const Numbers b_s = require_per_element(t, "b_s", closed(0.1, 100.0), elements);
-  const Numbers h_s = require_per_element(t, "h_s", closed(0.1, 100.0), elements);
-  const Numbers t_b = require_per_element(t, "t_b", closed(0.001, 10.0), elements);
-  const Numbers t_h = require_per_element(t, "t_h", closed(0.001, 10.0), elements);
+  const Numbers b_s = require_per_element(t, "b_s", kBoxSideRange, elements);
+  const Numbers h_s = require_per_element(t, "h_s", kBoxSideRange, elements);
+  const Numbers t_b = require_per_element(t, "t_b", kBoxWallRange, elements);
+  const Numbers t_h = require_per_element(t, "t_h", kBoxWallRange, elements);
   // Each wall pair must leave a hollow: 2 t_b < h_s and 2 t_h < b_s.
   const auto check_wall = [&](const Numbers& wall, const Numbers& side, std::string_view wall_name,
                               std::string_view side_name) {
@@ -564,6 +568,119 @@ DesignInput read_design(const std::optional<TableView>& t, const BladeInput& bla
   return out;
 }
 
+// The schema range of each of the six design variables of a section kind, for their bounds: the same
+// as the range of the initial value ([design], [blade.boxbeam]).
+Range design_variable_range(SectionKind kind, int j) {
+  if (j < 2 || kind == SectionKind::generic) return kDesign[j].range;
+  return j < 4 ? kBoxSideRange : kBoxWallRange;
+}
+
+std::string list_names(const DesignVariableNames& names) {
+  std::string out;
+  for (const char* n : names) out += fmt::format("{}{}", out.empty() ? "" : ", ", n);
+  return out;
+}
+
+std::string_view kind_name(SectionKind kind) {
+  return kind == SectionKind::generic ? "generic" : "boxbeam";
+}
+
+// The index (0..5) of design variable `name` for a blade of section `kind`, or a failure that says
+// whether it belongs to the other section kind or to none.
+int design_variable_index(const TableView& t, const toml::node* at, const std::string& key, SectionKind kind,
+                          std::string_view name) {
+  const DesignVariableNames& mine = design_variable_names(kind);
+  for (int j = 0; j < kDesignPerElement; ++j)
+    if (name == mine[j]) return j;
+  const SectionKind other = kind == SectionKind::generic ? SectionKind::boxbeam : SectionKind::generic;
+  const DesignVariableNames& theirs = design_variable_names(other);
+  const bool is_other = std::find(theirs.begin(), theirs.end(), name) != theirs.end();
+  const std::string problem =
+      is_other ? fmt::format("design variable \"{}\" is only for section = \"{}\"", name, kind_name(other))
+               : fmt::format("\"{}\" is not a design variable", name);
+  t.fail(at, key, fmt::format("{} (section = \"{}\" has {})", problem, kind_name(kind), list_names(mine)));
+}
+
+// [design_variables]; `t` is absent when the case has none: every variable is free, default bounds.
+DesignVariablesInput read_design_variables(const std::optional<TableView>& t, const BladeInput& blade) {
+  DesignVariablesInput dv;
+  dv.given = t.has_value();
+  dv.mesh_elements = blade.elements;
+  dv.lower = default_lower_bounds(blade.section);
+  dv.upper = default_upper_bounds(blade.section);
+  for (int j = 0; j < kDesignPerElement; ++j) dv.variables.push_back(j);
+  if (!t) return dv;
+  check_unknown_keys(*t, {"names", "elements", "bounds"});
+
+  // An array with at least one entry (each entry checked by the caller).
+  const auto nonempty_array = [&](std::string_view key, std::string_view what,
+                                  std::string_view one) -> const toml::array* {
+    const toml::node* node = t->find(key);
+    if (node == nullptr) return nullptr;
+    const auto* arr = node->as_array();
+    if (arr == nullptr)
+      t->fail(node, t->path(key), fmt::format("expected an array of {}, got {}", what, type_name(*node)));
+    if (arr->empty()) t->fail(node, t->path(key), fmt::format("must list at least one {}", one));
+    return arr;
+  };
+
+  if (const toml::array* names = nonempty_array("names", "variable names", "variable")) {
+    dv.variables.clear();
+    std::vector<std::size_t> first(kDesignPerElement, 0);
+    for (std::size_t i = 0; i < names->size(); ++i) {
+      const toml::node& n = (*names)[i];
+      const std::string key = fmt::format("{}[{}]", t->path("names"), i);
+      const auto* s = n.as_string();
+      if (s == nullptr) t->fail(&n, key, fmt::format("expected a string, got {}", type_name(n)));
+      const int j = design_variable_index(*t, &n, key, blade.section, s->get());
+      if (std::find(dv.variables.begin(), dv.variables.end(), j) != dv.variables.end())
+        t->fail(&n, key, fmt::format("\"{}\" is named twice (also at names[{}])", s->get(), first[j]));
+      first[j] = i;
+      dv.variables.push_back(j);
+    }
+    std::sort(dv.variables.begin(), dv.variables.end());
+  }
+
+  if (const toml::array* elements = nonempty_array("elements", "element numbers", "element")) {
+    dv.elements_given = true;
+    std::vector<std::size_t> first(static_cast<std::size_t>(blade.elements) + 1, 0);
+    for (std::size_t i = 0; i < elements->size(); ++i) {
+      const toml::node& n = (*elements)[i];
+      const std::string key = fmt::format("{}[{}]", t->path("elements"), i);
+      const auto* v = n.as_integer();
+      if (v == nullptr) t->fail(&n, key, fmt::format("expected an integer, got {}", type_name(n)));
+      if (v->get() < 1 || v->get() > blade.elements)
+        t->fail(
+            &n, key,
+            fmt::format("element {} does not exist: the blade has {} elements, counted from 1 at the root",
+                        v->get(), blade.elements));
+      const int e = static_cast<int>(v->get());
+      if (std::find(dv.elements.begin(), dv.elements.end(), e) != dv.elements.end())
+        t->fail(&n, key, fmt::format("element {} is listed twice (also at elements[{}])", e, first[e]));
+      first[e] = i;
+      dv.elements.push_back(e);
+    }
+    std::sort(dv.elements.begin(), dv.elements.end());
+  }
+
+  if (const std::optional<TableView> b = find_table(*t, "bounds")) {
+    for (auto&& [k, node] : *b->table) {
+      const std::string key = b->path(k.str());
+      const int j = design_variable_index(*b, &node, key, blade.section, k.str());
+      const Numbers pair = read_numbers(*b, node, key, design_variable_range(blade.section, j), false);
+      if (pair.values.size() != 2)
+        b->fail(&node, key, fmt::format("expected [lower, upper], 2 numbers (got {})", pair.values.size()));
+      if (!(pair.values[0] < pair.values[1]))
+        b->fail(
+            &node, key,
+            fmt::format("lower bound {} must be below the upper bound {}", pair.values[0], pair.values[1]));
+      dv.lower[j] = pair.values[0];
+      dv.upper[j] = pair.values[1];
+    }
+  }
+  return dv;
+}
+
 AeroInput read_aero(const TableView& t) {
   check_unknown_keys(
       t, {"lock_number", "solidity", "chord", "cl_alpha", "cd0", "cm0", "inflow", "reverse_flow"});
@@ -653,6 +770,46 @@ const toml::node* locate(const toml::table& root, std::string key) {
 
 }  // namespace
 
+const DesignVariableNames& design_variable_names(SectionKind kind) {
+  static constexpr DesignVariableNames kGeneric = {"m_ns",      "y_ns",      "y0",
+                                                   "EIy_scale", "EIz_scale", "GJ_scale"};
+  static constexpr DesignVariableNames kBox = {"m_ns", "y_ns", "b_s", "h_s", "t_b", "t_h"};
+  return kind == SectionKind::generic ? kGeneric : kBox;
+}
+
+// MODEL.md §8. The box beam's t_b upper bound is 0.49 in, not the paper's 0.50: with h_s down to
+// 1.00 in, t_b = 0.50 would leave no hollow (2 t_b = h_s), which [blade.boxbeam] refuses.
+const std::array<double, kDesignPerElement>& default_lower_bounds(SectionKind kind) {
+  static constexpr std::array<double, kDesignPerElement> kGeneric = {0.0, -0.20, -0.10, 0.5, 0.5, 0.5};
+  static constexpr std::array<double, kDesignPerElement> kBox = {0.0, -0.20, 2.50, 1.00, 0.20, 0.20};
+  return kind == SectionKind::generic ? kGeneric : kBox;
+}
+const std::array<double, kDesignPerElement>& default_upper_bounds(SectionKind kind) {
+  static constexpr std::array<double, kDesignPerElement> kGeneric = {0.25, 0.20, 0.10, 1.5, 1.5, 1.5};
+  static constexpr std::array<double, kDesignPerElement> kBox = {0.25, 0.20, 3.50, 1.27, 0.49, 0.50};
+  return kind == SectionKind::generic ? kGeneric : kBox;
+}
+
+DesignVariablesInput design_variables_of(const CaseInput& c) {
+  DesignVariablesInput dv = c.design_variables;
+  if (!dv.given) {
+    dv = DesignVariablesInput{};
+    dv.mesh_elements = c.blade.elements;
+    dv.lower = default_lower_bounds(c.blade.section);
+    dv.upper = default_upper_bounds(c.blade.section);
+    for (int j = 0; j < kDesignPerElement; ++j) dv.variables.push_back(j);
+  }
+  if (!dv.elements_given) {
+    dv.elements.clear();
+    for (int e = 1; e <= c.blade.elements; ++e) dv.elements.push_back(e);
+  }
+  return dv;
+}
+
+std::vector<int> free_elements(const CaseInput& c) {
+  return design_variables_of(c).elements;
+}
+
 CaseInput parse_case(const std::string& toml_text, const std::string& name) {
   toml::table root;
   try {
@@ -664,12 +821,14 @@ CaseInput parse_case(const std::string& toml_text, const std::string& name) {
   }
 
   const TableView top{name, &root, ""};
-  check_unknown_keys(top, {"rotor", "blade", "design", "aero", "flight", "trim", "analysis"});
+  check_unknown_keys(top,
+                     {"rotor", "blade", "design", "design_variables", "aero", "flight", "trim", "analysis"});
   CaseInput c;
   c.path = name;
   c.rotor = read_rotor(require_table(top, "rotor"));
   c.blade = read_blade(require_table(top, "blade"));
   c.design = read_design(find_table(top, "design"), c.blade);
+  c.design_variables = read_design_variables(find_table(top, "design_variables"), c.blade);
   if (auto t = find_table(top, "aero")) c.aero = read_aero(*t);
   if (auto t = find_table(top, "flight")) c.flight = read_flight(*t);
   if (auto t = find_table(top, "trim")) c.trim = read_trim(*t);

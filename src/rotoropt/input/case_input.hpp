@@ -3,6 +3,7 @@
 // Every key is documented in docs/input.md.
 #pragma once
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -54,6 +55,26 @@ struct DesignInput {
   std::vector<double> EIy_scale;  // EI_y / EI_y^0 (generic)
   std::vector<double> EIz_scale;
   std::vector<double> GJ_scale;
+};
+
+// [design_variables]: which of the six per-element design variables are free, on which elements, and
+// their side constraints (MODEL.md §8, docs/input.md). Always filled: without the table every variable
+// of the section kind is free on every element, with the default bounds.
+inline constexpr int kDesignPerElement = 6;
+using DesignVariableNames = std::array<const char*, kDesignPerElement>;
+// The six per-element variables in the order of the design vector D (section/design.hpp).
+const DesignVariableNames& design_variable_names(SectionKind kind);
+// Default bounds (MODEL.md §8; box-beam t_b upper bound: docs/input.md).
+const std::array<double, kDesignPerElement>& default_lower_bounds(SectionKind kind);
+const std::array<double, kDesignPerElement>& default_upper_bounds(SectionKind kind);
+
+struct DesignVariablesInput {
+  bool given = false;           // the case has a [design_variables] table (then it is checked on reading)
+  bool elements_given = false;  // design_variables.elements was given: it refers to `mesh_elements`
+  int mesh_elements = 0;        // blade.elements when the case was read
+  std::vector<int> variables;   // which of the six (0..5, index into design_variable_names), ascending
+  std::vector<int> elements;    // as given, counted from 1 at the root, ascending; empty: all (free_elements)
+  std::array<double, kDesignPerElement> lower{}, upper{};  // per variable, the same on every element
 };
 
 struct BladeInput {
@@ -111,11 +132,19 @@ struct CaseInput {
   RotorInput rotor;
   BladeInput blade;
   DesignInput design;
+  DesignVariablesInput design_variables;
   std::optional<AeroInput> aero;      // required by `analyze`
   std::optional<FlightInput> flight;  // required by `analyze`
   std::optional<TrimInput> trim;      // required by `analyze`
   AnalysisInput analysis;
 };
+
+// The selection in effect: c.design_variables with `elements` filled in (every element of the blade's
+// current mesh unless design_variables.elements was given). Without a table (`given` false, also
+// for a CaseInput built in code) every variable is free with the default bounds of the section kind.
+DesignVariablesInput design_variables_of(const CaseInput& c);
+// Its elements, counted from 1 at the root.
+std::vector<int> free_elements(const CaseInput& c);
 
 // Parse and validate a case file. Throws rotoropt::InputError with one line
 // "<file>:<line>: <key>: <problem>" on any bad input.

@@ -238,6 +238,79 @@ std::optional<Implausible> check_size(const CaseInput& c, double memory_budget) 
 
 }  // namespace
 
+std::optional<Implausible> find_bad_design_variable(const CaseInput& c) {
+  const DesignVariablesInput dv = design_variables_of(c);
+  const int n = c.blade.elements;
+  if (dv.elements_given && dv.mesh_elements != n)
+    return Implausible{
+        "design_variables.elements",
+        fmt::format("selects elements of the case's {}-element mesh, but the blade now has {} "
+                    "elements (--elements re-meshes it): state the selection for the new mesh, "
+                    "or leave the key out to free every element",
+                    dv.mesh_elements, n)};
+  const std::vector<int>& elements = dv.elements;
+  const bool generic = c.blade.section == SectionKind::generic;
+  const DesignVariableNames& names = design_variable_names(c.blade.section);
+  const DesignInput& d = c.design;
+  // The initial value of variable j on every element, and the key it comes from.
+  const auto initial = [&](int j) -> std::pair<const std::vector<double>*, std::string> {
+    if (j == 0) return {&d.m_ns, "design.m_ns"};
+    if (j == 1) return {&d.y_ns, "design.y_ns"};
+    if (generic) {
+      const std::vector<double>* v[] = {&d.y0, &d.EIy_scale, &d.EIz_scale, &d.GJ_scale};
+      return {v[j - 2], fmt::format("design.{}", names[j])};
+    }
+    const BoxBeamInput& b = *c.blade.boxbeam;
+    const std::vector<double>* v[] = {&b.b_s, &b.h_s, &b.t_b, &b.t_h};
+    return {v[j - 2], fmt::format("blade.boxbeam.{}", names[j])};
+  };
+  const auto is_free = [&](int j) {
+    return std::find(dv.variables.begin(), dv.variables.end(), j) != dv.variables.end();
+  };
+  for (int j : dv.variables) {
+    const auto [values, key] = initial(j);
+    const bool uniform =
+        std::all_of(values->begin(), values->end(), [&](double x) { return x == values->front(); });
+    for (int e1 : elements) {
+      const double v = (*values)[static_cast<std::size_t>(e1 - 1)];
+      if (v >= dv.lower[j] && v <= dv.upper[j]) continue;
+      return Implausible{
+          uniform ? key : fmt::format("{}[{}]", key, e1 - 1),
+          fmt::format("initial value {} of free variable {}[{}] is outside its bounds [{}, {}] "
+                      "(design_variables.bounds.{})",
+                      v, names[j], e1, dv.lower[j], dv.upper[j], names[j])};
+    }
+  }
+  if (!generic) {
+    // Every wall the bounds allow must leave a hollow: 2 t < side for the thickest wall and the
+    // smallest side within the bounds (a fixed dimension keeps its initial value).
+    struct Wall {
+      int wall, side;
+    };
+    for (const Wall w : {Wall{4, 3}, Wall{5, 2}}) {
+      if (!is_free(w.wall) && !is_free(w.side)) continue;  // both fixed: [blade.boxbeam] checked them
+      const auto [walls, wall_key] = initial(w.wall);
+      const auto [sides, side_key] = initial(w.side);
+      for (int e1 : elements) {
+        const auto i = static_cast<std::size_t>(e1 - 1);
+        const double t_max = is_free(w.wall) ? dv.upper[w.wall] : (*walls)[i];
+        const double s_min = is_free(w.side) ? dv.lower[w.side] : (*sides)[i];
+        if (2.0 * t_max < s_min) continue;
+        const std::string_view bound_of = is_free(w.wall) ? names[w.wall] : names[w.side];
+        return Implausible{
+            fmt::format("design_variables.bounds.{}", bound_of),
+            fmt::format("the bounds allow walls that leave no hollow on element {}: 2*{} = {} >= {} = {} "
+                        "({} {}, {} {}); need 2*{} < {}",
+                        e1, names[w.wall], 2.0 * t_max, names[w.side], s_min,
+                        is_free(w.wall) ? "upper bound of" : "fixed", names[w.wall],
+                        is_free(w.side) ? "lower bound of" : "fixed", names[w.side], names[w.wall],
+                        names[w.side])};
+      }
+    }
+  }
+  return std::nullopt;
+}
+
 ProblemSize estimate_size(const CaseInput& c) {
   const AnalysisInput& a = c.analysis;
   ProblemSize z;
@@ -273,7 +346,9 @@ std::optional<Implausible> find_implausible(const CaseInput& c, double memory_bu
   if (auto p = check_root(c)) return p;
   if (auto p = check_solidity(c)) return p;
   if (auto p = check_against_chord(c, chord)) return p;
-  return check_element_sections(c, chord);
+  if (auto p = check_element_sections(c, chord)) return p;
+  if (c.design_variables.given) return find_bad_design_variable(c);
+  return std::nullopt;
 }
 
 std::optional<Implausible> find_implausible(const CaseInput& c) {

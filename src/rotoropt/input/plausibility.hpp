@@ -45,6 +45,12 @@ double memory_budget_bytes();
 std::optional<Implausible> find_implausible(const CaseInput& c, double memory_budget);
 std::optional<Implausible> find_implausible(const CaseInput& c);
 
+// The first problem of the design-variable selection given the rest of the case: a selection of
+// elements made for another mesh (`--elements`), an initial value of a free variable outside its
+// bounds, box-beam wall bounds that allow 2 t_b >= h_s or 2 t_h >= b_s. find_implausible includes it
+// when the case has a [design_variables] table; section::DesignSpace always checks it.
+std::optional<Implausible> find_bad_design_variable(const CaseInput& c);
+
 // Throws InputError "<file>: <key>: <problem>" for the first implausible value.
 void check_plausible(const CaseInput& c);
 

@@ -92,10 +92,7 @@ Eigen::VectorXd baseline_design(const input::CaseInput& c) {
 }
 
 std::vector<std::string> design_names(const SectionModel& model) {
-  static const char* generic[kDesignPerElement] = {"m_ns",      "y_ns",      "y0",
-                                                   "EIy_scale", "EIz_scale", "GJ_scale"};
-  static const char* box[kDesignPerElement] = {"m_ns", "y_ns", "b_s", "h_s", "t_b", "t_h"};
-  const char** names = model.kind == input::SectionKind::generic ? generic : box;
+  const input::DesignVariableNames& names = input::design_variable_names(model.kind);
   std::vector<std::string> out;
   for (int e = 0; e < model.elements; ++e)
     for (int j = 0; j < kDesignPerElement; ++j) out.push_back(fmt::format("{}[{}]", names[j], e + 1));

@@ -20,7 +20,7 @@
 
 namespace rotoropt::section {
 
-inline constexpr int kDesignPerElement = 6;
+inline constexpr int kDesignPerElement = input::kDesignPerElement;
 
 // Fixed (non-design) data of the blade sections.
 struct SectionModel {
