@@ -814,6 +814,23 @@ TEST(CaseDesignVariablesErrors, WallBoundsThatLeaveNoHollow) {
                       {"design_variables.bounds.t_b", "2*t_b = 1 >= h_s = 1"}));
 }
 
+TEST(CaseDesignVariablesErrors, BoundsThatMakeTheSectionImplausible) {
+  // The element checks of the initial design hold at every bound: EIz = 0.08 scaled by 15 is 1.2,
+  // above the bending range [1e-5, 1].
+  EXPECT_TRUE(rejects(with_dv(replace(kGeneric, "EIz = 0.0268", "EIz = 0.08"),
+                              "[design_variables.bounds]\nEIz_scale = [0.5, 15]\n"),
+                      {"design_variables.bounds.EIz_scale", "upper bound 15", "lag stiffness EIz", "1.2"}));
+  EXPECT_NO_THROW(parse_case(with_dv(replace(kGeneric, "EIz = 0.0268", "EIz = 0.08"),
+                                     "[design_variables.bounds]\nEIz_scale = [0.5, 12]\n"),
+                             kFile));
+  // y0 = -0.75 puts the c.g. at -0.75 * 0.055 = -0.041, beyond km2 = 0.0247.
+  EXPECT_TRUE(rejects(with_dv(kGeneric, "[design_variables.bounds]\ny0 = [-0.75, 0.1]\n"),
+                      {"design_variables.bounds.y0", "lower bound -0.75", "radius of gyration"}));
+  // h_s = 3 in does not fit in 25 % of the chord, 0.055 * 193 in (no [aero]: the default chord).
+  EXPECT_TRUE(rejects(with_dv(kBoxbeam, "[design_variables.bounds]\nh_s = [1.0, 3.0]\n"),
+                      {"design_variables.bounds.h_s", "upper bound 3", "thickness"}));
+}
+
 TEST(CaseDesignVariablesErrors, RemeshRefusesASelectionOfElements) {
   const std::string uniform = replace(kGeneric, "m_ns = [0.0, 0.0, 0.01, 0.02]", "m_ns = 0.01");
   const CaseInput picked = parse_case(with_dv(uniform, "[design_variables]\nelements = [1, 2]\n"), kFile);

@@ -236,6 +236,17 @@ std::optional<Implausible> check_size(const CaseInput& c, double memory_budget) 
   return std::nullopt;
 }
 
+// The per-element values of design variable j (0..5) in case `c` ([design] or [blade.boxbeam]).
+std::vector<double>& values_of(CaseInput& c, int j) {
+  DesignInput& d = c.design;
+  if (j < 2 || c.blade.section == SectionKind::generic) {
+    std::vector<double>* v[] = {&d.m_ns, &d.y_ns, &d.y0, &d.EIy_scale, &d.EIz_scale, &d.GJ_scale};
+    return *v[j];
+  }
+  BoxBeamInput& b = *c.blade.boxbeam;
+  std::vector<double>* v[] = {&b.b_s, &b.h_s, &b.t_b, &b.t_h};
+  return *v[j - 2];
+}
 }  // namespace
 
 std::optional<Implausible> find_bad_design_variable(const CaseInput& c) {
@@ -307,6 +318,35 @@ std::optional<Implausible> find_bad_design_variable(const CaseInput& c) {
                         names[w.side])};
       }
     }
+  }
+  // The sections the bounds allow must be plausible too: the element checks of the initial design
+  // (check_element_sections) at each bound of each free variable (the others at their initial value),
+  // and with every free variable at its lower, then at its upper bound (the box's mass and
+  // stiffnesses grow with each dimension, so these corners hold their extremes).
+  const double chord = c.aero ? c.aero->chord : kDefaultChord;
+  const auto section_at = [&](const std::vector<int>& which, bool upper) {
+    CaseInput at = c;
+    for (int j : which) {
+      std::vector<double>& v = values_of(at, j);
+      for (int e1 : elements) v[static_cast<std::size_t>(e1 - 1)] = upper ? dv.upper[j] : dv.lower[j];
+    }
+    return check_element_sections(at, chord);
+  };
+  for (int j : dv.variables) {
+    for (bool upper : {false, true}) {
+      if (auto p = section_at({j}, upper))
+        return Implausible{
+            fmt::format("design_variables.bounds.{}", names[j]),
+            fmt::format("the {} bound {} makes the section implausible: {}: {}", upper ? "upper" : "lower",
+                        upper ? dv.upper[j] : dv.lower[j], p->key, p->problem)};
+    }
+  }
+  for (bool upper : {false, true}) {
+    if (auto p = section_at(dv.variables, upper))
+      return Implausible{
+          "design_variables.bounds",
+          fmt::format("every free variable at its {} bound makes the section implausible: {}: {}",
+                      upper ? "upper" : "lower", p->key, p->problem)};
   }
   return std::nullopt;
 }
