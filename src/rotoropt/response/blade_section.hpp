@@ -144,10 +144,13 @@ SectionAir<T> section_air(const SectionPoint& pt, const structure::RotorGeometry
   return out;
 }
 
-template <class T>
-LocalOutput<T> section_loads(const SectionPoint& pt, const section::SectionProperties<T>& sec,
-                             const structure::RotorGeometry& rotor, const aero::AeroModel& aero,
-                             const LocalState<T>& st, const Controls<T>& ctl, double psi) {
+// The loads with the centrifugal tension T(x) given as its own scalar `tension` (Tn = double, or a Jet
+// for the design derivative through the element masses outboard, residual_sensitivity.hpp).
+template <class T, class Tn>
+LocalOutput<T> section_loads_at_tension(const SectionPoint& pt, const section::SectionProperties<T>& sec,
+                                        const structure::RotorGeometry& rotor, const aero::AeroModel& aero,
+                                        const LocalState<T>& st, const Controls<T>& ctl, double psi,
+                                        const Tn& tension) {
   using TJ = TimeJet<T>;
   const double cb = std::cos(rotor.precone), sb = std::sin(rotor.precone);
   const double cp = std::cos(psi), sp = std::sin(psi);
@@ -188,7 +191,7 @@ LocalOutput<T> section_loads(const SectionPoint& pt, const section::SectionPrope
   const T kz = s[kSddv] * ct + s[kSddw] * st_;
   const T ky = s[kSddw] * ct - s[kSddv] * st_;
   const T axial = sec.EA * s[kSdu];
-  const T NeA = sec.EIz * kz - (axial + pt.tension) * sec.eA;
+  const T NeA = sec.EIz * kz - (axial + tension) * sec.eA;
   const T kA2 = sec.kA * sec.kA;
 
   LocalOutput<T> out;
@@ -198,11 +201,11 @@ LocalOutput<T> section_loads(const SectionPoint& pt, const section::SectionPrope
   out.g[kSv] = -Fy;
   // Torsion curvature with the Hodges–Dowell kinematic twist: κ_x = φ' + w'' v'.
   const T kx = s[kSdphi] + s[kSddw] * dv;
-  const T Mt = (sec.GJ + pt.tension * kA2) * kx;
+  const T Mt = (sec.GJ + tension * kA2) * kx;
   // Axial load through the foreshortening to fourth order, δu_f' = −(1 + ½ε²)(v'δv' + w'δw'),
   // ε² = v'² + w'²: the part beyond −(v'δv' + w'δw') (which modal_residual carries with the actual
   // axial load) is local, ½ T ε² on the slopes, with T the centrifugal tension (docs/model.md).
-  const T cf3 = (0.5 * pt.tension) * (dv * dv + dw * dw);
+  const T cf3 = (0.5 * tension) * (dv * dv + dw * dw);
   out.g[kSdv] = sec.eg * ct * Fib[0] + Mt * s[kSddw] + cf3 * dv;  // e_g cos θ_t F_x: c.g. moves with v'
 
   out.g[kSddv] = NeA * ct - sec.EIy * ky * st_;
@@ -211,7 +214,7 @@ LocalOutput<T> section_loads(const SectionPoint& pt, const section::SectionPrope
   out.g[kSddw] = NeA * st_ + sec.EIy * ky * ct + Mt * dv;
   const T Qphi = sec.eg * ((dv * st_ - dw * ct) * Fib[0] - st_ * Fib[1] + ct * Fib[2]) + torque + A.Mx;
   out.g[kSphi] = NeA * ky - sec.EIy * ky * kz - Qphi;
-  out.g[kSdphi] = Mt + (axial + pt.tension) * kA2 * pt.twist_rate;
+  out.g[kSdphi] = Mt + (axial + tension) * kA2 * pt.twist_rate;
   out.axial_load = Fx;
 
   // Root-load contributions at the hub centre (frame h): forces and their moments.
@@ -226,6 +229,13 @@ LocalOutput<T> section_loads(const SectionPoint& pt, const section::SectionPrope
   out.root[4] = rc[2] * Fih[0] - rc[0] * Fih[2] + re[2] * Fah[0] - re[0] * Fah[2] + th_[1];
   out.root[5] = rc[0] * Fih[1] - rc[1] * Fih[0] + re[0] * Fah[1] - re[1] * Fah[0] + th_[2];
   return out;
+}
+
+template <class T>
+LocalOutput<T> section_loads(const SectionPoint& pt, const section::SectionProperties<T>& sec,
+                             const structure::RotorGeometry& rotor, const aero::AeroModel& aero,
+                             const LocalState<T>& st, const Controls<T>& ctl, double psi) {
+  return section_loads_at_tension(pt, sec, rotor, aero, st, ctl, psi, pt.tension);
 }
 
 }  // namespace rotoropt::response

@@ -106,6 +106,47 @@ ModalBasis make_modal_basis(const structure::BladeMesh& mesh, const structure::R
   return b;
 }
 
+Eigen::MatrixXd basis_shapes(const structure::RotatingModes& modes, const ModalBasis& basis) {
+  Eigen::MatrixXd phi(modes.shapes.rows(), basis.modes);
+  for (int k = 0; k < basis.modes; ++k) phi.col(k) = modes.shapes.col(basis.index[k]);
+  return phi;
+}
+
+ModalBasisDerivative modal_basis_derivative(const structure::BladeMesh& mesh, const Eigen::MatrixXd& phi,
+                                            const Eigen::MatrixXd& dphi, const Eigen::VectorXd& domega,
+                                            int gauss_points) {
+  const int m = static_cast<int>(phi.cols());
+  ModalBasisDerivative d;
+  d.domega = domega;
+  // d(Bᵀ_s B_s) over the slope slots v', w' (the derivative of slope_product).
+  auto dslope = [&](int e, double xi) {
+    const auto B = modal_rows(mesh, phi, e, xi), dB = modal_rows(mesh, dphi, e, xi);
+    Eigen::MatrixXd P = dB.row(kSdv).transpose() * B.row(kSdv) + dB.row(kSdw).transpose() * B.row(kSdw);
+    return Eigen::MatrixXd(P + P.transpose());
+  };
+  const GaussRule& rule = gauss_legendre_01(gauss_points);
+  const GaussRule& sub = gauss_legendre_01(3);
+  Eigen::MatrixXd dG_start = Eigen::MatrixXd::Zero(m, m);
+  for (int e = 0; e < mesh.num_elements(); ++e) {
+    const double l = mesh.elements[e].length();
+    for (int q = 0; q < rule.xi.size(); ++q) {
+      const double xi = rule.xi[q];
+      d.dB.push_back(modal_rows(mesh, dphi, e, xi));
+      Eigen::MatrixXd dG = dG_start;
+      for (int k = 0; k < sub.xi.size(); ++k) dG += sub.weight[k] * xi * l * dslope(e, sub.xi[k] * xi);
+      d.dG.push_back(std::move(dG));
+    }
+    for (int k = 0; k < sub.xi.size(); ++k) dG_start += sub.weight[k] * l * dslope(e, sub.xi[k]);
+  }
+  const int N = mesh.num_elements();
+  d.droot_dw = node_row(mesh, dphi, 0, structure::kNodeDW);
+  d.droot_dv = node_row(mesh, dphi, 0, structure::kNodeDV);
+  d.dtip_w = node_row(mesh, dphi, N, structure::kNodeW);
+  d.dtip_v = node_row(mesh, dphi, N, structure::kNodeV);
+  d.dtip_phi = node_row(mesh, dphi, N, structure::kNodePhi);
+  return d;
+}
+
 Vector6 to_hub_frame(const Vector6& root, double psi) {
   const double c = std::cos(psi), s = std::sin(psi);
   Vector6 h;

@@ -44,6 +44,21 @@ std::vector<int> select_modes(const structure::RotatingModes& modes, int count,
 ModalBasis make_modal_basis(const structure::BladeMesh& mesh, const structure::RotatingModes& modes,
                             const std::vector<int>& selection, int gauss_points = 4);
 
+// The derivative of a modal basis along a change dΦ of its shape columns (free DOFs × modes) and dω
+// of its frequencies: B and the root and tip rows are linear in Φ, G(x) = ∫₀ˣ (Φ_v'ᵀΦ_v' + Φ_w'ᵀΦ_w')
+// is bilinear, so dG = ∫₀ˣ (dΦ_v'ᵀΦ_v' + Φ_v'ᵀdΦ_v' + same in w). Same points as `make_modal_basis`.
+struct ModalBasisDerivative {
+  std::vector<Eigen::Matrix<double, kSlots, Eigen::Dynamic>> dB;
+  std::vector<Eigen::MatrixXd> dG;
+  Eigen::RowVectorXd droot_dw, droot_dv, dtip_w, dtip_v, dtip_phi;
+  Eigen::VectorXd domega;
+};
+ModalBasisDerivative modal_basis_derivative(const structure::BladeMesh& mesh, const Eigen::MatrixXd& phi,
+                                            const Eigen::MatrixXd& dphi, const Eigen::VectorXd& domega,
+                                            int gauss_points = 4);
+// The selected shape columns of a basis (free DOFs × modes).
+Eigen::MatrixXd basis_shapes(const structure::RotatingModes& modes, const ModalBasis& basis);
+
 // Everything held fixed while the periodic response is solved.
 struct BladeModel {
   ModalBasis basis;
