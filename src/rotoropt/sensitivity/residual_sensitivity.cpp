@@ -1,0 +1,210 @@
+#include "rotoropt/sensitivity/residual_sensitivity.hpp"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <cmath>
+#include <optional>
+#include <stdexcept>
+
+#include "rotoropt/core/jet.hpp"
+
+namespace rotoropt::sensitivity {
+
+namespace {
+
+using response::kSdv;
+using response::kSdw;
+using response::kSlots;
+using response::kSphi;
+using response::kSu;
+using response::kSv;
+using response::kSw;
+
+// Local inputs of one Gauss point: field values (10), rates (6), accelerations (6), u_f and its two
+// rates (3) as in modal_residual.cpp, then the section properties (10) and the tension T(x) (1).
+constexpr int kLocal = 25;
+constexpr int kSec = section::SectionProperties<double>::size;
+constexpr int kTension = kLocal + kSec;
+constexpr int kIn = kTension + 1;
+using JetT = Jet<kIn>;
+constexpr std::array<int, 6> kRateSlot = {kSu, kSv, kSdv, kSw, kSdw, kSphi};
+constexpr int kOut = kSlots + 1 + 6;  // g (10), axial load (1), root loads (6)
+
+// ∫ (e + ξ cβ) cβ dξ over [a, b]: the tension carried across [a, b] per unit mass.
+double tension_per_mass(const structure::RotorGeometry& rotor, double a, double b) {
+  const double cb = std::cos(rotor.precone);
+  return cb * (rotor.hub_offset * (b - a) + 0.5 * cb * (b * b - a * a));
+}
+
+}  // namespace
+
+BladeModelSensitivity blade_model_sensitivity(const structure::BladeMesh& mesh,
+                                              const section::SectionModel& sections,
+                                              const Eigen::VectorXd& design,
+                                              const structure::StructureResult& structure,
+                                              const response::BladeModel& model, std::vector<int> variables) {
+  const StructureSensitivity ss =
+      structure_sensitivity(mesh, sections, design, structure, 1.0, model.basis.index);
+  return blade_model_sensitivity(mesh, sections, design, structure, ss, model, std::move(variables));
+}
+
+BladeModelSensitivity blade_model_sensitivity(const structure::BladeMesh& mesh,
+                                              const section::SectionModel& sections,
+                                              const Eigen::VectorXd& design,
+                                              const structure::StructureResult& structure,
+                                              const StructureSensitivity& ss,
+                                              const response::BladeModel& model, std::vector<int> variables) {
+  const int nd = static_cast<int>(design.size());
+  if (nd != section::kDesignPerElement * sections.elements)
+    throw std::invalid_argument(fmt::format("residual sensitivity: design has {} entries, expected {}", nd,
+                                            section::kDesignPerElement * sections.elements));
+  if (ss.shape_modes != model.basis.index || static_cast<int>(ss.dshapes.size()) != nd)
+    throw std::invalid_argument(
+        "residual sensitivity: the structure sensitivities must give the basis mode shapes for every "
+        "variable");
+  const int N = mesh.num_elements();
+  const int gp = static_cast<int>(model.basis.points.size()) / N;
+  if (gp * N != static_cast<int>(model.basis.points.size()))
+    throw std::invalid_argument("residual sensitivity: basis points are not a whole number per element");
+  if (variables.empty())
+    for (int j = 0; j < nd; ++j) variables.push_back(j);
+  for (int j : variables)
+    if (j < 0 || j >= nd)
+      throw std::invalid_argument(
+          fmt::format("residual sensitivity: design variable {} out of range [0, {})", j, nd));
+
+  BladeModelSensitivity s;
+  s.variables = variables;
+  const Eigen::MatrixXd phi = response::basis_shapes(structure.modes, model.basis);
+  // Section derivatives: the six variables of an element act on its own section only (design.hpp).
+  using J6 = Jet<section::kDesignPerElement>;
+  std::vector<std::optional<section::SectionProperties<J6>>> by_element(N);
+  for (int j : variables) {
+    const int e = j / section::kDesignPerElement, k = j % section::kDesignPerElement;
+    if (!by_element[e]) {
+      Eigen::Matrix<J6, Eigen::Dynamic, 1> D = design.cast<J6>();
+      for (int i = 0; i < section::kDesignPerElement; ++i)
+        D[section::kDesignPerElement * e + i] = J6(design[section::kDesignPerElement * e + i], i);
+      by_element[e] = section::element_section<J6>(sections, D, e);
+    }
+    section::SectionProperties<double> d;
+    for (int i = 0; i < kSec; ++i) d[i] = (*by_element[e])[i].v[k];
+    s.element.push_back(e);
+    s.dsection.push_back(d);
+    // The basis moves with the mode shapes (exact modal expansion) and the frequencies (Eq. 7).
+    Eigen::VectorXd domega(model.basis.modes);
+    for (int c = 0; c < model.basis.modes; ++c) domega[c] = ss.dfrequency(model.basis.index[c], j);
+    s.basis.push_back(response::modal_basis_derivative(mesh, phi, ss.dshapes[j], domega, gp));
+  }
+  return s;
+}
+
+ResidualSensitivity residual_sensitivity(const response::BladeModel& model, const BladeModelSensitivity& s,
+                                         const Eigen::VectorXd& p, const Eigen::VectorXd& pd,
+                                         const Eigen::VectorXd& pdd,
+                                         const Eigen::Matrix<double, response::kControls, 1>& controls,
+                                         double psi) {
+  const response::ModalBasis& b = model.basis;
+  const int m = b.modes, nv = static_cast<int>(s.variables.size());
+  ResidualSensitivity out;
+  out.dr = Eigen::MatrixXd::Zero(m, nv);
+  out.droot = Eigen::MatrixXd::Zero(6, nv);
+  // Tension as in evaluate_blade: T(x) = T_outer[e] + m_e ∫_x^{x_e+1}.
+  const int ne = static_cast<int>(model.sections.size());
+  const std::vector<double>& xe = model.element_ends;
+  std::vector<double> T_outer(ne, 0.0);
+  for (int k = ne - 2; k >= 0; --k)
+    T_outer[k] =
+        T_outer[k + 1] + model.sections[k + 1].mass * tension_per_mass(model.rotor, xe[k + 1], xe[k + 2]);
+  const response::Controls<JetT> ctl{JetT(controls[0]), JetT(controls[1]), JetT(controls[2]),
+                                     JetT(controls[3]), JetT(controls[4])};
+  Eigen::Matrix<double, kIn, Eigen::Dynamic> Din(kIn, nv);
+  Eigen::Matrix<double, kOut, Eigen::Dynamic> Dout(kOut, nv);
+  Eigen::MatrixXd extra(m, nv);
+  Eigen::VectorXd Gp(m), Gpd(m), Gpdd(m), dGp(m), dGpd(m);
+  for (std::size_t q = 0; q < b.points.size(); ++q) {
+    const response::SectionPoint& pt = b.points[q];
+    const int pe = pt.element;
+    const auto& B = b.B[q];
+    const auto& G = b.G[q];
+    const double tension =
+        T_outer[pe] + model.sections[pe].mass * tension_per_mass(model.rotor, pt.x, xe[pe + 1]);
+    const Eigen::Matrix<double, kSlots, 1> sv = B * p, sd = B * pd, sdd = B * pdd;
+    Gp.noalias() = G * p;
+    Gpd.noalias() = G * pd;
+    Gpdd.noalias() = G * pdd;
+    // The local Jacobian on states, section and tension: one Jet pass, whatever the number of variables.
+    response::LocalState<JetT> st;
+    for (int k = 0; k < kSlots; ++k) st.s[k] = JetT(sv[k], k);
+    JetT* rates[6] = {&st.u_t, &st.v_t, &st.dv_t, &st.w_t, &st.dw_t, &st.phi_t};
+    JetT* accs[6] = {&st.u_tt, &st.v_tt, &st.dv_tt, &st.w_tt, &st.dw_tt, &st.phi_tt};
+    for (int k = 0; k < 6; ++k) {
+      *rates[k] = JetT(sd[kRateSlot[k]], kSlots + k);
+      *accs[k] = JetT(sdd[kRateSlot[k]], kSlots + 6 + k);
+    }
+    st.uf = JetT(-0.5 * p.dot(Gp), 22);
+    st.uf_t = JetT(-p.dot(Gpd), 23);
+    st.uf_tt = JetT(-(pd.dot(Gpd) + p.dot(Gpdd)), 24);
+    section::SectionProperties<JetT> sec;
+    for (int i = 0; i < kSec; ++i) sec[i] = JetT(model.sections[pe][i], kLocal + i);
+    const response::LocalOutput<JetT> o = response::section_loads_at_tension<JetT, JetT>(
+        pt, sec, model.rotor, model.aero, st, ctl, psi, JetT(tension, kTension));
+    Eigen::Matrix<double, kOut, kIn> Jl;
+    Eigen::Matrix<double, kSlots, 1> g;
+    for (int k = 0; k < kSlots; ++k) g[k] = o.g[k].a, Jl.row(k) = o.g[k].v.transpose();
+    const double Nx = o.axial_load.a;
+    Jl.row(kSlots) = o.axial_load.v.transpose();
+    for (int k = 0; k < 6; ++k) Jl.row(kSlots + 1 + k) = o.root[k].v.transpose();
+    // Per variable, the change of the local inputs: s = B p → dB p, u_f = −½ pᵀGp → −½ pᵀdG p, ...
+    for (int c = 0; c < nv; ++c) {
+      const auto& dB = s.basis[c].dB[q];
+      const auto& dG = s.basis[c].dG[q];
+      const Eigen::Matrix<double, kSlots, 1> ds = dB * p, dsd = dB * pd, dsdd = dB * pdd;
+      dGp.noalias() = dG * p;
+      dGpd.noalias() = dG * pd;
+      auto col = Din.col(c);
+      col.head(kSlots) = ds;
+      for (int k = 0; k < 6; ++k)
+        col[kSlots + k] = dsd[kRateSlot[k]], col[kSlots + 6 + k] = dsdd[kRateSlot[k]];
+      col[22] = -0.5 * p.dot(dGp);
+      col[23] = -p.dot(dGpd);
+      col[24] = -(pd.dot(dGpd) + pdd.dot(dGp));
+      const int e = s.element[c];
+      for (int i = 0; i < kSec; ++i) col[kLocal + i] = e == pe ? s.dsection[c][i] : 0.0;
+      const double dm = s.dsection[c].mass;
+      col[kTension] = e == pe  ? dm * tension_per_mass(model.rotor, pt.x, xe[pe + 1])
+                      : e > pe ? dm * tension_per_mass(model.rotor, xe[e], xe[e + 1])
+                               : 0.0;
+      extra.col(c).noalias() = dB.transpose() * g + dGp * Nx;
+    }
+    Dout.noalias() = Jl * Din;
+    const double w = pt.weight;
+    out.dr.noalias() += w * (B.transpose() * Dout.topRows(kSlots) + Gp * Dout.row(kSlots) + extra);
+    out.droot.noalias() += w * Dout.bottomRows(6);
+  }
+  // Root springs and lag damper (articulated) through the root rows, and 2 ζ dω ṗ.
+  for (int c = 0; c < nv; ++c) {
+    const auto& d = s.basis[c];
+    if (model.articulated)
+      out.dr.col(c) +=
+          model.flap_spring *
+              (d.droot_dw.transpose() * b.root_dw.dot(p) + b.root_dw.transpose() * d.droot_dw.dot(p)) +
+          model.lag_spring *
+              (d.droot_dv.transpose() * b.root_dv.dot(p) + b.root_dv.transpose() * d.droot_dv.dot(p)) +
+          model.lag_damper *
+              (d.droot_dv.transpose() * b.root_dv.dot(pd) + b.root_dv.transpose() * d.droot_dv.dot(pd));
+    if (model.structural_damping > 0.0)
+      out.dr.col(c) += (2.0 * model.structural_damping) * d.domega.cwiseProduct(pd);
+  }
+  return out;
+}
+
+Eigen::MatrixXd tip_w_sensitivity(const BladeModelSensitivity& s) {
+  const int nv = static_cast<int>(s.variables.size());
+  Eigen::MatrixXd out(nv > 0 ? s.basis[0].dtip_w.size() : 0, nv);
+  for (int c = 0; c < nv; ++c) out.col(c) = s.basis[c].dtip_w.transpose();
+  return out;
+}
+
+}  // namespace rotoropt::sensitivity

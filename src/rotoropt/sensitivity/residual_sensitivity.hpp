@@ -1,0 +1,68 @@
+// Explicit design derivative of the blade's modal residual, the right-hand side ∂r/∂D of Eq. (8):
+// the modal states (p, ṗ, p̈), the controls and ψ held fixed, the blade model rebuilt at D + dD.
+// The design acts on r = Σ_gp w [Bᵀ g + (G p) N_x] + root springs and damper + 2 ζ ω ṗ
+// (modal_residual.hpp) through
+//   - the section properties of its own element (element_section<Jet>, Eq. 16-21 for the box beam),
+//     at that element's Gauss points only;
+//   - the centrifugal tension T(x) = ∫_x^L m (e + ξ cβ) cβ dξ, at the points inboard of the element;
+//   - the modal basis: Φ(D) (the exact modal expansion of structure_sensitivity.hpp) moves B, G, the
+//     root rows of the articulated springs and damper, the tip rows, and ω in the modal damping.
+// Split in two: `blade_model_sensitivity` does the per-design work (mode-shape derivatives and the
+// basis derivatives, O(variables)); `residual_sensitivity` is then evaluated at any (p, ṗ, p̈, ψ): one
+// Jet pass per Gauss point on the local inputs (independent of the number of variables) and a few small
+// products per variable.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "rotoropt/response/modal_residual.hpp"
+#include "rotoropt/section/design.hpp"
+#include "rotoropt/sensitivity/structure_sensitivity.hpp"
+#include "rotoropt/structure/blade_structure.hpp"
+#include "rotoropt/structure/modes.hpp"
+
+namespace rotoropt::sensitivity {
+
+// The design derivative of a BladeModel, per selected design variable.
+struct BladeModelSensitivity {
+  std::vector<int> variables;                                // indices j into D
+  std::vector<int> element;                                  // element of each variable
+  std::vector<section::SectionProperties<double>> dsection;  // ∂(sections[element])/∂D_j
+  std::vector<response::ModalBasisDerivative> basis;         // ∂(basis)/∂D_j
+};
+
+// `structure` is the analysis of `design`, `model` the blade model built from it (make_blade_model).
+// `variables` empty means all. Throws std::invalid_argument on an index out of range.
+BladeModelSensitivity blade_model_sensitivity(const structure::BladeMesh& mesh,
+                                              const section::SectionModel& sections,
+                                              const Eigen::VectorXd& design,
+                                              const structure::StructureResult& structure,
+                                              const response::BladeModel& model,
+                                              std::vector<int> variables = {});
+// The same with the structure-stage sensitivities already computed for all variables of D; their
+// shape_modes must be the basis modes (model.basis.index).
+BladeModelSensitivity blade_model_sensitivity(const structure::BladeMesh& mesh,
+                                              const section::SectionModel& sections,
+                                              const Eigen::VectorXd& design,
+                                              const structure::StructureResult& structure,
+                                              const StructureSensitivity& structure_sens,
+                                              const response::BladeModel& model, std::vector<int> variables);
+
+struct ResidualSensitivity {
+  Eigen::MatrixXd dr;     // modes × variables: ∂r/∂D_j
+  Eigen::MatrixXd droot;  // 6 × variables: ∂root/∂D_j (root loads of evaluate_blade)
+};
+
+// ∂r/∂D_j and ∂root/∂D_j at the given states, controls (radians, as evaluate_blade) and ψ.
+ResidualSensitivity residual_sensitivity(const response::BladeModel& model, const BladeModelSensitivity& s,
+                                         const Eigen::VectorXd& p, const Eigen::VectorXd& pd,
+                                         const Eigen::VectorXd& pdd,
+                                         const Eigen::Matrix<double, response::kControls, 1>& controls,
+                                         double psi);
+
+// d(tip row)/dD_j of the tip flap deflection w(L) = tip_w p, as modes × variables (column j is
+// d(tip_w)ᵀ/dD_j); the wind-tunnel trim's flapping equations use it.
+Eigen::MatrixXd tip_w_sensitivity(const BladeModelSensitivity& s);
+
+}  // namespace rotoropt::sensitivity
