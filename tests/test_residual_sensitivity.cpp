@@ -42,8 +42,10 @@ struct Worst {
 };
 
 // Every entry of ∂r/∂D_j, ∂root/∂D_j (all variables) at every state against the fourth-order central
-// stencil; errors relative to the largest entry of that function over all variables. The
-// eigen-solution's noise (~1e-10 in ω², docs/model.md) sets the step: 1e-3 of the variable's scale.
+// stencil; errors relative to the largest entry of that function over all variables. Step 3e-4 of the
+// variable's scale: the eigen-solution's noise (~1e-10 in ω², docs/model.md) bounds it below, and the
+// generic y0 at 0 (c.g. on the elastic axis: weakly coupled shapes with large higher derivatives)
+// above; its truncation error reaches 1e-6 of the largest entry at 1e-3 and 3e-5 at 3e-3.
 Worst check(const input::CaseInput& c, const Eigen::VectorXd& D, const std::vector<State>& states,
             double tol) {
   const auto mesh = structure::make_blade_mesh(c);

@@ -176,11 +176,15 @@ ResidualSensitivity residual_sensitivity(const response::BladeModel& model, cons
       col[kTension] = e == pe  ? dm * tension_per_mass(model.rotor, pt.x, xe[pe + 1])
                       : e > pe ? dm * tension_per_mass(model.rotor, xe[e], xe[e + 1])
                                : 0.0;
-      extra.col(c).noalias() = dB.transpose() * g + dGp * Nx;
+      extra.col(c).noalias() = dB.transpose() * g;
+      extra.col(c) += Nx * dGp;
     }
     Dout.noalias() = Jl * Din;
     const double w = pt.weight;
-    out.dr.noalias() += w * (B.transpose() * Dout.topRows(kSlots) + Gp * Dout.row(kSlots) + extra);
+    // dr += w [dBᵀ g + dG p N_x + Bᵀ dg + G p dN_x] (separate products: no temporaries).
+    extra.noalias() += B.transpose() * Dout.topRows(kSlots);
+    extra.noalias() += Gp * Dout.row(kSlots);
+    out.dr.noalias() += w * extra;
     out.droot.noalias() += w * Dout.bottomRows(6);
   }
   // Root springs and lag damper (articulated) through the root rows, and 2 ζ dω ṗ.
