@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 #include "rotoropt/input/case_input.hpp"
 #include "rotoropt/pipeline/analysis.hpp"
@@ -186,4 +187,33 @@ TEST(ResidualSensitivity, ArticulatedPreconedTwistedDampedBlade) {
   c.aero->inflow = input::InflowModel::drees;
   const Eigen::VectorXd D = section::initial_design(c);
   check(c, D, {arbitrary_state(8, 0.7), arbitrary_state(8, 3.9)}, 1e-6);
+}
+
+// A chosen subset of variables gives the same columns as all of them; an index out of range and a
+// design of the wrong size are errors.
+TEST(ResidualSensitivity, SubsetOfVariablesAndContracts) {
+  const auto c = input::read_case(test::source_path("cases/boxbeam.toml"));
+  const auto mesh = structure::make_blade_mesh(c);
+  const auto sm = section::make_section_model(c);
+  const Eigen::VectorXd D = section::initial_design(c);
+  const Built b = build(c, mesh, sm, D);
+  const State s = arbitrary_state(b.model.basis.modes, 2.5);
+  const auto all = sensitivity::residual_sensitivity(
+      b.model, sensitivity::blade_model_sensitivity(mesh, sm, D, b.st, b.model), s.p, s.pd, s.pdd, s.ctl,
+      s.psi);
+  const std::vector<int> subset = {29, 3, 14, 0};
+  const auto sub = sensitivity::residual_sensitivity(
+      b.model, sensitivity::blade_model_sensitivity(mesh, sm, D, b.st, b.model, subset), s.p, s.pd, s.pdd,
+      s.ctl, s.psi);
+  ASSERT_EQ(sub.dr.cols(), 4);
+  for (int c2 = 0; c2 < 4; ++c2) {
+    EXPECT_LT((sub.dr.col(c2) - all.dr.col(subset[c2])).cwiseAbs().maxCoeff(),
+              1e-12 * all.dr.cwiseAbs().maxCoeff());
+    EXPECT_LT((sub.droot.col(c2) - all.droot.col(subset[c2])).cwiseAbs().maxCoeff(),
+              1e-12 * all.droot.cwiseAbs().maxCoeff());
+  }
+  EXPECT_THROW(sensitivity::blade_model_sensitivity(mesh, sm, D, b.st, b.model, {30}), std::invalid_argument);
+  EXPECT_THROW(sensitivity::blade_model_sensitivity(mesh, sm, D, b.st, b.model, {-1}), std::invalid_argument);
+  EXPECT_THROW(sensitivity::blade_model_sensitivity(mesh, sm, Eigen::VectorXd(D.head(12)), b.st, b.model),
+               std::invalid_argument);
 }

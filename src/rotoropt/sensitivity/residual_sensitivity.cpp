@@ -37,6 +37,13 @@ double tension_per_mass(const structure::RotorGeometry& rotor, double a, double 
   return cb * (rotor.hub_offset * (b - a) + 0.5 * cb * (b * b - a * a));
 }
 
+void check_design_size(const section::SectionModel& sections, const Eigen::VectorXd& design) {
+  const int expected = section::kDesignPerElement * sections.elements;
+  if (design.size() != expected)
+    throw std::invalid_argument(
+        fmt::format("residual sensitivity: design has {} entries, expected {}", design.size(), expected));
+}
+
 }  // namespace
 
 BladeModelSensitivity blade_model_sensitivity(const structure::BladeMesh& mesh,
@@ -44,6 +51,7 @@ BladeModelSensitivity blade_model_sensitivity(const structure::BladeMesh& mesh,
                                               const Eigen::VectorXd& design,
                                               const structure::StructureResult& structure,
                                               const response::BladeModel& model, std::vector<int> variables) {
+  check_design_size(sections, design);  // before the structure sensitivities index into it
   const StructureSensitivity ss =
       structure_sensitivity(mesh, sections, design, structure, 1.0, model.basis.index);
   return blade_model_sensitivity(mesh, sections, design, structure, ss, model, std::move(variables));
@@ -55,10 +63,8 @@ BladeModelSensitivity blade_model_sensitivity(const structure::BladeMesh& mesh,
                                               const structure::StructureResult& structure,
                                               const StructureSensitivity& ss,
                                               const response::BladeModel& model, std::vector<int> variables) {
+  check_design_size(sections, design);
   const int nd = static_cast<int>(design.size());
-  if (nd != section::kDesignPerElement * sections.elements)
-    throw std::invalid_argument(fmt::format("residual sensitivity: design has {} entries, expected {}", nd,
-                                            section::kDesignPerElement * sections.elements));
   if (ss.shape_modes != model.basis.index || static_cast<int>(ss.dshapes.size()) != nd)
     throw std::invalid_argument(
         "residual sensitivity: the structure sensitivities must give the basis mode shapes for every "

@@ -33,7 +33,8 @@ struct BladeModelSensitivity {
 };
 
 // `structure` is the analysis of `design`, `model` the blade model built from it (make_blade_model).
-// `variables` empty means all. Throws std::invalid_argument on an index out of range.
+// `variables` empty means all. Throws std::invalid_argument on an index out of range or a design
+// whose size is not six per element.
 BladeModelSensitivity blade_model_sensitivity(const structure::BladeMesh& mesh,
                                               const section::SectionModel& sections,
                                               const Eigen::VectorXd& design,
