@@ -16,9 +16,9 @@ HubLoads hub_loads(const response::BladeModel& model, const response::PeriodicRe
   const int Nb = model.blades;
   const Eigen::Matrix<double, response::kControls, 1> ctl = r.trim.controls();
   HubLoads h;
-  // The mean is the one the trim balanced (exact quadrature over the time elements); the N_b/rev
-  // harmonics come from the response's harmonic content, sampled uniformly (spectrally exact for
-  // the trigonometric integrand up to the sampling's Nyquist limit).
+  // The mean is the one the trim balanced (Gauss quadrature over the time elements); the N_b/rev
+  // harmonics come from the response's harmonic content, sampled uniformly (not exact either: the
+  // loads are nonlinear in the state, so their content extends past the sampling's Nyquist limit).
   h.mean = r.hub_mean;
   const int n = 8 * std::max(r.max_harmonic, Nb + 1);
   Eigen::VectorXd p, pd, pdd;

@@ -1,8 +1,12 @@
-// Hub loads stage (MODEL.md §6): force summation of the converged periodic response.
-// The blade's root loads (inertial plus aerodynamic loads integrated along the span) are turned to
-// the hub-fixed frame (Eq. 9) and summed over the N_b identical blades, so that only pN_b/rev
-// survives: H(ψ) = Σ_m T(ψ_m) F(ψ_m) has mean N_b ⟨T F⟩ and pN_b/rev harmonic N_b × (the pN_b/rev
-// harmonic of one blade's T(ψ) F(ψ)). Both are integrated exactly over the time elements.
+// Hub loads stage (docs/model.md, "Hub loads"): force summation of the converged periodic response.
+// The blade's root loads F(ψ) (inertial plus aerodynamic loads integrated along the span) are turned
+// to the hub-fixed frame (Eq. 9) and summed over the N_b identical blades, so that only pN_b/rev
+// survives: H(ψ) = Σ_m T(ψ_m) F(ψ_m) has mean N_b ⟨T F⟩ and N_b/rev harmonic N_b × (the N_b/rev
+// harmonic of one blade's T(ψ) F(ψ)). Two different quadratures, neither exact (the integrands
+// are not polynomials in ψ): the mean is the one the trim balanced, Gauss quadrature (order + 1
+// points per time element) of the time-element solution inside response::coupled_system; the
+// N_b/rev harmonics sample the response's projected harmonic content uniformly. The Gauss-point
+// sums' own 4/rev is not converged at 6 quintic elements (F_Z 6 % low, docs/model.md).
 #pragma once
 
 #include <Eigen/Core>
@@ -23,10 +27,11 @@ struct HubLoads {
   double objective = 0.0;                  // Eq. (22): |F^4P| + |M^4P|
 };
 
+// From the response's Gauss-point sums (PeriodicResponse::hub_mean, hub_cos_Nb, hub_sin_Nb).
 HubLoads hub_loads(const response::BladeModel& model, const response::PeriodicResponse& r);
 
-// Hub loads summed over the blades at `samples` equally spaced azimuths (an independent path:
-// explicit sum over the blades of the sampled root loads). Rows: samples, columns: 6 components.
+// Hub loads summed over the blades at `samples` equally spaced azimuths (an independent path, for
+// tests and plots: explicit sum over the blades of the root loads of the response's harmonic content). Rows: samples, columns: 6 components.
 Eigen::MatrixXd hub_load_history(const response::BladeModel& model, const response::PeriodicResponse& r,
                                  int samples);
 
