@@ -13,10 +13,11 @@
 #include "rotoropt/pipeline/analysis.hpp"
 #include "rotoropt/sensitivity/magnus_sensitivity.hpp"
 #include "rotoropt/stability/floquet.hpp"
+#include "rotoropt/stability/magnus.hpp"
 #include "test_support.hpp"
 
 using namespace rotoropt;
-using sensitivity::MagnusPropagation;
+using stability::MagnusPropagation;
 
 namespace {
 
@@ -62,12 +63,12 @@ Eigen::MatrixXd state_matrix(const Coefficients& c) {
 }
 
 MagnusPropagation propagate(const Params& p, int steps) {
-  return sensitivity::magnus_propagate([&](double psi) { return state_matrix(coefficients(p, psi)); }, steps);
+  return stability::magnus_propagate([&](double psi) { return state_matrix(coefficients(p, psi)); }, steps);
 }
 
 std::vector<std::array<Eigen::MatrixXd, 2>> state_derivatives(const Params& p, const MagnusPropagation& prop,
                                                               int i) {
-  const auto c = sensitivity::magnus_gauss_points();
+  const auto c = stability::magnus_gauss_points();
   std::vector<std::array<Eigen::MatrixXd, 2>> dA;
   for (std::size_t j = 0; j < prop.steps.size(); ++j) {
     std::array<Eigen::MatrixXd, 2> pair;
@@ -172,15 +173,33 @@ TEST(MagnusSensitivity, RootDerivativesMatchCentralDifferences) {
   }
 }
 
-// The propagation reproduces the stability stage's Φ(2π, 0) on the box-beam blade (same steps, same
-// Gauss points), so its derivative is the derivative of the function the program computes.
-TEST(MagnusSensitivity, PropagationIsTheStabilityStagesTransitionMatrix) {
+// The stability stage keeps its Magnus steps (stability/magnus.hpp), and they are the fourth-order
+// Magnus method written out here independently (Gauss points ½ ∓ √3/6, the commutator term, exp):
+// each step's A₁, A₂, Ω, E and the kept Φ = E_N ⋯ E_1 are the FloquetResult's transition matrix, so
+// the derivative of the kept steps is that of the Φ whose eigenvalues are the roots.
+TEST(MagnusSensitivity, FloquetResultKeepsTheMagnusStepsOfItsTransitionMatrix) {
   const auto c = input::read_case(test::source_path("cases/boxbeam.toml"));
   const pipeline::Analysis a = pipeline::run(c, {true, false});
   const stability::PerturbationModel pm(*a.blade, a.mesh, a.structure.modes, *a.response, 6);
   const int steps = 32;
-  const Eigen::MatrixXd Phi = stability::transition_matrix(pm, steps);
-  const MagnusPropagation prop =
-      sensitivity::magnus_propagate([&](double psi) { return pm.state_matrix(psi); }, steps);
-  EXPECT_LT((prop.transition - Phi).norm(), 1e-12 * Phi.norm());
+  const stability::FloquetResult f = stability::floquet_stability(pm, {6, steps});
+  const MagnusPropagation& prop = f.propagation;
+  ASSERT_EQ(static_cast<int>(prop.steps.size()), steps);
+  const double h = 2 * std::numbers::pi / steps, r3 = std::sqrt(3.0);
+  EXPECT_DOUBLE_EQ(prop.h, h);
+  Eigen::MatrixXd Phi = Eigen::MatrixXd::Identity(12, 12);
+  for (int j = 0; j < steps; ++j) {
+    const Eigen::MatrixXd A1 = pm.state_matrix((j + 0.5 - r3 / 6) * h),
+                          A2 = pm.state_matrix((j + 0.5 + r3 / 6) * h);
+    const Eigen::MatrixXd Omega = h / 2 * (A1 + A2) + r3 / 12 * h * h * (A2 * A1 - A1 * A2);
+    const Eigen::MatrixXd E = Omega.exp();
+    const stability::MagnusStep& s = prop.steps[j];
+    EXPECT_LT((s.A1 - A1).norm(), 1e-12 * A1.norm()) << "step " << j;
+    EXPECT_LT((s.A2 - A2).norm(), 1e-12 * A2.norm()) << "step " << j;
+    EXPECT_LT((s.Omega - Omega).norm(), 1e-12 * Omega.norm()) << "step " << j;
+    EXPECT_LT((s.E - E).norm(), 1e-12 * E.norm()) << "step " << j;
+    Phi = E * Phi;
+  }
+  EXPECT_LT((prop.transition - Phi).norm(), 1e-11 * Phi.norm());
+  EXPECT_EQ((f.transition - prop.transition).norm(), 0.0);
 }

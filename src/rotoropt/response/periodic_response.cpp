@@ -284,8 +284,9 @@ void PeriodicResponse::state_at(double psi, Eigen::VectorXd& p, Eigen::VectorXd&
   }
 }
 
-void PeriodicResponse::harmonic_state_at(double psi, Eigen::VectorXd& p, Eigen::VectorXd& pd,
-                                         Eigen::VectorXd& pdd) const {
+void harmonic_state(const Eigen::MatrixXd& harmonics, double psi, Eigen::VectorXd& p, Eigen::VectorXd& pd,
+                    Eigen::VectorXd& pdd) {
+  const int max_harmonic = static_cast<int>((harmonics.cols() - 1) / 2);
   p = harmonics.col(0);
   pd = pdd = Eigen::VectorXd::Zero(harmonics.rows());
   for (int n = 1; n <= max_harmonic; ++n) {
@@ -295,6 +296,11 @@ void PeriodicResponse::harmonic_state_at(double psi, Eigen::VectorXd& p, Eigen::
     pd += n * (-s * a + c * b);
     pdd += -double(n * n) * (c * a + s * b);
   }
+}
+
+void PeriodicResponse::harmonic_state_at(double psi, Eigen::VectorXd& p, Eigen::VectorXd& pd,
+                                         Eigen::VectorXd& pdd) const {
+  harmonic_state(harmonics, psi, p, pd, pdd);
 }
 
 namespace {

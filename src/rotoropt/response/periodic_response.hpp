@@ -95,6 +95,10 @@ struct PeriodicResponse {
   void harmonic_state_at(double psi, Eigen::VectorXd& p, Eigen::VectorXd& pd, Eigen::VectorXd& pdd) const;
 };
 
+// p, ṗ, p̈ at ψ of a harmonic content [mean, cos1, sin1, ...] (as PeriodicResponse::harmonics).
+void harmonic_state(const Eigen::MatrixXd& harmonics, double psi, Eigen::VectorXd& p, Eigen::VectorXd& pd,
+                    Eigen::VectorXd& pdd);
+
 ResponseSettings make_response_settings(const input::CaseInput& c);
 
 // Solve. Throws ConvergenceError naming the residual that failed and its value: not converged in

@@ -13,14 +13,6 @@ constexpr double kTwoPi = 2.0 * std::numbers::pi;
 const double kMagnusCommutator = std::sqrt(3.0) / 12.0;
 }  // namespace
 
-std::array<double, 2> magnus_gauss_points() {
-  return {0.5 - std::sqrt(3.0) / 6.0, 0.5 + std::sqrt(3.0) / 6.0};
-}
-
-Eigen::MatrixXd magnus_exponent(const Eigen::MatrixXd& A1, const Eigen::MatrixXd& A2, double h) {
-  return 0.5 * h * (A1 + A2) + kMagnusCommutator * h * h * (A2 * A1 - A1 * A2);
-}
-
 Eigen::MatrixXd magnus_exponent_derivative(const Eigen::MatrixXd& A1, const Eigen::MatrixXd& A2,
                                            const Eigen::MatrixXd& dA1, const Eigen::MatrixXd& dA2, double h) {
   return 0.5 * h * (dA1 + dA2) + kMagnusCommutator * h * h * (dA2 * A1 + A2 * dA1 - dA1 * A2 - A1 * dA2);
@@ -36,27 +28,7 @@ ExpFrechet exp_frechet(const Eigen::MatrixXd& Omega, const Eigen::MatrixXd& dire
   return {e.topLeftCorner(n, n), e.topRightCorner(n, n)};
 }
 
-MagnusPropagation magnus_propagate(const std::function<Eigen::MatrixXd(double)>& state_matrix, int steps) {
-  if (steps < 1) throw std::invalid_argument("magnus_propagate: steps must be positive");
-  MagnusPropagation prop;
-  prop.h = kTwoPi / steps;
-  const auto c = magnus_gauss_points();
-  for (int j = 0; j < steps; ++j) {
-    MagnusStep s;
-    s.A1 = state_matrix((j + c[0]) * prop.h);
-    s.A2 = state_matrix((j + c[1]) * prop.h);
-    s.Omega = magnus_exponent(s.A1, s.A2, prop.h);
-    s.E = s.Omega.exp();
-    if (j == 0)
-      prop.transition = s.E;
-    else
-      prop.transition = s.E * prop.transition;
-    prop.steps.push_back(std::move(s));
-  }
-  return prop;
-}
-
-Eigen::MatrixXd transition_derivative(const MagnusPropagation& prop,
+Eigen::MatrixXd transition_derivative(const stability::MagnusPropagation& prop,
                                       const std::vector<std::array<Eigen::MatrixXd, 2>>& dA) {
   if (dA.size() != prop.steps.size())
     throw std::invalid_argument("transition_derivative: one dA pair per Magnus step is required");
@@ -64,7 +36,7 @@ Eigen::MatrixXd transition_derivative(const MagnusPropagation& prop,
   const Eigen::Index n = prop.transition.rows();
   Eigen::MatrixXd P = Eigen::MatrixXd::Identity(n, n), dP = Eigen::MatrixXd::Zero(n, n);
   for (std::size_t j = 0; j < prop.steps.size(); ++j) {
-    const MagnusStep& s = prop.steps[j];
+    const stability::MagnusStep& s = prop.steps[j];
     const Eigen::MatrixXd dOmega = magnus_exponent_derivative(s.A1, s.A2, dA[j][0], dA[j][1], prop.h);
     const Eigen::MatrixXd dE = exp_frechet(s.Omega, dOmega).frechet;
     dP = dE * P + s.E * dP;
@@ -73,7 +45,7 @@ Eigen::MatrixXd transition_derivative(const MagnusPropagation& prop,
   return dP;
 }
 
-MultiplierSweep multiplier_sweep(const MagnusPropagation& prop, const Eigen::VectorXcd& right,
+MultiplierSweep multiplier_sweep(const stability::MagnusPropagation& prop, const Eigen::VectorXcd& right,
                                  const Eigen::VectorXcd& left) {
   const std::size_t N = prop.steps.size();
   MultiplierSweep sw;
@@ -92,13 +64,14 @@ MultiplierSweep multiplier_sweep(const MagnusPropagation& prop, const Eigen::Vec
   return sw;
 }
 
-std::complex<double> multiplier_derivative(const MagnusPropagation& prop, const MultiplierSweep& sweep,
+std::complex<double> multiplier_derivative(const stability::MagnusPropagation& prop,
+                                           const MultiplierSweep& sweep,
                                            const std::vector<std::array<Eigen::MatrixXd, 2>>& dA) {
   if (dA.size() != prop.steps.size())
     throw std::invalid_argument("multiplier_derivative: one dA pair per Magnus step is required");
   std::complex<double> d = 0.0;
   for (std::size_t j = 0; j < prop.steps.size(); ++j) {
-    const MagnusStep& s = prop.steps[j];
+    const stability::MagnusStep& s = prop.steps[j];
     const Eigen::MatrixXd dOmega = magnus_exponent_derivative(s.A1, s.A2, dA[j][0], dA[j][1], prop.h);
     const Eigen::MatrixXd dE = exp_frechet(s.Omega, dOmega).frechet;
     const Eigen::VectorXcd dEb = dE * sweep.forward[j];

@@ -1,7 +1,8 @@
 // Derivatives of the Floquet transition matrix and its roots (Eq. 10-12), for the sensitivity stage.
 //
 // The stability stage integrates x' = A(ψ) x over one revolution by the fourth-order Magnus method
-// (stability/floquet.hpp): per step j of length h, with A₁, A₂ at the two Gauss points,
+// (stability/magnus.hpp, which computes and keeps the steps): per step j of length h, with A₁, A₂ at the two
+// Gauss points,
 //   Ω_j = h/2 (A₁ + A₂) + (√3/12) h² (A₂ A₁ − A₁ A₂),  E_j = exp(Ω_j),  Φ = E_N ⋯ E_1.
 // The derivative of that discrete Φ, not of the exact one, is what these routines give:
 //   dΩ_j = h/2 (dA₁ + dA₂) + (√3/12) h² (dA₂ A₁ + A₂ dA₁ − dA₁ A₂ − A₁ dA₂),
@@ -16,29 +17,11 @@
 #include <Eigen/Core>
 #include <array>
 #include <complex>
-#include <functional>
 #include <vector>
 
+#include "rotoropt/stability/magnus.hpp"
+
 namespace rotoropt::sensitivity {
-
-// One Magnus step and what its derivative needs.
-struct MagnusStep {
-  Eigen::MatrixXd A1, A2;  // A at ψ_j + c₁h and ψ_j + c₂h, c₁,₂ = ½ ∓ √3/6
-  Eigen::MatrixXd Omega;   // Ω_j
-  Eigen::MatrixXd E;       // exp(Ω_j)
-};
-
-struct MagnusPropagation {
-  double h = 0.0;
-  std::vector<MagnusStep> steps;
-  Eigen::MatrixXd transition;  // Φ = E_N ⋯ E_1
-};
-
-// The two Gauss abscissae of a step, as fractions of h.
-std::array<double, 2> magnus_gauss_points();
-
-// Ω of one step from A at its two Gauss points.
-Eigen::MatrixXd magnus_exponent(const Eigen::MatrixXd& A1, const Eigen::MatrixXd& A2, double h);
 
 // dΩ of one step from A and dA at its two Gauss points.
 Eigen::MatrixXd magnus_exponent_derivative(const Eigen::MatrixXd& A1, const Eigen::MatrixXd& A2,
@@ -50,22 +33,20 @@ struct ExpFrechet {
 };
 ExpFrechet exp_frechet(const Eigen::MatrixXd& Omega, const Eigen::MatrixXd& direction);
 
-// Φ(2π, 0) of x' = A(ψ) x with `steps` Magnus steps, keeping every step.
-MagnusPropagation magnus_propagate(const std::function<Eigen::MatrixXd(double)>& state_matrix, int steps);
-
 // dΦ for the given dA at every step's two Gauss points (dA[j] = {dA₁, dA₂}).
-Eigen::MatrixXd transition_derivative(const MagnusPropagation& prop,
+Eigen::MatrixXd transition_derivative(const stability::MagnusPropagation& prop,
                                       const std::vector<std::array<Eigen::MatrixXd, 2>>& dA);
 
 // The forward and backward propagated eigenvectors of a multiplier: b_j and a_j of the header.
 struct MultiplierSweep {
   std::vector<Eigen::VectorXcd> forward, backward;  // b_j, a_j for j = 0 … N−1
 };
-MultiplierSweep multiplier_sweep(const MagnusPropagation& prop, const Eigen::VectorXcd& right,
+MultiplierSweep multiplier_sweep(const stability::MagnusPropagation& prop, const Eigen::VectorXcd& right,
                                  const Eigen::VectorXcd& left);
 
 // dλ = Σ_j a_jᵀ L_exp(Ω_j, dΩ_j) b_j for one direction (dA per step as in transition_derivative).
-std::complex<double> multiplier_derivative(const MagnusPropagation& prop, const MultiplierSweep& sweep,
+std::complex<double> multiplier_derivative(const stability::MagnusPropagation& prop,
+                                           const MultiplierSweep& sweep,
                                            const std::vector<std::array<Eigen::MatrixXd, 2>>& dA);
 
 // Eq. (12), corrected: dα = (1/T) Re(conj(λ) dλ) / |λ|², T = 2π.

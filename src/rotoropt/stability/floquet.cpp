@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <unsupported/Eigen/MatrixFunctions>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -28,12 +28,16 @@ const StabilityRoot* FloquetResult::find(const std::string& label) const {
 PerturbationModel::PerturbationModel(const response::BladeModel& response_model,
                                      const structure::BladeMesh& mesh, const structure::RotatingModes& modes,
                                      const response::PeriodicResponse& response, int stability_modes)
-    : model_(response_model), response_(&response) {
+    : model_(response_model), harmonics_(response.harmonics), controls_(response.trim.controls()) {
   using structure::Motion;
   const std::vector<int> wanted =
       response::select_modes(modes, stability_modes, {Motion::lag, Motion::flap, Motion::torsion});
   std::vector<int> all = response_model.basis.index;
   response_modes_ = static_cast<int>(all.size());
+  if (harmonics_.rows() != response_modes_ || harmonics_.cols() < 1)
+    throw std::invalid_argument(fmt::format(
+        "PerturbationModel: the response has {} modal rows of harmonics, the blade model {} modes",
+        harmonics_.rows(), response_modes_));
   for (int k : wanted)
     if (std::find(all.begin(), all.end(), k) == all.end()) all.push_back(k);
   if (static_cast<int>(all.size()) != response_modes_)
@@ -49,11 +53,11 @@ PerturbationModel::PerturbationModel(const response::BladeModel& response_model,
 
 PerturbationMatrices PerturbationModel::at(double psi) const {
   Eigen::VectorXd p, pd, pdd;
-  response_->harmonic_state_at(psi, p, pd, pdd);
+  response::harmonic_state(harmonics_, psi, p, pd, pdd);
   const int m = model_.basis.modes;
   Eigen::VectorXd P = Eigen::VectorXd::Zero(m), Pd = P, Pdd = P;
   P.head(response_modes_) = p, Pd.head(response_modes_) = pd, Pdd.head(response_modes_) = pdd;
-  const auto ev = response::evaluate_blade(model_, P, Pd, Pdd, response_->trim.controls(), psi, true);
+  const auto ev = response::evaluate_blade(model_, P, Pd, Pdd, controls_, psi, true);
   const int n = size();
   PerturbationMatrices out{Eigen::MatrixXd(n, n), Eigen::MatrixXd(n, n), Eigen::MatrixXd(n, n)};
   for (int i = 0; i < n; ++i)
@@ -76,24 +80,12 @@ Eigen::MatrixXd PerturbationModel::state_matrix(double psi) const {
   return A;
 }
 
+MagnusPropagation propagate(const PerturbationModel& pm, int steps) {
+  return magnus_propagate([&](double psi) { return pm.state_matrix(psi); }, steps);
+}
+
 Eigen::MatrixXd transition_matrix(const PerturbationModel& pm, int steps) {
-  const int n2 = 2 * pm.size();
-  const double h = kTwoPi / steps;
-  const double c1 = 0.5 - std::sqrt(3.0) / 6.0, c2 = 0.5 + std::sqrt(3.0) / 6.0;
-  Eigen::MatrixXd Phi = Eigen::MatrixXd::Identity(n2, n2);
-  for (int k = 0; k < steps; ++k) {
-    const Eigen::MatrixXd A1 = pm.state_matrix((k + c1) * h), A2 = pm.state_matrix((k + c2) * h);
-    const Eigen::MatrixXd Omega = 0.5 * h * (A1 + A2) + (std::sqrt(3.0) / 12.0) * h * h * (A2 * A1 - A1 * A2);
-    if (!Omega.allFinite())  // a singular M(ψ) or a non-finite base state
-      throw ConvergenceError(fmt::format(
-          "Floquet stability: non-finite state matrix A(psi) at psi = {:.1f} deg", (k + 0.5) * h * kDeg));
-    Phi = Eigen::MatrixXd(Omega.exp()) * Phi;
-    if (!Phi.allFinite())
-      throw ConvergenceError(
-          fmt::format("Floquet stability: non-finite transition matrix (overflow at psi = {:.1f} deg)",
-                      (k + 1) * h * kDeg));
-  }
-  return Phi;
+  return propagate(pm, steps).transition;
 }
 
 FloquetResult floquet_stability(const PerturbationModel& pm, const StabilitySettings& settings) {
@@ -102,7 +94,8 @@ FloquetResult floquet_stability(const PerturbationModel& pm, const StabilitySett
   out.labels = pm.labels();
   out.omega = pm.omega();
   out.steps = settings.steps;
-  out.transition = transition_matrix(pm, settings.steps);
+  out.propagation = propagate(pm, settings.steps);
+  out.transition = out.propagation.transition;
   if (!out.transition.allFinite()) throw ConvergenceError("Floquet stability: non-finite transition matrix");
   Eigen::EigenSolver<Eigen::MatrixXd> es(out.transition);
   // Without this check a failed QR iteration leaves eigenvalues() and eigenvectors() uninitialised.

@@ -4,7 +4,7 @@
 //   M(ψ) δp̈ + C(ψ) δṗ + K(ψ) δp = 0,  M = ∂r/∂p̈, C = ∂r/∂ṗ, K = ∂r/∂p   (the exact tangent of the
 // response's modal residual, restricted to the stability modes: 2L, 2F, 2T by default). In state
 // form x = (δp, δṗ), x' = A(ψ) x. The transition matrix Φ(2π, 0) is integrated by the fourth-order
-// Magnus method with two Gauss points per step,
+// Magnus method with two Gauss points per step (stability/magnus.hpp, kept per step for Eq. 10-12),
 //   Ω = h/2 (A₁ + A₂) + (√3/12) h² (A₂ A₁ − A₁ A₂),  Φ ← exp(Ω) Φ,
 // which is exact for constant A and whose error comes only from the variation of A over a step.
 // Characteristic exponents s = ln λ / T, α = ln|λ| / T (Eq. 2), T = 2π; the frequency is
@@ -19,6 +19,7 @@
 
 #include "rotoropt/response/modal_residual.hpp"
 #include "rotoropt/response/periodic_response.hpp"
+#include "rotoropt/stability/magnus.hpp"
 #include "rotoropt/structure/blade_structure.hpp"
 #include "rotoropt/structure/modes.hpp"
 
@@ -42,6 +43,7 @@ struct FloquetResult {
   std::vector<std::string> labels;  // stability modes, in order of the perturbation coordinates
   Eigen::VectorXd omega;            // their rotating frequencies, per rev
   Eigen::MatrixXd transition;       // Φ(2π, 0), 2n × 2n
+  MagnusPropagation propagation;    // the Magnus steps that gave Φ (A₁, A₂, Ω, exp Ω each)
   Eigen::VectorXcd multipliers;
   Eigen::MatrixXcd right, left;      // columns x_k, y_k with y_kᵀ x_k = 1
   std::vector<StabilityRoot> roots;  // one per stability mode, in label order of `labels`
@@ -54,6 +56,8 @@ struct PerturbationMatrices {
   Eigen::MatrixXd M, C, K;
 };
 
+// Holds by value what it needs of the response (its harmonic content and controls), so it stays
+// valid when the response or the Analysis holding it is moved or destroyed.
 class PerturbationModel {
  public:
   PerturbationModel(const response::BladeModel& response_model, const structure::BladeMesh& mesh,
@@ -67,13 +71,16 @@ class PerturbationModel {
 
  private:
   response::BladeModel model_;  // basis: response modes, then any extra stability modes
-  const response::PeriodicResponse* response_;
+  Eigen::MatrixXd harmonics_;   // the response's harmonic content (base state), by value
+  Eigen::Matrix<double, response::kControls, 1> controls_;
   std::vector<int> rows_;  // stability modes within model_'s basis
   int response_modes_ = 0;
   std::vector<std::string> labels_;
   Eigen::VectorXd omega_;
 };
 
+// Φ(2π, 0) of the perturbation equations by magnus_propagate, with every step kept; and Φ alone.
+MagnusPropagation propagate(const PerturbationModel& pm, int steps);
 Eigen::MatrixXd transition_matrix(const PerturbationModel& pm, int steps);
 
 FloquetResult floquet_stability(const PerturbationModel& pm, const StabilitySettings& settings);
