@@ -45,3 +45,22 @@ static void BM_CoupledTangent(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_CoupledTangent)->Unit(benchmark::kMillisecond);
+
+// A trimmed analysis at a slightly perturbed design (m_ns of the root element +1e-3), from a cold
+// start and warm-started from the converged baseline (states, controls, the baseline's factorized
+// tangent as the modified-Newton matrix), with the Problem built once: the finite-difference
+// sensitivities' per-variable cost.
+static void BM_PerturbedAnalysis(benchmark::State& state, bool warm) {
+  const auto c = input::read_case(ROTOROPT_SOURCE_DIR "/cases/boxbeam.toml");
+  const pipeline::Problem p = pipeline::make_problem(c);
+  const Eigen::VectorXd D0 = section::initial_design(c);
+  const pipeline::WarmStart w = pipeline::warm_start(pipeline::run(p, D0, {true, false, true}));
+  Eigen::VectorXd D1 = D0;
+  D1[0] += 1e-3;
+  for (auto _ : state) {
+    const pipeline::Analysis a = pipeline::run(p, D1, {true, false, false}, warm ? &w : nullptr);
+    benchmark::DoNotOptimize(a.hub->objective);
+  }
+}
+BENCHMARK_CAPTURE(BM_PerturbedAnalysis, cold, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PerturbedAnalysis, warm, true)->Unit(benchmark::kMillisecond);

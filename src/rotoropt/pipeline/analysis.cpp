@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <memory>
+#include <stdexcept>
 
 #include "rotoropt/core/errors.hpp"
 #include "rotoropt/pipeline/trim_continuation.hpp"
@@ -15,8 +17,8 @@ namespace {
 // in μ from there (trim_continuation.hpp): it either reaches the case's μ, or the branch has a
 // fold and the error says where the trim ends (docs/model.md, "Trim envelope").
 response::PeriodicResponse solve_response(const input::CaseInput& c, const response::BladeModel& blade,
+                                          const response::VehicleModel& vehicle,
                                           const response::ResponseSettings& settings) {
-  const response::VehicleModel vehicle = response::make_vehicle_model(c);
   const response::TrimVariables initial = response::initial_trim(c);
   const double mu = blade.aero.advance_ratio;
   try {
@@ -44,15 +46,52 @@ response::PeriodicResponse solve_response(const input::CaseInput& c, const respo
 
 }  // namespace
 
-Analysis run(const input::CaseInput& c, const Eigen::VectorXd& design, const Options& options) {
+Problem make_problem(const input::CaseInput& c) {
+  Problem p;
+  p.input = c;
+  p.mesh = structure::make_blade_mesh(c);
+  p.section_model = section::make_section_model(c);
+  if (c.trim) p.vehicle = response::make_vehicle_model(c);
+  p.settings = response::make_response_settings(c);
+  const Eigen::VectorXd baseline = section::baseline_design(c);
+  p.design_size = static_cast<int>(baseline.size());
+  p.baseline_autorotation_inertia = structure::autorotation_inertia<double>(
+      p.mesh, section::element_sections<double>(p.section_model, baseline));
+  return p;
+}
+
+WarmStart warm_start(const Analysis& a) {
+  if (!a.response || a.response->tangent.size() == 0)
+    throw std::invalid_argument(
+        "warm start: the analysis has no kept tangent (run it with Options::keep_tangent)");
+  WarmStart w;
+  w.labels = a.blade->basis.labels;
+  w.shapes.resize(a.structure.modes.shapes.rows(), a.blade->basis.modes);
+  for (int k = 0; k < a.blade->basis.modes; ++k)
+    w.shapes.col(k) = a.structure.modes.shapes.col(a.blade->basis.index[k]);
+  w.nodes = a.response->nodes;
+  w.trim = a.response->trim;
+  auto t = std::make_shared<response::ResponseTangent>();
+  t->matrix = a.response->tangent;
+  t->lu = a.response->lu;
+  w.tangent = std::move(t);
+  return w;
+}
+
+Analysis run(const Problem& p, const Eigen::VectorXd& design, const Options& options, const WarmStart* warm) {
+  const input::CaseInput& c = p.input;
+  if (design.size() != p.design_size)
+    throw std::invalid_argument(
+        fmt::format("analysis: the design vector has {} entries, the blade needs {} ({} per element)",
+                    design.size(), p.design_size, section::kDesignPerElement));
+  if (!design.allFinite()) throw std::invalid_argument("analysis: non-finite entries in the design vector");
   Analysis a;
-  a.mesh = structure::make_blade_mesh(c);
-  a.section_model = section::make_section_model(c);
+  a.mesh = p.mesh;
+  a.section_model = p.section_model;
   a.design = design;
   a.sections = section::element_sections<double>(a.section_model, design);
   a.structure = structure::analyze_structure(a.mesh, a.sections);
-  const double Ib = structure::autorotation_inertia<double>(
-      a.mesh, section::element_sections<double>(a.section_model, section::baseline_design(c)));
+  const double Ib = p.baseline_autorotation_inertia;
   a.autorotation_ratio = a.structure.autorotation_inertia / Ib;
   if (!std::isfinite(a.autorotation_ratio))
     throw ConvergenceError(
@@ -60,9 +99,37 @@ Analysis run(const input::CaseInput& c, const Eigen::VectorXd& design, const Opt
                     a.structure.autorotation_inertia, Ib));
   if (!options.response) return a;
   a.blade = response::make_blade_model(c, a.mesh, a.structure, a.sections, c.analysis.modes);
-  response::ResponseSettings settings = response::make_response_settings(c);
+  if (!p.vehicle)
+    throw InputError(c.path + ": trim: missing required table (needed for the response analysis)");
+  response::ResponseSettings settings = p.settings;
   settings.keep_tangent = options.keep_tangent;
-  a.response = solve_response(c, *a.blade, settings);
+  if (warm) {
+    const int m = a.blade->basis.modes, nn = settings.time.nodes();
+    const Eigen::Index n = Eigen::Index(m) * nn +
+                           static_cast<Eigen::Index>(response::trim_unknown_names(p.vehicle->type).size());
+    if (warm->nodes.rows() != m || warm->nodes.cols() != nn || !warm->tangent ||
+        warm->tangent->matrix.rows() != n || warm->tangent->lu.rows() != n)
+      throw std::invalid_argument(
+          fmt::format("analysis: warm start of {} x {} nodes and a {}-unknown tangent, the problem needs {} "
+                      "modes x {} time nodes and {} unknowns",
+                      warm->nodes.rows(), warm->nodes.cols(),
+                      warm->tangent ? warm->tangent->matrix.rows() : 0, m, nn, n));
+    if (warm->labels != a.blade->basis.labels || warm->shapes.rows() != a.structure.modes.shapes.rows())
+      throw std::invalid_argument("analysis: warm start from another modal basis (its mode labels differ)");
+    // The eigen-solver's sign of each mode shape is arbitrary: align the new modes with the warm
+    // start's, flipping its nodal states and (through the signs) its tangent.
+    settings.initial_tangent_signs = Eigen::VectorXd::Ones(n);
+    settings.initial_nodes = warm->nodes;
+    for (int k = 0; k < m; ++k)
+      if (a.structure.modes.shapes.col(a.blade->basis.index[k]).dot(warm->shapes.col(k)) < 0.0) {
+        settings.initial_nodes.row(k) *= -1.0;
+        for (int j = 0; j < nn; ++j) settings.initial_tangent_signs[Eigen::Index(j) * m + k] = -1.0;
+      }
+    settings.initial_tangent = warm->tangent;
+    a.response = response::solve_periodic_response(*a.blade, *p.vehicle, warm->trim, settings);
+  } else {
+    a.response = solve_response(c, *a.blade, *p.vehicle, settings);
+  }
   a.hub = hubloads::hub_loads(*a.blade, *a.response);
   if (!a.hub->amplitude_Nb.allFinite() || !a.hub->mean.allFinite() || !std::isfinite(a.hub->objective))
     throw ConvergenceError("hub loads: non-finite 4/rev hub loads");
@@ -71,6 +138,10 @@ Analysis run(const input::CaseInput& c, const Eigen::VectorXd& design, const Opt
                                         c.analysis.stability_modes);
   a.stability = stability::floquet_stability(pm, {c.analysis.stability_modes, c.analysis.floquet_steps});
   return a;
+}
+
+Analysis run(const input::CaseInput& c, const Eigen::VectorXd& design, const Options& options) {
+  return run(make_problem(c), design, options);
 }
 
 }  // namespace rotoropt::pipeline

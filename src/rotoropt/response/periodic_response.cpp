@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 #include <optional>
+#include <stdexcept>
 #include <utility>
 
 #include "rotoropt/core/errors.hpp"
@@ -336,8 +337,21 @@ PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleM
   const int nt = static_cast<int>(tidx.size());
   Eigen::VectorXd z = Eigen::VectorXd::Zero(nx + nt);
   for (int k = 0; k < nt; ++k) z[nx + k] = trim_value(initial, tidx[k]);
-  if (settings.initial_nodes.rows() == m && settings.initial_nodes.cols() == time.nodes())
+  if (settings.initial_nodes.size() > 0) {
+    if (settings.initial_nodes.rows() != m || settings.initial_nodes.cols() != time.nodes())
+      throw std::invalid_argument(fmt::format(
+          "periodic response: initial nodes are {} x {}, the model needs {} modes x {} time nodes",
+          settings.initial_nodes.rows(), settings.initial_nodes.cols(), m, time.nodes()));
     z.head(nx) = Eigen::Map<const Eigen::VectorXd>(settings.initial_nodes.data(), nx);
+  }
+  const ResponseTangent* warm = settings.initial_tangent.get();
+  if (warm &&
+      (warm->matrix.rows() != nx + nt || warm->matrix.cols() != nx + nt || warm->lu.rows() != nx + nt))
+    throw std::invalid_argument(
+        fmt::format("periodic response: initial tangent is {} x {}, the coupled system has {} unknowns",
+                    warm->matrix.rows(), warm->matrix.cols(), nx + nt));
+  if (settings.initial_tangent_signs.size() != 0 && settings.initial_tangent_signs.size() != nx + nt)
+    throw std::invalid_argument("periodic response: initial_tangent_signs must have one entry per unknown");
   if (!z.allFinite()) throw ConvergenceError("periodic response: non-finite initial trim");
   // A tolerance looser than kLoosestTolerance would accept a trim that misses the weight by more than
   // 0.1 %; NaN or ≤ 0 can never be met and ends in the stagnation test.
@@ -378,12 +392,13 @@ PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleM
   PeriodicResponse out;
   out.time = time;
   out.trim_unknowns = trim_unknown_names(vehicle.type);
-  CoupledSystem sys = coupled_system(model, vehicle, time, z, initial, true);
+  CoupledSystem sys = coupled_system(model, vehicle, time, z, initial, warm == nullptr);
   if (const int i = first_nonfinite(sys.residual); i >= 0)
     throw ConvergenceError(
         fmt::format("periodic response: non-finite residual at iteration 0 ({})", where(i)));
-  check_tangent(sys.jacobian, 0);
-  for (int i = 0; i < nx; ++i) row_scale[i] = std::max(std::abs(sys.jacobian(i, i)), 1e-12);
+  const Eigen::MatrixXd& K0 = warm ? warm->matrix : sys.jacobian;
+  check_tangent(K0, 0);
+  for (int i = 0; i < nx; ++i) row_scale[i] = std::max(std::abs(K0(i, i)), 1e-12);
   double resp = 0, trim_r = 0;
   int worst = 0;
   measures(sys.residual, resp, trim_r, worst);
@@ -391,10 +406,18 @@ PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleM
   // fast; the tangent at the solution is always recomputed exactly for the sensitivity stage.
   auto merit = [&](const Eigen::VectorXd& R) { return R.cwiseQuotient(row_scale).squaredNorm(); };
   // The iteration tangent is factorized in place (no copy of the large matrix).
+  // A warm start iterates with the given factorization until the first refresh.
   Eigen::MatrixXd tangent = std::move(sys.jacobian);
-  std::optional<Eigen::PartialPivLU<Eigen::Ref<Eigen::MatrixXd>>> lu(std::in_place, tangent);
-  bool fresh = true, stagnated = false;
-  int it = 0, factorizations = 1;
+  std::optional<Eigen::PartialPivLU<Eigen::Ref<Eigen::MatrixXd>>> lu;
+  if (!warm) lu.emplace(tangent);
+  auto newton_step = [&](const Eigen::VectorXd& r) -> Eigen::VectorXd {
+    if (lu) return lu->solve(r);
+    const Eigen::VectorXd& sg = settings.initial_tangent_signs;
+    if (sg.size() == 0) return warm->lu.solve(r);
+    return sg.cwiseProduct(warm->lu.solve(Eigen::VectorXd(sg.cwiseProduct(r))));
+  };
+  bool fresh = warm == nullptr, stagnated = false;
+  int it = 0, factorizations = warm ? 0 : 1;
   // Stagnation: the best merit has not fallen by kStagnationDrop within kStagnationWindow iterations
   // (round-off floor above the tolerance, or no solution nearby).
   double best = merit(sys.residual);
@@ -405,7 +428,7 @@ PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleM
       stagnated = true;
       break;
     }
-    const Eigen::VectorXd dz = lu->solve(-sys.residual);
+    const Eigen::VectorXd dz = newton_step(-sys.residual);
     if (const int i = first_nonfinite(dz); i >= 0)
       throw ConvergenceError(
           fmt::format("periodic response: singular tangent at iteration {} (non-finite Newton step, {})",

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/LU>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -61,12 +62,24 @@ inline constexpr double kLoosestTolerance = 1e-3;
 inline constexpr int kStagnationWindow = 8;
 inline constexpr double kStagnationDrop = 0.1;
 
+// A coupled tangent K_t and its factorization, to start a modified Newton iteration with (warm start).
+struct ResponseTangent {
+  Eigen::MatrixXd matrix;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+};
+
 struct ResponseSettings {
   TimeMesh time;
   double tolerance = 1e-8;  // taken as min(tolerance, kLoosestTolerance)
   int max_iterations = 50;
   bool keep_tangent = true;       // compute and factorize the exact tangent at the solution (Eq. 8)
   Eigen::MatrixXd initial_nodes;  // modes × time nodes to start from (continuation); empty: at rest
+  // Warm start: the modified-Newton matrix to begin with instead of the tangent at the start (it is
+  // refreshed as usual when a step fails to halve the merit); its diagonal scales the residual.
+  std::shared_ptr<const ResponseTangent> initial_tangent;
+  // ±1 per unknown (or empty): the warm tangent is that of the unknowns times these signs (a mode
+  // shape whose sign the eigen-solver flipped), so its step is signs ∘ K⁻¹ (signs ∘ r).
+  Eigen::VectorXd initial_tangent_signs;
 };
 
 struct PeriodicResponse {
@@ -101,9 +114,10 @@ void harmonic_state(const Eigen::MatrixXd& harmonics, double psi, Eigen::VectorX
 
 ResponseSettings make_response_settings(const input::CaseInput& c);
 
-// Solve. Throws ConvergenceError naming the residual that failed and its value: not converged in
-// max_iterations, stagnated (kStagnationWindow), or a non-finite residual, tangent or step (named by
-// iteration, mode and time node or trim equation). Never returns non-finite results.
+// Solve. std::invalid_argument for initial_nodes or initial_tangent of the wrong size. Throws
+// ConvergenceError naming the residual that failed and its value: not converged in max_iterations, stagnated
+// (kStagnationWindow), or a non-finite residual, tangent or step (named by iteration, mode and time node or
+// trim equation). Never returns non-finite results.
 PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleModel& vehicle,
                                          const TrimVariables& initial, const ResponseSettings& settings);
 
