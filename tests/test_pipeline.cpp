@@ -8,7 +8,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "rotoropt/core/errors.hpp"
 #include "rotoropt/input/case_input.hpp"
+#include "rotoropt/input/remesh.hpp"
 #include "rotoropt/pipeline/analysis.hpp"
 #include "rotoropt/section/design.hpp"
 #include "rotoropt/stability/floquet.hpp"
@@ -121,4 +123,29 @@ TEST(Pipeline, DesignVectorOfTheWrongSizeIsRefused) {
   Eigen::VectorXd D = section::initial_design(c);
   D[4] = std::nan("");
   EXPECT_THROW(pipeline::run(p, D, {false, false}), std::invalid_argument);
+}
+
+// A mode count the mesh cannot meet is a clear input error naming the key, never filled with fewer
+// modes. One element has 2 lag, 2 flap, 2 torsion and 3 axial modes (9 response modes, 6 for
+// stability: the count the CLI test AnalyzeSummaryNamesTheResponseModes sees).
+TEST(Pipeline, ModeCountTheMeshCannotMeetIsRefused) {
+  const auto c = input::with_elements(boxbeam(), 1);
+  try {
+    pipeline::run(c, {true, false, false});
+    ADD_FAILURE() << "12 modes accepted on a one-element mesh";
+  } catch (const InputError& e) {
+    EXPECT_TRUE(has(e.what(), "analysis.modes = 12")) << e.what();
+    EXPECT_TRUE(has(e.what(), "only 9")) << e.what();
+  }
+  auto c9 = c;
+  c9.analysis.modes = 9;
+  EXPECT_NO_THROW(pipeline::run(c9, {true, false, false}));
+  c9.analysis.stability_modes = 7;
+  try {
+    pipeline::run(c9, {true, true, false});
+    ADD_FAILURE() << "7 stability modes accepted on a one-element mesh";
+  } catch (const InputError& e) {
+    EXPECT_TRUE(has(e.what(), "analysis.stability_modes = 7")) << e.what();
+    EXPECT_TRUE(has(e.what(), "only 6")) << e.what();
+  }
 }

@@ -1,7 +1,9 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "rotoropt/commands/commands.hpp"
@@ -35,11 +37,30 @@ const char* trim_name(input::TrimType t) {
       return "prescribed";
   }
 }
+input::CaseInput cap_modes_to_mesh(const input::CaseInput& c) {
+  using structure::Motion;
+  const structure::RotatingModes& modes = pipeline::run(c, {false, false}).structure.modes;
+  constexpr int kAll = std::numeric_limits<int>::max();
+  input::CaseInput out = c;
+  out.analysis.modes =
+      std::min(c.analysis.modes,
+               static_cast<int>(response::select_modes(
+                                    modes, kAll, {Motion::lag, Motion::flap, Motion::torsion, Motion::axial})
+                                    .size()));
+  out.analysis.stability_modes =
+      std::min(c.analysis.stability_modes,
+               static_cast<int>(
+                   response::select_modes(modes, kAll, {Motion::lag, Motion::flap, Motion::torsion}).size()));
+  return out;
+}
 }  // namespace
 
 Report analyze(const input::CaseInput& c, bool with_stability) {
   // No sensitivities follow `analyze`, so the tangent at the solution is not recomputed.
-  const pipeline::Analysis a = pipeline::run(c, {true, with_stability, false});
+  // The pipeline refuses a mode count the mesh cannot meet; `analyze` (e.g. with --elements 1)
+  // caps the request at what the mesh has and prints the basis it used (docs/model.md, "Pipeline").
+  const input::CaseInput capped = cap_modes_to_mesh(c);
+  const pipeline::Analysis a = pipeline::run(capped, {true, with_stability, false});
   const response::BladeModel& blade = *a.blade;
   const response::PeriodicResponse& r = *a.response;
   const hubloads::HubLoads& h = *a.hub;

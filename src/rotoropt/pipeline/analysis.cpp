@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 
@@ -98,6 +99,28 @@ Analysis run(const Problem& p, const Eigen::VectorXd& design, const Options& opt
         fmt::format("autorotational inertia: non-finite ratio I/I_b (I = {:.3e}, I_b = {:.3e})",
                     a.structure.autorotation_inertia, Ib));
   if (!options.response) return a;
+  // A mode count the mesh cannot meet is refused, never filled with fewer modes.
+  using structure::Motion;
+  const int have =
+      static_cast<int>(response::select_modes(a.structure.modes, std::numeric_limits<int>::max(),
+                                              {Motion::lag, Motion::flap, Motion::torsion, Motion::axial})
+                           .size());
+  if (c.analysis.modes > have)
+    throw InputError(
+        fmt::format("{}: analysis.modes = {}: the {}-element mesh has only {} lag, flap, torsion "
+                    "and axial modes",
+                    c.path, c.analysis.modes, a.mesh.num_elements(), have));
+  if (options.stability) {
+    const int have_stab =
+        static_cast<int>(response::select_modes(a.structure.modes, std::numeric_limits<int>::max(),
+                                                {Motion::lag, Motion::flap, Motion::torsion})
+                             .size());
+    if (c.analysis.stability_modes > have_stab)
+      throw InputError(
+          fmt::format("{}: analysis.stability_modes = {}: the {}-element mesh has only {} lag, flap "
+                      "and torsion modes",
+                      c.path, c.analysis.stability_modes, a.mesh.num_elements(), have_stab));
+  }
   a.blade = response::make_blade_model(c, a.mesh, a.structure, a.sections, c.analysis.modes);
   if (!p.vehicle)
     throw InputError(c.path + ": trim: missing required table (needed for the response analysis)");
