@@ -29,14 +29,15 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
-// Per case. The slowest admitted cases take about 1.5 s alone in a Release build; two cores are shared
-// by the suite. Under AddressSanitizer (.ci/run) the 50-element case alone takes 30 s: there the limit
-// only detects hangs, and the mutations use a subset of the values.
+// Per case. The slowest admitted cases take 1.5-3 s alone in a Release build; two cores are shared by
+// the suite and a loaded machine stretches that several times (10 s flaked at load 8), so the limit
+// detects hangs, not slowness. Under AddressSanitizer (.ci/run) the 50-element case alone takes 30 s: there
+// the limit only detects hangs, and the mutations use a subset of the values.
 #if defined(__SANITIZE_ADDRESS__)
 constexpr auto kTimeout = 120s;
 constexpr bool kSanitized = true;
 #else
-constexpr auto kTimeout = 10s;
+constexpr auto kTimeout = 30s;
 constexpr bool kSanitized = false;
 #endif
 
