@@ -50,7 +50,7 @@ TEST(DesignSpace, GenericDvCaseHasThePapersTwentyFiveVariables) {
             element_major({"m_ns", "y_ns", "EIy_scale", "EIz_scale", "GJ_scale"}, {1, 2, 3, 4, 5}));
   EXPECT_EQ(s.names()[0], "m_ns[1]");
   EXPECT_EQ(s.names()[24], "GJ_scale[5]");
-  // MODEL.md §8 bounds, §8 initial design (1 % m_ns at 0.05c, unit scales), §9 scale factors.
+  // docs/model.md §8 bounds, §8 initial design (1 % m_ns at 0.05c, unit scales), §9 scale factors.
   const double lo[] = {0.0, -0.20, 0.5, 0.5, 0.5}, hi[] = {0.25, 0.20, 1.5, 1.5, 1.5};
   const double x0[] = {0.01, 0.05, 1.0, 1.0, 1.0}, scale[] = {1.0, 0.2, 0.01, 0.01, 0.01};
   for (int i = 0; i < 25; ++i) {

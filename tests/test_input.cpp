@@ -625,7 +625,7 @@ TEST(CasePlausibility, RemeshChecksTheSizeAgain) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// [design_variables] (docs/input.md): defaults from MODEL.md §8, overrides, and every bad selection.
+// [design_variables] (docs/input.md): defaults from docs/model.md §8, overrides, and every bad selection.
 
 // kGeneric with a [design_variables] table `table` before [aero].
 std::string with_dv(const std::string& base, const std::string& table) {
@@ -640,7 +640,7 @@ TEST(CaseDesignVariables, DefaultsAreAllSixOnEveryElementWithTheBoundsOfModelMd)
   EXPECT_EQ(dv.variables, (std::vector<int>{0, 1, 2, 3, 4, 5}));
   EXPECT_FALSE(dv.elements_given);
   EXPECT_EQ(free_elements(g), (std::vector<int>{1, 2, 3, 4}));  // kGeneric has 4 elements
-  // MODEL.md §8: m_ns in [0, 0.25], y_ns in [-0.2, 0.2], y0 in [-0.1, 0.1], scales in [0.5, 1.5].
+  // docs/model.md §8: m_ns in [0, 0.25], y_ns in [-0.2, 0.2], y0 in [-0.1, 0.1], scales in [0.5, 1.5].
   const std::array<double, 6> lo{0.0, -0.20, -0.10, 0.5, 0.5, 0.5}, hi{0.25, 0.20, 0.10, 1.5, 1.5, 1.5};
   EXPECT_EQ(dv.lower, lo);
   EXPECT_EQ(dv.upper, hi);

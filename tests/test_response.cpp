@@ -223,7 +223,7 @@ TEST(Response, PoorStartRefreshesTangentAndReachesTheSameTrim) {
 }
 
 // Lim & Chopra, Table 6, baseline box-beam blade: 4/rev hub loads ×10⁻³ (F_X, F_Y, F_Z, M_X, M_Y,
-// M_Z). The paper gives neither μ nor the inflow model; with μ = 0.3 and uniform inflow (MODEL.md §3)
+// M_Z). The paper gives neither μ nor the inflow model; with μ = 0.3 and uniform inflow (docs/model.md §3)
 // ours are within 8.2 % of each (measured 0.792 0.778 0.340 0.330 0.335 0.177), asserted within 15 %
 // (the "sign" reverse-flow model, F_Z 0.74, would fail).
 TEST(Response, BoxBeamBaselineNearTable6) {

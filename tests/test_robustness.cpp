@@ -38,15 +38,22 @@ input::CaseInput shipped(const char* name) {
   return input::read_case(test::source_path(std::string("cases/") + name));
 }
 
-// Wall-time limits are multiplied by ROTOROPT_TIME_SCALE (scripts/valgrind_subset.sh sets 100).
+// The wall-time limits detect hangs and unbounded work, not slowness: they are multiplied by
+// ROTOROPT_TIME_SCALE (scripts/valgrind_subset.sh sets 100), and by 10 under AddressSanitizer, which
+// runs these analyses 5-10 times slower (12 s against a 10 s limit on a loaded machine).
 double time_scale() {
+#if defined(__SANITIZE_ADDRESS__)
+  constexpr double kBuild = 10.0;
+#else
+  constexpr double kBuild = 1.0;
+#endif
   const char* s = std::getenv("ROTOROPT_TIME_SCALE");
-  return s ? std::max(1.0, std::atof(s)) : 1.0;
+  return kBuild * (s ? std::max(1.0, std::atof(s)) : 1.0);
 }
 
 // Runs the full analysis (with stability) and returns the ConvergenceError's message; fails the
 // test on success, on any other exception, or when it takes more than `seconds`.
-std::string convergence_error(const input::CaseInput& c, double seconds = 10.0) {
+std::string convergence_error(const input::CaseInput& c, double seconds = 30.0) {
   const auto t0 = std::chrono::steady_clock::now();
   std::string msg;
   try {

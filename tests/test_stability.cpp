@@ -53,7 +53,7 @@ input::CaseInput rigid_blade(double nu, double mu, double theta0_deg, double the
 
 }  // namespace
 
-// Hover, zero pitch: β'' + (γ/8) β' + ν² β = 0, roots −γ/16 ± i √(ν² − (γ/16)²) (MODEL.md §10).
+// Hover, zero pitch: β'' + (γ/8) β' + ν² β = 0, roots −γ/16 ± i √(ν² − (γ/16)²) (docs/model.md §10).
 TEST(Floquet, HoverRigidFlapRootsMatchClosedForm) {
   const double gamma = 5.5;
   for (double nu : {1.0, 1.1}) {

@@ -132,7 +132,7 @@ TEST(BoxBeam, StiffnessFormulasMatchThinWallIntegrals) {
   EXPECT_NEAR(d.area, 2.52, 1e-12);  // Eq. (18) at Table 2
 }
 
-// Nondimensional baseline box beam: m0 is the baseline spar mass, so m_s = 1 (MODEL.md §2).
+// Nondimensional baseline box beam: m0 is the baseline spar mass, so m_s = 1 (docs/model.md §2).
 TEST(BoxBeam, BaselineNondimensionalSection) {
   const auto c = test::boxbeam_case();
   const auto model = section::make_section_model(c);
@@ -146,7 +146,7 @@ TEST(BoxBeam, BaselineNondimensionalSection) {
   EXPECT_NEAR(sec[0].EA / (10.5e6 * 2.52 / (m0 * omega * omega * R * R)), 1.0, 1e-12);
 }
 
-// Paper Table 2 text: 0.73/rev lag, 1.10/rev flap, 4.25/rev torsion (MODEL.md §10: 0.729, 1.101, 4.251).
+// Paper Table 2 text: 0.73/rev lag, 1.10/rev flap, 4.25/rev torsion (docs/model.md §10: 0.729, 1.101, 4.251).
 TEST(BoxBeam, BaselineFrequencies) {
   const auto c = test::boxbeam_case();
   const auto mesh = structure::make_blade_mesh(c);

@@ -38,7 +38,7 @@ inline input::CaseInput uniform_case(int elements, double mass, double EIy, doub
   return c;
 }
 
-// The generic blade of Table 1 with the paper's initial design (1 % m0 at +0.05c), MODEL.md §2, §8.
+// The generic blade of Table 1 with the paper's initial design (1 % m0 at +0.05c), docs/model.md §2, §8.
 inline input::CaseInput generic_case(int elements = 5) {
   input::CaseInput c = uniform_case(elements, 1.0, 0.0108, 0.0268, 0.00615, 1.0e4, 0.0132, 0.0247, 0.029);
   c.design.m_ns.assign(elements, 0.01);
@@ -55,7 +55,7 @@ inline std::string source_path(const std::string& rel) {
 
 namespace rotoropt::test {
 
-// The box-beam blade of Table 2 with the initial design (MODEL.md §2, §8) and the torsional
+// The box-beam blade of Table 2 with the initial design (docs/model.md §2, §8) and the torsional
 // radii of gyration chosen for 4.25/rev (docs/model.md).
 inline input::CaseInput boxbeam_case(int elements = 5) {
   input::CaseInput c = generic_case(elements);

@@ -30,7 +30,7 @@ input::CaseInput envelope_case(const char* name, input::InflowModel inflow, doub
   return c;
 }
 
-// Level-frame force and c.g. moment balance and Glauert's inflow equation (MODEL.md §5), from the
+// Level-frame force and c.g. moment balance and Glauert's inflow equation (docs/model.md §5), from the
 // mean hub loads; the largest residual, as a fraction of the weight.
 double equilibrium_error(const input::CaseInput& c, const response::PeriodicResponse& r) {
   const double a = c.aero->cl_alpha, gamma = c.aero->lock_number, sigma = c.aero->solidity,

@@ -1,4 +1,4 @@
-// Aerodynamics stage: quasi-steady strip theory (MODEL.md §3) and the inflow models.
+// Aerodynamics stage: quasi-steady strip theory (docs/model.md §3) and the inflow models.
 //
 // Section airloads per unit length, nondimensional (force / m0 Ω² R, moment / m0 Ω² R²). With
 // γ = ρ a c R⁴ / I0 and I0 = m0 R³ / 3, ρ c = γ m0 / (3 a R), so ½ ρ c U² c_l → (γ / 6a) U² c_l.

@@ -25,7 +25,7 @@ void emit(const Report& r, const std::string& json_path);
 
 namespace rotoropt::commands {
 
-// `rotoropt analyze`: trimmed periodic response, 4/rev hub loads and objective (MODEL.md §3-6).
+// `rotoropt analyze`: trimmed periodic response, 4/rev hub loads and objective (docs/model.md §3-6).
 Report analyze(const input::CaseInput& c, bool with_stability = true);
 
 // Frequencies list as in `modes` (shared by the commands).

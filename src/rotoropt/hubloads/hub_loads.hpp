@@ -27,11 +27,13 @@ struct HubLoads {
   double objective = 0.0;                  // Eq. (22): |F^4P| + |M^4P|
 };
 
-// From the response's Gauss-point sums (PeriodicResponse::hub_mean, hub_cos_Nb, hub_sin_Nb).
+// Mean: the trim's Gauss-point sum (PeriodicResponse::hub_mean); N_b/rev harmonics: the root loads
+// of the response's projected harmonic content, sampled uniformly.
 HubLoads hub_loads(const response::BladeModel& model, const response::PeriodicResponse& r);
 
 // Hub loads summed over the blades at `samples` equally spaced azimuths (an independent path, for
-// tests and plots: explicit sum over the blades of the root loads of the response's harmonic content). Rows: samples, columns: 6 components.
+// tests and plots: explicit sum over the blades of the root loads of the response's harmonic
+// content). Rows: samples, columns: 6 components.
 Eigen::MatrixXd hub_load_history(const response::BladeModel& model, const response::PeriodicResponse& r,
                                  int samples);
 

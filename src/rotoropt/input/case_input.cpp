@@ -533,7 +533,7 @@ struct DesignKey {
 
 constexpr DesignKey kDesign[] = {
     {"m_ns", closed(0.0, 5.0), 0.0, false, &DesignInput::m_ns},
-    // Points on the chord, whose elastic axis is at the quarter chord (MODEL.md §1).
+    // Points on the chord, whose elastic axis is at the quarter chord (docs/model.md §1).
     {"y_ns", closed(-0.75, 0.25), 0.0, false, &DesignInput::y_ns},
     {"y0", closed(-0.75, 0.25), 0.0, true, &DesignInput::y0},
     {"EIy_scale", closed(0.05, 20.0), 1.0, true, &DesignInput::EIy_scale},
@@ -777,7 +777,7 @@ const DesignVariableNames& design_variable_names(SectionKind kind) {
   return kind == SectionKind::generic ? kGeneric : kBox;
 }
 
-// MODEL.md §8. The box beam's t_b upper bound is 0.49 in, not the paper's 0.50: with h_s down to
+// docs/model.md §8. The box beam's t_b upper bound is 0.49 in, not the paper's 0.50: with h_s down to
 // 1.00 in, t_b = 0.50 would leave no hollow (2 t_b = h_s), which [blade.boxbeam] refuses.
 const std::array<double, kDesignPerElement>& default_lower_bounds(SectionKind kind) {
   static constexpr std::array<double, kDesignPerElement> kGeneric = {0.0, -0.20, -0.10, 0.5, 0.5, 0.5};

@@ -1,4 +1,4 @@
-// Case input: the TOML case file, parsed and validated into plain data (MODEL.md §1 units).
+// Case input: the TOML case file, parsed and validated into plain data (docs/model.md §1 units).
 // Stage 1 of the pipeline: nothing here knows about the later stages' algorithms.
 // Every key is documented in docs/input.md.
 #pragma once
@@ -47,7 +47,7 @@ struct BoxBeamInput {
   double radius_in = 0.0;                  // R
 };
 
-// [design]: per-element values of the paper's design variables (MODEL.md §8), the initial design.
+// [design]: per-element values of the paper's design variables (docs/model.md §8), the initial design.
 struct DesignInput {
   std::vector<double> m_ns;       // non-structural mass / m0
   std::vector<double> y_ns;       // its chordwise offset ahead of the elastic axis / c
@@ -58,13 +58,13 @@ struct DesignInput {
 };
 
 // [design_variables]: which of the six per-element design variables are free, on which elements, and
-// their side constraints (MODEL.md §8, docs/input.md). Always filled: without the table every variable
+// their side constraints (docs/model.md §8, docs/input.md). Always filled: without the table every variable
 // of the section kind is free on every element, with the default bounds.
 inline constexpr int kDesignPerElement = 6;
 using DesignVariableNames = std::array<const char*, kDesignPerElement>;
 // The six per-element variables in the order of the design vector D (section/design.hpp).
 const DesignVariableNames& design_variable_names(SectionKind kind);
-// Default bounds (MODEL.md §8; box-beam t_b upper bound: docs/input.md).
+// Default bounds (docs/model.md §8; box-beam t_b upper bound: docs/input.md).
 const std::array<double, kDesignPerElement>& default_lower_bounds(SectionKind kind);
 const std::array<double, kDesignPerElement>& default_upper_bounds(SectionKind kind);
 

@@ -139,7 +139,7 @@ std::optional<Implausible> check_element_sections(const CaseInput& c, double cho
                                                       "exceeds the chord {} (the spar does not fit)",
                                                       e, s.kA, chord)};
   }
-  // The Lock number is defined with I0 = m0 R³/3 (MODEL.md §1): the blade's own flap inertia sets the
+  // The Lock number is defined with I0 = m0 R³/3 (docs/model.md §1): the blade's own flap inertia sets the
   // Lock number it actually has.
   if (c.aero) {
     double Ib = 0.0;

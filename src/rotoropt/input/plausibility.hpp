@@ -13,7 +13,7 @@
 
 namespace rotoropt::input {
 
-// Ranges shared by the schema and the element checks (nondimensional, MODEL.md §1).
+// Ranges shared by the schema and the element checks (nondimensional, docs/model.md §1).
 inline constexpr std::pair<double, double> kMassRange{0.01, 100.0};   // m / m0
 inline constexpr std::pair<double, double> kBendingRange{1e-5, 1.0};  // EI/(m0 Ω² R⁴), GJ likewise
 inline constexpr std::pair<double, double> kAxialRange{1.0, 1e7};     // EA/(m0 Ω² R²)

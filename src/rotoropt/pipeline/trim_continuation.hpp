@@ -1,6 +1,6 @@
 // Continuation of the propulsive trim in the advance ratio (docs/model.md, "Trim envelope"): from a
 // converged trim at μ_start toward μ_target along the solution branch of R(z, μ) = 0 (coupled
-// response and trim, MODEL.md §4-5), by pseudo-arclength continuation, so that a turning point
+// response and trim, docs/model.md §4-5), by pseudo-arclength continuation, so that a turning point
 // (fold) in μ, where the tangent K_t = ∂R/∂z is singular and the branch turns back, is passed and
 // located instead of stalling Newton's method.
 //   predictor  y = y_k + Δs t_k,  t_k = (ż, μ̇) unit, [K_t  R_μ] t_k = 0, t_kᵀ t_{k-1} > 0;

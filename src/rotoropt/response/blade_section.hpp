@@ -1,6 +1,6 @@
 // One spanwise Gauss point of the blade in forward flight: elastic, inertial and aerodynamic loads
 // and their generalized forces on the local field quantities (moderate-deflection Hodges–Dowell
-// ordering, MODEL.md §2-4). A template on the scalar: with Jet it gives the exact tangent (Eq. 8).
+// ordering, docs/model.md §2-4). A template on the scalar: with Jet it gives the exact tangent (Eq. 8).
 //
 // Kinematics (preconed blade frame b, hub-rotating frame h, Ω = 1 about z_h):
 //   elastic axis    r = (x + u_e + u_f, v, w),  u_f = −½ ∫₀ˣ (v'² + w'²) (foreshortening)

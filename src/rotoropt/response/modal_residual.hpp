@@ -1,4 +1,4 @@
-// The blade equations in the normal-mode domain (MODEL.md §4): q = Φ p with a subset of the coupled
+// The blade equations in the normal-mode domain (docs/model.md §4): q = Φ p with a subset of the coupled
 // rotating modes, and the modal residual r(p, ṗ, p̈; controls, ψ) = Φᵀ(internal − external) with its
 // exact Jacobians. Spanwise Gauss points carry the modal field rows B (s = B p) and the
 // foreshortening matrix G(x) = ∫₀ˣ (Φ_v'ᵀ Φ_v' + Φ_w'ᵀ Φ_w') dξ, so that u_f = −½ pᵀ G p and

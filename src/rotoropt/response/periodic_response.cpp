@@ -42,7 +42,7 @@ double trim_value(TrimVariables t, int i) {
 // Which blade control (θ0, θ1c, θ1s, λ, α_s) each trim component drives, or −1 (φ_s).
 constexpr int kControlOfTrim[6] = {0, 1, 2, 4, -1, 3};
 
-// Trim equations, Eq. of MODEL.md §5. Inputs y: hub mean F (3), M (3) in H, β1c, β1s, then the six
+// Trim equations, Eq. of docs/model.md §5. Inputs y: hub mean F (3), M (3) in H, β1c, β1s, then the six
 // trim components. Forces are scaled by the weight (propulsive) or the target thrust.
 template <class T>
 std::vector<T> trim_equations(const VehicleModel& v, const aero::AeroModel& a, const std::array<T, 14>& y) {
@@ -402,7 +402,7 @@ PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleM
   double resp = 0, trim_r = 0;
   int worst = 0;
   measures(sys.residual, resp, trim_r, worst);
-  // Modified Newton (MODEL.md §5): the tangent is refactorized only when the residual stops falling
+  // Modified Newton (docs/model.md §5): the tangent is refactorized only when the residual stops falling
   // fast; the tangent at the solution is always recomputed exactly for the sensitivity stage.
   auto merit = [&](const Eigen::VectorXd& R) { return R.cwiseQuotient(row_scale).squaredNorm(); };
   // The iteration tangent is factorized in place (no copy of the large matrix).

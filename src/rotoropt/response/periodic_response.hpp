@@ -1,6 +1,6 @@
 // Periodic response and trim (pipeline stage 5): finite elements in time over one revolution
-// (MODEL.md §4) coupled with the vehicle trim (MODEL.md §5), solved as one system by Newton's method
-// with the exact tangent. The factorized tangent at the solution is kept for the sensitivity stage
+// (docs/model.md §4) coupled with the vehicle trim (docs/model.md §5), solved as one system by Newton's
+// method with the exact tangent. The factorized tangent at the solution is kept for the sensitivity stage
 // (Eq. 8: ∂X/∂D = −K_t⁻¹ ∂Q/∂D).
 //
 // Weak form (Hamilton, periodic): for every test function δp of the time elements,

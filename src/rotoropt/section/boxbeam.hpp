@@ -1,5 +1,5 @@
 // Single-cell thin-walled box spar, Eq. (16-18), in the paper's dimensional units, converted to the
-// nondimensional set of MODEL.md §1 with m0 = baseline spar mass per unit length (MODEL.md §2).
+// nondimensional set of docs/model.md §1 with m0 = baseline spar mass per unit length (docs/model.md §2).
 #pragma once
 
 #include <cmath>

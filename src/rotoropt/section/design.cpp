@@ -47,7 +47,7 @@ SectionModel make_section_model(const input::CaseInput& c) {
     m.box.rho = bx.weight_density_lb_in3 / kGravityInPerS2;
     m.box.omega = bx.rotor_speed_rpm * 2.0 * std::numbers::pi / 60.0;
     m.box.radius = bx.radius_in;
-    // m0: the baseline spar mass per unit length, averaged over the span (MODEL.md §2).
+    // m0: the baseline spar mass per unit length, averaged over the span (docs/model.md §2).
     double m0 = 0.0;
     for (int e = 0; e < m.elements; ++e) {
       const double len = c.blade.element_edges[e + 1] - c.blade.element_edges[e];

@@ -1,6 +1,6 @@
 // Section properties and design (pipeline stage 2).
 //
-// The design enters the analysis through one explicit parameter vector D (MODEL.md §8): six values per
+// The design enters the analysis through one explicit parameter vector D (docs/model.md §8): six values per
 // beam element, the paper's design variables. Everything else about the section is fixed data held in
 // a SectionModel built from the case. `element_sections(model, D)` maps D to the section properties of
 // every element; it is a template, so D may carry derivatives (Jet) and the chain rule of Eq. (20-21)

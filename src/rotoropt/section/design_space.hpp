@@ -29,7 +29,7 @@ struct FreeVariable {
   int index = 0;    // its place in D: kDesignPerElement * element + which
   std::string name;
   double lower = 0.0, upper = 0.0;  // side constraints
-  // The optimizer's scale factor (MODEL.md §9, the paper's CONMIN scaling): 1.0 m_ns, 0.2 y_ns,
+  // The optimizer's scale factor (docs/model.md §9, the paper's CONMIN scaling): 1.0 m_ns, 0.2 y_ns,
   // 0.1 y0, 0.01 the stiffness scales; the paper gives none for the box dimensions: 1.0.
   double scale = 1.0;
 };

@@ -1,4 +1,4 @@
-// Section properties of one beam element, nondimensional (MODEL.md §1-2), templated on the scalar
+// Section properties of one beam element, nondimensional (docs/model.md §1-2), templated on the scalar
 // so that design derivatives flow through them (double, or Jet<N>).
 #pragma once
 

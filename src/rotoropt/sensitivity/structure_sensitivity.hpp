@@ -1,4 +1,4 @@
-// Structure-stage design sensitivities (MODEL.md §8): the derivatives of the structural matrices,
+// Structure-stage design sensitivities (docs/model.md §8): the derivatives of the structural matrices,
 // the rotating frequencies (Eq. 7), the mode shapes and the autorotational inertia (Eq. 6) with
 // respect to every design variable D_j. The matrix derivatives come from the Jet instantiation of
 // the section and element routines (exact, including the box-beam chain of Eq. 20-21).

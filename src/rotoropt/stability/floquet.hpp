@@ -1,4 +1,4 @@
-// Stability stage (MODEL.md §7): Floquet analysis of the blade perturbation equations linearized
+// Stability stage (docs/model.md §7): Floquet analysis of the blade perturbation equations linearized
 // about the trimmed periodic response, controls and inflow frozen.
 //
 //   M(ψ) δp̈ + C(ψ) δṗ + K(ψ) δp = 0,  M = ∂r/∂p̈, C = ∂r/∂ṗ, K = ∂r/∂p   (the exact tangent of the

@@ -1,4 +1,4 @@
-// Element integrator of the 15-DOF Hodges–Dowell beam element (MODEL.md §2): the linear structural
+// Element integrator of the 15-DOF Hodges–Dowell beam element (docs/model.md §2): the linear structural
 // mass and stiffness of Eq. (5) about the undeformed blade, in the rotating frame.
 //
 // Energy densities (per unit length, x along the blade, r = e + x cos β_p the radius, θ the pretwist):

@@ -1,5 +1,5 @@
 // Structure stage: the finite-element mesh of the blade, assembly of the element matrices and the
-// root boundary conditions (MODEL.md §2).
+// root boundary conditions (docs/model.md §2).
 #pragma once
 
 #include <Eigen/Core>
@@ -76,7 +76,7 @@ StructuralMatrices<T> assemble_structure(const BladeMesh& mesh,
   return out;
 }
 
-// Autorotational inertia about the shaft, ∫ m r² dx, and Eq. (6) (corrected sign, MODEL.md §2).
+// Autorotational inertia about the shaft, ∫ m r² dx, and Eq. (6) (corrected sign, docs/model.md §2).
 template <class T>
 T autorotation_inertia(const BladeMesh& mesh, const std::vector<section::SectionProperties<T>>& sec) {
   const double cb = std::cos(mesh.rotor.precone);

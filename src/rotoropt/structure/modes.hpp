@@ -1,4 +1,4 @@
-// Rotating free vibration, Eq. (5): (K − ω² M) φ = 0 about the undeformed blade (MODEL.md §2).
+// Rotating free vibration, Eq. (5): (K − ω² M) φ = 0 about the undeformed blade (docs/model.md §2).
 #pragma once
 
 #include <Eigen/Core>

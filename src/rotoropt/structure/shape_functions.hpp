@@ -1,4 +1,4 @@
-// Shape functions of the 15-DOF beam element (MODEL.md §2), on ξ ∈ [0, 1] of an element of length l.
+// Shape functions of the 15-DOF beam element (docs/model.md §2), on ξ ∈ [0, 1] of an element of length l.
 //
 // Element DOF order (local index):
 //   v: 0 v1, 1 v1', 2 v2, 3 v2'        Hermite cubic
