@@ -280,8 +280,9 @@ std::optional<Implausible> find_bad_design_variable(const CaseInput& c) {
   };
   for (int j : dv.variables) {
     const auto [values, key] = initial(j);
+    const double first = values->front();  // (clang 14 captures no structured binding)
     const bool uniform =
-        std::all_of(values->begin(), values->end(), [&](double x) { return x == values->front(); });
+        std::all_of(values->begin(), values->end(), [first](double x) { return x == first; });
     for (int e1 : elements) {
       const double v = (*values)[static_cast<std::size_t>(e1 - 1)];
       if (v >= dv.lower[j] && v <= dv.upper[j]) continue;
