@@ -1,0 +1,43 @@
+// Direct sensitivities of the Floquet roots (Eq. 10-12, docs/sensitivity.md). The stability stage's
+// A(ψ) = [0 I; −M⁻¹K −M⁻¹C] depends on the design through
+//   - the base state: the response's harmonic content and the trim controls (they move with D, Eq. 8),
+//   - the section properties of each variable's element and the centrifugal tension,
+//   - the modal basis of the perturbation model (response modes and extra stability modes; the modes
+//     move with D).
+// dM, dC, dK at each Magnus Gauss point are the directional derivatives of the exact tangent of the
+// modal residual (second derivatives of the section loads, by a dual number over the Jet that gives
+// the tangent); dA by state_matrix_derivative, dλ by multiplier_derivative through the same Magnus
+// steps and exponentials (magnus_sensitivity.hpp), dα by Eq. (12) corrected, dω = Im(dλ/λ) / T.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "rotoropt/response/modal_residual.hpp"
+#include "rotoropt/sensitivity/residual_sensitivity.hpp"
+#include "rotoropt/stability/floquet.hpp"
+
+namespace rotoropt::sensitivity {
+
+// The change of the perturbation equations' base state along one design variable.
+struct BaseStateDerivative {
+  Eigen::MatrixXd dharmonics;  // response modes × harmonic columns, as PeriodicResponse::harmonics
+  Eigen::Matrix<double, response::kControls, 1> dcontrols = Eigen::Matrix<double, response::kControls, 1>::Zero();
+};
+
+struct RootSensitivity {
+  std::string label;
+  Eigen::RowVectorXd dreal;  // dα/dD_j, per rev
+  Eigen::RowVectorXd dimag;  // dω/dD_j, per rev
+};
+
+// One entry per root of `floquet` (same order), columns per variable of `s`. `s` must be the
+// blade-model sensitivity of pm.model() (its basis: response modes then extra stability modes) for the
+// same variables as `dbase` (one entry each). std::invalid_argument on mismatched sizes.
+std::vector<RootSensitivity> floquet_root_sensitivity(const stability::PerturbationModel& pm,
+                                                      const stability::FloquetResult& floquet,
+                                                      const BladeModelSensitivity& s,
+                                                      const std::vector<BaseStateDerivative>& dbase);
+
+}  // namespace rotoropt::sensitivity
