@@ -259,8 +259,10 @@ CoupledSystem coupled_system(const BladeModel& model, const VehicleModel& vehicl
   for (int k = 0; k < 8; ++k) y[k] = J14(y8[k], k);
   for (int k = 0; k < 6; ++k) y[8 + k] = J14(trim_value(trim, k), 8 + k);
   const std::vector<J14> e = trim_equations<J14>(vehicle, model.aero, y);
+  sys.trim_dy.resize(nt, 8);
   for (int k = 0; k < nt; ++k) {
     sys.residual[nx + k] = e[k].a;
+    sys.trim_dy.row(k) = e[k].v.head(8).transpose();
     if (!with_jacobian) continue;
     Eigen::RowVectorXd row = e[k].v.head(8).transpose() * dy8;
     for (int t = 0; t < nt; ++t) row[nx + t] += e[k].v[8 + tidx[t]];
@@ -304,30 +306,26 @@ void PeriodicResponse::harmonic_state_at(double psi, Eigen::VectorXd& p, Eigen::
   harmonic_state(harmonics, psi, p, pd, pdd);
 }
 
-namespace {
-// Harmonic content of the time-element solution: the exact L2 projection of the piecewise
-// polynomial onto a Fourier series (trigonometric interpolation of the nodal values aliases).
-void project_harmonics(PeriodicResponse& r) {
-  const TimeMesh& time = r.time;
-  const int m = static_cast<int>(r.nodes.rows());
-  r.max_harmonic = time.nodes() / 2;
-  r.harmonics = Eigen::MatrixXd::Zero(m, 1 + 2 * r.max_harmonic);
-  const GaussRule& rule = gauss_legendre_01(time.order + r.max_harmonic / time.elements + 4);
+Eigen::MatrixXd harmonic_projection(const TimeMesh& time, int max_harmonic) {
+  const int nn = time.nodes();
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(nn, 1 + 2 * max_harmonic);
+  const GaussRule& rule = gauss_legendre_01(time.order + max_harmonic / time.elements + 4);
   const double span = time.span();
   for (int j = 0; j < time.elements; ++j)
     for (int g = 0; g < rule.xi.size(); ++g) {
       const double tau = rule.xi[g], w = rule.weight[g] * span, psi = (j + tau) * span;
       const LagrangeAt S = lagrange_at(time.order, tau);
-      Eigen::VectorXd p = Eigen::VectorXd::Zero(m);
-      for (int a = 0; a <= time.order; ++a) p += S.H[a] * r.nodes.col(time.node(j, a));
-      r.harmonics.col(0) += w / (2 * kPi) * p;
-      for (int n = 1; n <= r.max_harmonic; ++n) {
-        r.harmonics.col(2 * n - 1) += w / kPi * std::cos(n * psi) * p;
-        r.harmonics.col(2 * n) += w / kPi * std::sin(n * psi) * p;
+      for (int a = 0; a <= time.order; ++a) {
+        const int node = time.node(j, a);
+        P(node, 0) += w / (2 * kPi) * S.H[a];
+        for (int n = 1; n <= max_harmonic; ++n) {
+          P(node, 2 * n - 1) += w / kPi * std::cos(n * psi) * S.H[a];
+          P(node, 2 * n) += w / kPi * std::sin(n * psi) * S.H[a];
+        }
       }
     }
+  return P;
 }
-}  // namespace
 
 PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleModel& vehicle,
                                          const TrimVariables& initial, const ResponseSettings& settings) {
@@ -497,7 +495,8 @@ PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleM
     check_tangent(out.tangent, it);
     out.lu.compute(out.tangent);
   }
-  project_harmonics(out);
+  out.max_harmonic = time.nodes() / 2;
+  out.harmonics = out.nodes * harmonic_projection(time, out.max_harmonic);
   return out;
 }
 

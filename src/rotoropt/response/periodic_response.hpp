@@ -108,6 +108,10 @@ struct PeriodicResponse {
   void harmonic_state_at(double psi, Eigen::VectorXd& p, Eigen::VectorXd& pd, Eigen::VectorXd& pdd) const;
 };
 
+// The L2 projection of nodal values onto [mean, cos1, sin1, ..., cosN, sinN]: harmonics = nodes × P,
+// P nodes × (1 + 2N) (exact Gauss quadrature of the piecewise polynomial times each harmonic).
+Eigen::MatrixXd harmonic_projection(const TimeMesh& time, int max_harmonic);
+
 // p, ṗ, p̈ at ψ of a harmonic content [mean, cos1, sin1, ...] (as PeriodicResponse::harmonics).
 void harmonic_state(const Eigen::MatrixXd& harmonics, double psi, Eigen::VectorXd& p, Eigen::VectorXd& pd,
                     Eigen::VectorXd& pdd);
@@ -127,6 +131,8 @@ struct CoupledSystem {
   Eigen::MatrixXd jacobian;
   Vector6 hub_mean;
   double beta1c = 0.0, beta1s = 0.0;
+  // ∂(trim equations)/∂(hub mean F, M in H, β1c, β1s): trim unknowns × 8 (for the sensitivity stage).
+  Eigen::MatrixXd trim_dy;
 };
 // `storage` (optional) is reused for the Jacobian when it has the right size: large fresh
 // allocations are expensive to touch (page faults), so the solver recycles one buffer.

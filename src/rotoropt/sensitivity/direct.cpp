@@ -1,13 +1,277 @@
 #include "rotoropt/sensitivity/direct.hpp"
 
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <optional>
 #include <stdexcept>
+
+#include "rotoropt/core/quadrature.hpp"
+#include "rotoropt/sensitivity/floquet_sensitivity.hpp"
+#include "rotoropt/sensitivity/functions.hpp"
+#include "rotoropt/sensitivity/residual_sensitivity.hpp"
+#include "rotoropt/sensitivity/structure_sensitivity.hpp"
 
 namespace rotoropt::sensitivity {
 
-// Placeholder while the direct method is written (issue 10); replaced in the next commits.
-Eigen::MatrixXd direct_gradient(const pipeline::Problem&, const pipeline::Analysis&, const std::vector<int>&,
-                                const std::vector<std::string>&, std::vector<std::pair<std::string, double>>&) {
-  throw std::logic_error("sensitivity: the direct method is not built yet");
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kDeg = 180.0 / kPi;
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Which blade control (θ0, θ1c, θ1s, λ, α_s) a trim unknown drives (−1: the lateral tilt drives none).
+int control_of(const std::string& unknown) {
+  static const std::map<std::string, int> m = {{"theta0", 0},     {"theta1c", 1},       {"theta1s", 2},
+                                               {"shaft_tilt", 4}, {"lateral_tilt", -1}, {"inflow_ratio", 3}};
+  return m.at(unknown);
+}
+
+// 6 × 6 rotation of rotating-frame root loads to the hub-fixed frame at ψ (Eq. 9, as to_hub_frame).
+Eigen::Matrix<double, 6, 6> hub_rotation(double psi) {
+  const double c = std::cos(psi), s = std::sin(psi);
+  Eigen::Matrix<double, 6, 6> T = Eigen::Matrix<double, 6, 6>::Zero();
+  for (int k : {0, 3}) {
+    T(k, k) = c, T(k, k + 1) = -s;
+    T(k + 1, k) = s, T(k + 1, k + 1) = c;
+    T(k + 2, k + 2) = 1.0;
+  }
+  return T;
+}
+
+// The response's derivative: modal nodes (modes × nodes per variable) and controls, with the trim
+// unknowns in radians.
+struct ResponseDerivative {
+  std::vector<Eigen::MatrixXd> dnodes;
+  Eigen::MatrixXd dcontrols;  // kControls × variables
+  Eigen::MatrixXd dtrim;      // trim unknowns × variables
+};
+
+// Eq. (8): K_t dz/dD = −∂R/∂D, with ∂R/∂D of the coupled residual (response_residual.hpp's weak form and
+// the trim equations) at the solution, by one back-substitution per variable with the kept factorization.
+ResponseDerivative response_derivative(const pipeline::Problem& problem, const pipeline::Analysis& a,
+                                       const BladeModelSensitivity& bs) {
+  const response::BladeModel& model = *a.blade;
+  const response::PeriodicResponse& r = *a.response;
+  const response::TimeMesh& time = r.time;
+  const int m = model.basis.modes, nn = time.nodes(), nx = m * nn;
+  const int nt = static_cast<int>(r.trim_unknowns.size());
+  const int nv = static_cast<int>(bs.variables.size());
+  if (r.lu.rows() != nx + nt)
+    throw std::invalid_argument("direct sensitivities: the analysis kept no tangent (Options::keep_tangent)");
+  const Eigen::Matrix<double, response::kControls, 1> ctl = r.trim.controls();
+  const Eigen::MatrixXd dtip = tip_w_sensitivity(bs);  // modes × variables
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nx + nt, nv);
+  Eigen::MatrixXd dy8 = Eigen::MatrixXd::Zero(8, nv);  // d(hub mean F, M; β1c, β1s)/dD at fixed z
+  const double span = time.span(), L = model.basis.blade_length;
+  const GaussRule& rule = gauss_legendre_01(time.gauss);
+  Eigen::VectorXd p(m), pd(m), pdd(m);
+  for (int j = 0; j < time.elements; ++j)
+    for (int g = 0; g < rule.xi.size(); ++g) {
+      const double tau = rule.xi[g], w = rule.weight[g] * span, psi = (j + tau) * span;
+      const response::LagrangeAt S = response::lagrange_at(time.order, tau);
+      p.setZero(), pd.setZero(), pdd.setZero();
+      for (int k = 0; k <= time.order; ++k) {
+        const auto X = r.nodes.col(time.node(j, k));
+        p += S.H[k] * X, pd += S.dH[k] / span * X, pdd += S.ddH[k] / (span * span) * X;
+      }
+      const ResidualSensitivity rs = residual_sensitivity(model, bs, p, pd, pdd, ctl, psi);
+      // Weak form rows: Σ w H_a (r − p̈); the −ṗ δṗ term does not depend on D.
+      for (int k = 0; k <= time.order; ++k) rhs.middleRows(m * time.node(j, k), m) += (w * S.H[k]) * rs.dr;
+      dy8.topRows(6) += (model.blades * w / (2.0 * kPi)) * hub_rotation(psi) * rs.droot;
+      const Eigen::RowVectorXd dtip_p = p.transpose() * dtip / L;
+      dy8.row(6) += (w / kPi * std::cos(psi)) * dtip_p;
+      dy8.row(7) += (w / kPi * std::sin(psi)) * dtip_p;
+    }
+  if (nt > 0) {
+    // ∂(trim equations)/∂(hub mean, flapping) at the solution (the equations hold D only through them).
+    Eigen::VectorXd z(nx + nt);
+    z.head(nx) = Eigen::Map<const Eigen::VectorXd>(r.nodes.data(), nx);
+    const response::TrimVariables t = r.trim;
+    const double* tv[6] = {&t.theta0, &t.theta1c, &t.theta1s, &t.alpha_s, &t.phi_s, &t.lambda};
+    static const char* names[6] = {"theta0",     "theta1c",      "theta1s",
+                                   "shaft_tilt", "lateral_tilt", "inflow_ratio"};
+    for (int k = 0; k < nt; ++k)
+      for (int i = 0; i < 6; ++i)
+        if (r.trim_unknowns[k] == names[i]) z[nx + k] = *tv[i];
+    const response::CoupledSystem sys =
+        response::coupled_system(model, *problem.vehicle, time, z, r.trim, false);
+    rhs.bottomRows(nt) = sys.trim_dy * dy8;
+  }
+  const Eigen::MatrixXd dz = -r.lu.solve(rhs);
+  ResponseDerivative out;
+  out.dnodes.reserve(nv);
+  for (int c = 0; c < nv; ++c)
+    out.dnodes.push_back(Eigen::Map<const Eigen::MatrixXd>(dz.col(c).data(), m, nn));
+  out.dtrim = dz.bottomRows(nt);
+  out.dcontrols = Eigen::MatrixXd::Zero(response::kControls, nv);
+  for (int k = 0; k < nt; ++k)
+    if (const int ci = control_of(r.trim_unknowns[k]); ci >= 0) out.dcontrols.row(ci) = out.dtrim.row(k);
+  return out;
+}
+
+// d(cos, sin of the N_b/rev hub loads)/dD by differentiating hub_loads' force summation (Eq. 9): the
+// same samples of the response's harmonic content, the root loads' exact Jacobians on the states and
+// controls, and their explicit design derivative.
+void hub_load_derivative(const response::BladeModel& model, const response::PeriodicResponse& r,
+                         const BladeModelSensitivity& bs, const std::vector<Eigen::MatrixXd>& dharmonics,
+                         const Eigen::MatrixXd& dcontrols, Eigen::MatrixXd& dcos, Eigen::MatrixXd& dsin) {
+  const int Nb = model.blades, m = model.basis.modes;
+  const int nv = static_cast<int>(bs.variables.size());
+  const Eigen::Matrix<double, response::kControls, 1> ctl = r.trim.controls();
+  dcos = Eigen::MatrixXd::Zero(6, nv);
+  dsin = Eigen::MatrixXd::Zero(6, nv);
+  const int n = 8 * std::max(r.max_harmonic, Nb + 1);  // as hubloads::hub_loads
+  Eigen::VectorXd p, pd, pdd, dp, dpd, dpdd;
+  Eigen::MatrixXd dP(m, nv), dPd(m, nv), dPdd(m, nv);
+  for (int k = 0; k < n; ++k) {
+    const double psi = 2 * kPi * k / n;
+    r.harmonic_state_at(psi, p, pd, pdd);
+    for (int c = 0; c < nv; ++c) {
+      response::harmonic_state(dharmonics[c], psi, dp, dpd, dpdd);
+      dP.col(c) = dp, dPd.col(c) = dpd, dPdd.col(c) = dpdd;
+    }
+    const response::BladeEvaluation ev = response::evaluate_blade(model, p, pd, pdd, ctl, psi, true);
+    const ResidualSensitivity rs = residual_sensitivity(model, bs, p, pd, pdd, ctl, psi);
+    const response::BladeJacobian& J = *ev.jac;
+    Eigen::MatrixXd droot = rs.droot;
+    droot.noalias() += J.root_p * dP;
+    droot.noalias() += J.root_v * dPd;
+    droot.noalias() += J.root_a * dPdd;
+    droot.noalias() += J.root_c * dcontrols;
+    const Eigen::MatrixXd dF = hub_rotation(psi) * droot;
+    dcos += (2.0 * Nb / n * std::cos(Nb * psi)) * dF;
+    dsin += (2.0 * Nb / n * std::sin(Nb * psi)) * dF;
+  }
+}
+
+}  // namespace
+
+Eigen::MatrixXd direct_gradient(const pipeline::Problem& problem, const pipeline::Analysis& a,
+                                const std::vector<int>& variables, const std::vector<std::string>& functions,
+                                std::vector<std::pair<std::string, double>>& timing_s) {
+  const int nv = static_cast<int>(variables.size()), nf = static_cast<int>(functions.size());
+  const bool need_stability = std::any_of(functions.begin(), functions.end(), is_stability_function);
+  if (!a.blade || !a.response || !a.hub)
+    throw std::invalid_argument("direct sensitivities: the analysis has no periodic response");
+  if (need_stability && !a.stability)
+    throw std::invalid_argument("direct sensitivities: a Floquet root is asked for, the analysis has none");
+  const input::CaseInput& c = problem.input;
+
+  // Structure stage (Eq. 7, mode shapes, Eq. 6/15, Eq. 20-21) and the blade model's derivative.
+  auto t0 = Clock::now();
+  std::optional<stability::PerturbationModel> pm;
+  // The perturbation model's basis: the response modes, then any stability mode not among them (as
+  // PerturbationModel builds it).
+  std::optional<response::BladeModel> pm_blade;
+  if (need_stability) {
+    pm.emplace(*a.blade, a.mesh, a.structure.modes, *a.response, c.analysis.stability_modes);
+    using structure::Motion;
+    std::vector<int> index = a.blade->basis.index;
+    for (int k : response::select_modes(a.structure.modes, c.analysis.stability_modes,
+                                        {Motion::lag, Motion::flap, Motion::torsion}))
+      if (std::find(index.begin(), index.end(), k) == index.end()) index.push_back(k);
+    pm_blade = *a.blade;
+    if (index != a.blade->basis.index)
+      pm_blade->basis = response::make_modal_basis(a.mesh, a.structure.modes, index);
+  }
+  const std::vector<int>& shape_modes = pm_blade ? pm_blade->basis.index : a.blade->basis.index;
+  const StructureSensitivity ss = structure_sensitivity(a.mesh, a.section_model, a.design, a.structure,
+                                                        problem.baseline_autorotation_inertia, shape_modes);
+  const BladeModelSensitivity bs =
+      blade_model_sensitivity(a.mesh, a.section_model, a.design, a.structure, ss, *a.blade, variables);
+  timing_s.emplace_back("sensitivity.structure", seconds_since(t0));
+
+  // Periodic response and trim (Eq. 8).
+  t0 = Clock::now();
+  const ResponseDerivative rd = response_derivative(problem, a, bs);
+  const response::PeriodicResponse& r = *a.response;
+  const Eigen::MatrixXd P = response::harmonic_projection(r.time, r.max_harmonic);
+  std::vector<Eigen::MatrixXd> dharmonics;
+  dharmonics.reserve(nv);
+  for (int k = 0; k < nv; ++k) dharmonics.push_back(rd.dnodes[k] * P);
+  timing_s.emplace_back("sensitivity.response", seconds_since(t0));
+
+  // Hub loads and objective (Eq. 9, Eq. 22).
+  t0 = Clock::now();
+  Eigen::MatrixXd dcos, dsin;
+  hub_load_derivative(*a.blade, r, bs, dharmonics, rd.dcontrols, dcos, dsin);
+  const hubloads::HubLoads& h = *a.hub;
+  Eigen::MatrixXd damp(6, nv);
+  for (int i = 0; i < 6; ++i) {
+    const double A = h.amplitude_Nb[i];
+    damp.row(i) = A > 0.0 ? Eigen::RowVectorXd((h.cos_Nb[i] * dcos.row(i) + h.sin_Nb[i] * dsin.row(i)) / A)
+                          : Eigen::RowVectorXd::Zero(nv);
+  }
+  const double Fn = h.amplitude_Nb.head(3).norm(), Mn = h.amplitude_Nb.tail(3).norm();
+  Eigen::RowVectorXd dJ = Eigen::RowVectorXd::Zero(nv);
+  if (Fn > 0.0) dJ += h.amplitude_Nb.head(3).transpose() * damp.topRows(3) / Fn;
+  if (Mn > 0.0) dJ += h.amplitude_Nb.tail(3).transpose() * damp.bottomRows(3) / Mn;
+  timing_s.emplace_back("sensitivity.hub_loads", seconds_since(t0));
+
+  // Floquet roots (Eq. 10-12).
+  std::vector<RootSensitivity> roots;
+  if (need_stability) {
+    t0 = Clock::now();
+    const BladeModelSensitivity bs_pm =
+        blade_model_sensitivity(a.mesh, a.section_model, a.design, a.structure, ss, *pm_blade, variables);
+    std::vector<BaseStateDerivative> dbase(nv);
+    for (int k = 0; k < nv; ++k) {
+      dbase[k].dharmonics = dharmonics[k];
+      dbase[k].dcontrols = rd.dcontrols.col(k);
+    }
+    roots = floquet_root_sensitivity(*pm, *a.stability, bs_pm, dbase);
+    timing_s.emplace_back("sensitivity.stability", seconds_since(t0));
+  }
+
+  // Assemble the rows.
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(nf, nv);
+  static const std::vector<std::string> loads = {"Fx4", "Fy4", "Fz4", "Mx4", "My4", "Mz4"};
+  for (int f = 0; f < nf; ++f) {
+    const std::string& name = functions[f];
+    if (name == "objective") {
+      out.row(f) = dJ;
+      continue;
+    }
+    if (const auto it = std::find(loads.begin(), loads.end(), name); it != loads.end()) {
+      out.row(f) = damp.row(it - loads.begin());
+      continue;
+    }
+    if (name == "autorotation") {
+      for (int k = 0; k < nv; ++k) out(f, k) = ss.dautorotation_ratio[variables[k]];
+      continue;
+    }
+    if (name == "theta0" || name == "theta1c" || name == "theta1s" || name == "shaft_tilt") {
+      const auto it = std::find(r.trim_unknowns.begin(), r.trim_unknowns.end(), name);
+      if (it != r.trim_unknowns.end()) out.row(f) = kDeg * rd.dtrim.row(it - r.trim_unknowns.begin());
+      continue;  // a trim input held fixed (wind-tunnel shaft tilt) does not move
+    }
+    bool found = false;
+    if (name.rfind("omega_stab_", 0) == 0 || name.rfind("alpha_", 0) == 0) {
+      const bool real = name.rfind("alpha_", 0) == 0;
+      const std::string label = name.substr(real ? 6 : 11);
+      for (const auto& rt : roots)
+        if (rt.label == label) out.row(f) = real ? rt.dreal : rt.dimag, found = true;
+    } else if (name.rfind("omega_", 0) == 0) {
+      const std::string label = name.substr(6);
+      const auto& labels = a.blade->basis.labels;
+      if (const auto it = std::find(labels.begin(), labels.end(), label); it != labels.end()) {
+        const int mode = a.blade->basis.index[it - labels.begin()];
+        for (int k = 0; k < nv; ++k) out(f, k) = ss.dfrequency(mode, variables[k]);
+        found = true;
+      }
+    }
+    if (!found) throw std::invalid_argument(fmt::format("direct sensitivities: unknown function '{}'", name));
+  }
+  return out;
 }
 
 }  // namespace rotoropt::sensitivity

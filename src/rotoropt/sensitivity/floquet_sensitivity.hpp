@@ -23,7 +23,8 @@ namespace rotoropt::sensitivity {
 // The change of the perturbation equations' base state along one design variable.
 struct BaseStateDerivative {
   Eigen::MatrixXd dharmonics;  // response modes × harmonic columns, as PeriodicResponse::harmonics
-  Eigen::Matrix<double, response::kControls, 1> dcontrols = Eigen::Matrix<double, response::kControls, 1>::Zero();
+  Eigen::Matrix<double, response::kControls, 1> dcontrols =
+      Eigen::Matrix<double, response::kControls, 1>::Zero();
 };
 
 struct RootSensitivity {

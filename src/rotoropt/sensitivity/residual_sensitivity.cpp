@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <optional>
@@ -65,7 +66,14 @@ BladeModelSensitivity blade_model_sensitivity(const structure::BladeMesh& mesh,
                                               const response::BladeModel& model, std::vector<int> variables) {
   check_design_size(sections, design);
   const int nd = static_cast<int>(design.size());
-  if (ss.shape_modes != model.basis.index || static_cast<int>(ss.dshapes.size()) != nd)
+  // The basis modes' columns among the structure sensitivities' shape modes.
+  std::vector<int> column;
+  for (int k : model.basis.index) {
+    const auto it = std::find(ss.shape_modes.begin(), ss.shape_modes.end(), k);
+    if (it == ss.shape_modes.end()) break;
+    column.push_back(static_cast<int>(it - ss.shape_modes.begin()));
+  }
+  if (column.size() != model.basis.index.size() || static_cast<int>(ss.dshapes.size()) != nd)
     throw std::invalid_argument(
         "residual sensitivity: the structure sensitivities must give the basis mode shapes for every "
         "variable");
@@ -101,7 +109,9 @@ BladeModelSensitivity blade_model_sensitivity(const structure::BladeMesh& mesh,
     // The basis moves with the mode shapes (exact modal expansion) and the frequencies (Eq. 7).
     Eigen::VectorXd domega(model.basis.modes);
     for (int c = 0; c < model.basis.modes; ++c) domega[c] = ss.dfrequency(model.basis.index[c], j);
-    s.basis.push_back(response::modal_basis_derivative(mesh, phi, ss.dshapes[j], domega, gp));
+    Eigen::MatrixXd dphi(phi.rows(), model.basis.modes);
+    for (int c = 0; c < model.basis.modes; ++c) dphi.col(c) = ss.dshapes[j].col(column[c]);
+    s.basis.push_back(response::modal_basis_derivative(mesh, phi, dphi, domega, gp));
   }
   return s;
 }

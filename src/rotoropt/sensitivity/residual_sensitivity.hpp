@@ -42,7 +42,7 @@ BladeModelSensitivity blade_model_sensitivity(const structure::BladeMesh& mesh,
                                               const response::BladeModel& model,
                                               std::vector<int> variables = {});
 // The same with the structure-stage sensitivities already computed for all variables of D; their
-// shape_modes must be the basis modes (model.basis.index).
+// shape_modes must include the basis modes (model.basis.index), in any order.
 BladeModelSensitivity blade_model_sensitivity(const structure::BladeMesh& mesh,
                                               const section::SectionModel& sections,
                                               const Eigen::VectorXd& design,

@@ -1,0 +1,233 @@
+// The direct analytical sensitivities (docs/sensitivity.md) against fourth-order central differences of
+// the whole analysis, computed here with the function values read independently of the library's
+// function table. Done-when of issue 10: every gradient entry within 1e-5 × that function's largest entry.
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "rotoropt/input/case_input.hpp"
+#include "rotoropt/pipeline/analysis.hpp"
+#include "rotoropt/section/design.hpp"
+#include "rotoropt/section/design_space.hpp"
+#include "rotoropt/sensitivity/direct.hpp"
+#include "test_support.hpp"
+
+using namespace rotoropt;
+
+namespace {
+
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+// The functions, read straight from the analysis (not through sensitivity::function_values).
+std::vector<double> read_functions(const pipeline::Analysis& a, const std::vector<std::string>& names) {
+  std::vector<double> out;
+  static const std::vector<std::string> loads = {"Fx4", "Fy4", "Fz4", "Mx4", "My4", "Mz4"};
+  for (const auto& n : names) {
+    double v = std::nan("");
+    if (n == "objective") v = a.hub->objective;
+    for (int i = 0; i < 6; ++i)
+      if (n == loads[i]) v = a.hub->amplitude_Nb[i];
+    if (n == "theta0") v = kDeg * a.response->trim.theta0;
+    if (n == "theta1c") v = kDeg * a.response->trim.theta1c;
+    if (n == "theta1s") v = kDeg * a.response->trim.theta1s;
+    if (n == "shaft_tilt") v = kDeg * a.response->trim.alpha_s;
+    if (n == "autorotation") v = a.autorotation_ratio;
+    for (int k = 0; k < a.blade->basis.modes; ++k)
+      if (n == "omega_" + a.blade->basis.labels[k]) v = a.blade->basis.omega[k];
+    if (a.stability)
+      for (const auto& r : a.stability->roots) {
+        if (n == "alpha_" + r.label) v = r.real;
+        if (n == "omega_stab_" + r.label) v = r.imag;
+      }
+    out.push_back(v);
+  }
+  return out;
+}
+
+struct Check {
+  std::string worst_function, worst_variable;
+  double worst = 0.0;  // |direct − fd| / max_j |fd_j|
+  std::string table;   // per function: worst error, variable, largest entry
+};
+
+// Direct gradient against a 4th-order central difference of the whole analysis for the given free
+// variables (all of the design space if empty). Tight Newton tolerance so that the differences carry
+// the discretization's function, not the iteration's error.
+Check check_direct(input::CaseInput c, const Eigen::VectorXd& D, const std::vector<std::string>& functions,
+                   const std::vector<int>& which, bool stability) {
+  c.analysis.tolerance = 1e-12;
+  c.analysis.max_iterations = 80;
+  const pipeline::Problem problem = pipeline::make_problem(c);
+  const section::DesignSpace space(c, problem.section_model);
+  pipeline::Options opt;
+  opt.stability = stability;
+  const pipeline::Analysis base = pipeline::run(problem, D, opt);
+  std::vector<int> vars;  // indices into the free variables
+  if (which.empty())
+    for (int i = 0; i < space.size(); ++i) vars.push_back(i);
+  else
+    vars = which;
+  std::vector<int> full;
+  for (int i : vars) full.push_back(space.variables()[i].index);
+  std::vector<std::pair<std::string, double>> timing;
+  const Eigen::MatrixXd g = sensitivity::direct_gradient(problem, base, full, functions, timing);
+  const int nf = static_cast<int>(functions.size()), nv = static_cast<int>(vars.size());
+  Eigen::MatrixXd fd(nf, nv);
+  pipeline::Options popt = opt;
+  popt.keep_tangent = false;
+  const pipeline::WarmStart warm = pipeline::warm_start(base);
+  // Steps: 1e-4 of the variable's range for the response and stability functions (their truncation
+  // error at 1e-3 reaches 8e-5 on the stiffness scales, 1e-5 at 3e-4); 2e-3 for the structure-only functions
+  // (the frequencies carry the dense eigen-solver's absolute error, about ε λ_max ≈ 2e-9 in ω², which a
+  // smaller step would amplify past 1e-5).
+  pipeline::Options sopt;
+  sopt.response = false;
+  for (int k = 0; k < nv; ++k) {
+    const auto& v = space.variables()[vars[k]];
+    const double range = v.upper - v.lower;
+    auto difference = [&](double h, const pipeline::Options& o, const pipeline::WarmStart* w) {
+      std::vector<double> f[4];
+      const double steps[4] = {2 * h, h, -h, -2 * h};
+      for (int s = 0; s < 4; ++s) {
+        Eigen::VectorXd Dp = D;
+        Dp[v.index] += steps[s];
+        const pipeline::Analysis a = pipeline::run(problem, Dp, o, w);
+        f[s] = o.response ? read_functions(a, functions) : std::vector<double>{};
+        if (!o.response)
+          for (const auto& n : functions) {
+            double val = std::nan("");
+            if (n == "autorotation") val = a.autorotation_ratio;
+            for (int i = 0; i < base.blade->basis.modes; ++i)
+              if (n == "omega_" + base.blade->basis.labels[i])
+                val = std::sqrt(a.structure.modes.omega2[base.blade->basis.index[i]]);
+            f[s].push_back(val);
+          }
+      }
+      Eigen::VectorXd d(nf);
+      for (int i = 0; i < nf; ++i) d[i] = (-f[0][i] + 8 * f[1][i] - 8 * f[2][i] + f[3][i]) / (12 * h);
+      return d;
+    };
+    const Eigen::VectorXd fine = difference(1e-4 * range, popt, &warm);
+    const Eigen::VectorXd coarse = difference(2e-3 * range, sopt, nullptr);
+    for (int i = 0; i < nf; ++i) fd(i, k) = std::isfinite(coarse[i]) ? coarse[i] : fine[i];
+  }
+  Check out;
+  for (int i = 0; i < nf; ++i) {
+    const double ref = fd.row(i).cwiseAbs().maxCoeff();
+    double fw = 0.0;
+    int fk = 0;
+    for (int k = 0; k < nv; ++k)
+      if (std::abs(g(i, k) - fd(i, k)) > fw) fw = std::abs(g(i, k) - fd(i, k)), fk = k;
+    out.table += functions[i] + ": " + std::to_string(fw / std::max(ref, 1e-300)) + " at " +
+                 space.variables()[vars[fk]].name + " (direct " + std::to_string(g(i, fk)) + ", fd " +
+                 std::to_string(fd(i, fk)) + ", largest " + std::to_string(ref) + ")\n";
+    for (int k = 0; k < nv; ++k) {
+      const double e = std::abs(g(i, k) - fd(i, k)) / std::max(ref, 1e-300);
+      EXPECT_TRUE(std::isfinite(g(i, k))) << functions[i];
+      if (e > out.worst)
+        out.worst = e, out.worst_function = functions[i],
+        out.worst_variable = space.variables()[vars[k]].name;
+    }
+  }
+  return out;
+}
+
+const std::vector<std::string> kResponseFunctions = {
+    "objective", "Fx4",     "Fy4",        "Fz4",          "Mx4",      "My4",      "Mz4",     "theta0",
+    "theta1c",   "theta1s", "shaft_tilt", "autorotation", "omega_1L", "omega_1F", "omega_1T"};
+
+// A seeded random interior design: each free variable uniform in the middle 60 % of its bounds.
+Eigen::VectorXd random_interior(const input::CaseInput& c, unsigned seed) {
+  const pipeline::Problem problem = pipeline::make_problem(c);
+  const section::DesignSpace space(c, problem.section_model);
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> u(0.2, 0.8);
+  Eigen::VectorXd x = space.x0();
+  for (int i = 0; i < space.size(); ++i) {
+    const auto& v = space.variables()[i];
+    x[i] = v.lower + u(gen) * (v.upper - v.lower);
+  }
+  return space.full_design(x);
+}
+
+input::CaseInput read(const std::string& rel) {
+  return input::read_case(test::source_path(rel));
+}
+
+}  // namespace
+
+TEST(DirectSensitivity, GenericResponseFunctionsAtTheInitialDesign) {
+  const input::CaseInput c = read("cases/generic.toml");
+  const Check r = check_direct(c, section::initial_design(c), kResponseFunctions, {}, false);
+  std::printf("worst relative error %.2e (%s / %s)\n", r.worst, r.worst_function.c_str(),
+              r.worst_variable.c_str());
+  EXPECT_LT(r.worst, 1e-5) << r.worst_function << " / " << r.worst_variable << "\n" << r.table;
+}
+
+TEST(DirectSensitivity, BoxBeamResponseFunctionsAtTheInitialDesign) {
+  const input::CaseInput c = read("cases/boxbeam.toml");
+  const Check r = check_direct(c, section::initial_design(c), kResponseFunctions, {}, false);
+  std::printf("worst relative error %.2e (%s / %s)\n", r.worst, r.worst_function.c_str(),
+              r.worst_variable.c_str());
+  EXPECT_LT(r.worst, 1e-5) << r.worst_function << " / " << r.worst_variable << "\n" << r.table;
+}
+
+TEST(DirectSensitivity, GenericResponseFunctionsAtARandomInteriorDesign) {
+  const input::CaseInput c = read("cases/generic.toml");
+  const Check r = check_direct(c, random_interior(c, 7), kResponseFunctions, {}, false);
+  std::printf("worst relative error %.2e (%s / %s)\n", r.worst, r.worst_function.c_str(),
+              r.worst_variable.c_str());
+  EXPECT_LT(r.worst, 1e-5) << r.worst_function << " / " << r.worst_variable << "\n" << r.table;
+}
+
+TEST(DirectSensitivity, BoxBeamResponseFunctionsAtARandomInteriorDesign) {
+  const input::CaseInput c = read("cases/boxbeam.toml");
+  const Check r = check_direct(c, random_interior(c, 11), kResponseFunctions, {}, false);
+  std::printf("worst relative error %.2e (%s / %s)\n", r.worst, r.worst_function.c_str(),
+              r.worst_variable.c_str());
+  EXPECT_LT(r.worst, 1e-5) << r.worst_function << " / " << r.worst_variable << "\n" << r.table;
+}
+
+// An articulated root with flap and lag springs and a lag damper, hub offset, precone, linear pretwist,
+// c.g. and tension-axis offsets, modal damping, Drees inflow and a wind-tunnel trim: the terms that the
+// shipped cases leave at zero, on 8 variables spread over the kinds and elements.
+input::CaseInput articulated_case() {
+  auto c = read("cases/generic.toml");
+  c.rotor.root = input::RootType::articulated;
+  c.rotor.hub_offset = 0.05;
+  c.rotor.flap_spring = 0.05;
+  c.rotor.lag_spring = 0.08;
+  c.rotor.lag_damper = 0.02;
+  c.rotor.precone_deg = 2.5;
+  auto& pr = c.blade.properties;
+  pr.station = {0.0, 1.0};
+  pr.twist_deg.values = {0.0, -8.0};
+  pr.eg.values = {0.002};
+  pr.eA.values = {0.001};
+  c.analysis.structural_damping = 0.02;
+  c.analysis.modes = 8;
+  c.aero->inflow = input::InflowModel::drees;
+  c.trim->type = input::TrimType::wind_tunnel;
+  c.trim->CT_over_sigma = 0.07;
+  c.trim->shaft_tilt_deg = -3.0;
+  return c;
+}
+// Free-variable indices (all six per element free: 6 e + which).
+const std::vector<int> kEightVariables = {0, 7, 14, 21, 28, 11, 24, 29};
+
+TEST(DirectSensitivity, ArticulatedPreconedTwistedDreesWindTunnelCase) {
+  const input::CaseInput c = articulated_case();
+  const std::vector<std::string> f = {"objective", "Fx4",      "Fz4",     "Mx4",     "My4",
+                                      "Mz4",       "theta0",   "theta1c", "theta1s", "autorotation",
+                                      "omega_1L",  "omega_1F", "omega_1T"};
+  const Check r = check_direct(c, section::initial_design(c), f, kEightVariables, false);
+  std::printf("worst relative error %.2e (%s / %s)\n", r.worst, r.worst_function.c_str(),
+              r.worst_variable.c_str());
+  EXPECT_LT(r.worst, 1e-5) << r.worst_function << " / " << r.worst_variable << "\n" << r.table;
+}
