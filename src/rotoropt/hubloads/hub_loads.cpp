@@ -12,6 +12,10 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 }
 
+int hub_load_samples(int max_harmonic, int blades) {
+  return 3 * max_harmonic + blades + 1;
+}
+
 HubLoads hub_loads(const response::BladeModel& model, const response::PeriodicResponse& r) {
   const int Nb = model.blades;
   const Eigen::Matrix<double, response::kControls, 1> ctl = r.trim.controls();
@@ -20,7 +24,7 @@ HubLoads hub_loads(const response::BladeModel& model, const response::PeriodicRe
   // harmonics come from the response's harmonic content, sampled uniformly (not exact either: the
   // loads are nonlinear in the state, so their content extends past the sampling's Nyquist limit).
   h.mean = r.hub_mean;
-  const int n = 8 * std::max(r.max_harmonic, Nb + 1);
+  const int n = hub_load_samples(r.max_harmonic, Nb);
   Eigen::VectorXd p, pd, pdd;
   for (int k = 0; k < n; ++k) {
     const double psi = 2 * kPi * k / n;

@@ -27,6 +27,11 @@ struct HubLoads {
   double objective = 0.0;                  // Eq. (22): |F^4P| + |M^4P|
 };
 
+// Samples of the N_b/rev harmonics: 3 N + N_b + 1 for harmonic content up to N/rev, so that the
+// root loads' products of up to three harmonics (content to 3N/rev) do not alias onto N_b/rev. Against
+// 240 samples the 4/rev amplitudes of both blades agree to 1e-13 (docs/model.md, "Hub loads").
+int hub_load_samples(int max_harmonic, int blades);
+
 // Mean: the trim's Gauss-point sum (PeriodicResponse::hub_mean); N_b/rev harmonics: the root loads
 // of the response's projected harmonic content, sampled uniformly.
 HubLoads hub_loads(const response::BladeModel& model, const response::PeriodicResponse& r);

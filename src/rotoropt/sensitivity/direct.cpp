@@ -129,7 +129,7 @@ void hub_load_derivative(const response::BladeModel& model, const response::Peri
   const Eigen::Matrix<double, response::kControls, 1> ctl = r.trim.controls();
   dcos = Eigen::MatrixXd::Zero(6, nv);
   dsin = Eigen::MatrixXd::Zero(6, nv);
-  const int n = 8 * std::max(r.max_harmonic, Nb + 1);  // as hubloads::hub_loads
+  const int n = hubloads::hub_load_samples(r.max_harmonic, Nb);  // as hubloads::hub_loads
   Eigen::VectorXd p, pd, pdd, dp, dpd, dpdd;
   Eigen::MatrixXd dP(m, nv), dPd(m, nv), dPdd(m, nv);
   for (int k = 0; k < n; ++k) {

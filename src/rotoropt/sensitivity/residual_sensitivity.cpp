@@ -113,6 +113,15 @@ BladeModelSensitivity blade_model_sensitivity(const structure::BladeMesh& mesh,
     for (int c = 0; c < model.basis.modes; ++c) dphi.col(c) = ss.dshapes[j].col(column[c]);
     s.basis.push_back(response::modal_basis_derivative(mesh, phi, dphi, domega, gp));
   }
+  const int m = model.basis.modes, nv = static_cast<int>(variables.size());
+  const std::size_t points = model.basis.points.size();
+  s.dB_all.assign(points, Eigen::MatrixXd(kSlots, m * nv));
+  s.dG_all.assign(points, Eigen::MatrixXd(m, m * nv));
+  for (std::size_t q = 0; q < points; ++q)
+    for (int c = 0; c < nv; ++c) {
+      s.dB_all[q].middleCols(m * c, m) = s.basis[c].dB[q];
+      s.dG_all[q].middleCols(m * c, m) = s.basis[c].dG[q];
+    }
   return s;
 }
 
@@ -137,8 +146,19 @@ ResidualSensitivity residual_sensitivity(const response::BladeModel& model, cons
                                      JetT(controls[3]), JetT(controls[4])};
   Eigen::Matrix<double, kIn, Eigen::Dynamic> Din(kIn, nv);
   Eigen::Matrix<double, kOut, Eigen::Dynamic> Dout(kOut, nv);
-  Eigen::MatrixXd extra(m, nv);
-  Eigen::VectorXd Gp(m), Gpd(m), Gpdd(m), dGp(m), dGpd(m);
+  Eigen::MatrixXd extra(m, nv), ds, dsd, dsdd, dGp_all, dGpd_all;
+  Eigen::RowVectorXd gB(m * nv);
+  Eigen::VectorXd Gp(m), Gpd(m), Gpdd(m);
+  // Section changes by element (zero for the variables of other elements), and the tension change
+  // at the points of each element that comes from the mass of elements outboard of it (Eq. for T(x)).
+  std::vector<Eigen::MatrixXd> dsec_of_element(ne, Eigen::MatrixXd::Zero(kSec, nv));
+  Eigen::MatrixXd dtension = Eigen::MatrixXd::Zero(ne, nv);  // outboard part; the own element's is per point
+  for (int c = 0; c < nv; ++c) {
+    const int e = s.element[c];
+    for (int i = 0; i < kSec; ++i) dsec_of_element[e](i, c) = s.dsection[c][i];
+    for (int k = 0; k < e; ++k)
+      dtension(k, c) = s.dsection[c].mass * tension_per_mass(model.rotor, xe[e], xe[e + 1]);
+  }
   for (std::size_t q = 0; q < b.points.size(); ++q) {
     const response::SectionPoint& pt = b.points[q];
     const int pe = pt.element;
@@ -172,29 +192,36 @@ ResidualSensitivity residual_sensitivity(const response::BladeModel& model, cons
     const double Nx = o.axial_load.a;
     Jl.row(kSlots) = o.axial_load.v.transpose();
     for (int k = 0; k < 6; ++k) Jl.row(kSlots + 1 + k) = o.root[k].v.transpose();
-    // Per variable, the change of the local inputs: s = B p → dB p, u_f = −½ pᵀGp → −½ pᵀdG p, ...
-    for (int c = 0; c < nv; ++c) {
-      const auto& dB = s.basis[c].dB[q];
-      const auto& dG = s.basis[c].dG[q];
-      const Eigen::Matrix<double, kSlots, 1> ds = dB * p, dsd = dB * pd, dsdd = dB * pdd;
-      dGp.noalias() = dG * p;
-      dGpd.noalias() = dG * pd;
-      auto col = Din.col(c);
-      col.head(kSlots) = ds;
-      for (int k = 0; k < 6; ++k)
-        col[kSlots + k] = dsd[kRateSlot[k]], col[kSlots + 6 + k] = dsdd[kRateSlot[k]];
-      col[22] = -0.5 * p.dot(dGp);
-      col[23] = -p.dot(dGpd);
-      col[24] = -(pd.dot(dGpd) + pdd.dot(dGp));
-      const int e = s.element[c];
-      for (int i = 0; i < kSec; ++i) col[kLocal + i] = e == pe ? s.dsection[c][i] : 0.0;
-      const double dm = s.dsection[c].mass;
-      col[kTension] = e == pe  ? dm * tension_per_mass(model.rotor, pt.x, xe[pe + 1])
-                      : e > pe ? dm * tension_per_mass(model.rotor, xe[e], xe[e + 1])
-                               : 0.0;
-      extra.col(c).noalias() = dB.transpose() * g;
-      extra.col(c) += Nx * dGp;
+    // Per variable, the change of the local inputs: s = B p → dB p, u_f = −½ pᵀGp → −½ pᵀdG p, ...,
+    // for all variables at once: dB_j p = Σ_k p_k (column k of dB_j), from the side-by-side blocks.
+    const Eigen::Map<const Eigen::MatrixXd> XB(s.dB_all[q].data(), kSlots * m, nv);
+    const Eigen::Map<const Eigen::MatrixXd> XG(s.dG_all[q].data(), m * m, nv);
+    ds.setZero(kSlots, nv), dsd.setZero(kSlots, nv), dsdd.setZero(kSlots, nv);
+    dGp_all.setZero(m, nv), dGpd_all.setZero(m, nv);
+    for (int k = 0; k < m; ++k) {
+      const auto blk = XB.middleRows(kSlots * k, kSlots);
+      ds.noalias() += p[k] * blk;
+      dsd.noalias() += pd[k] * blk;
+      dsdd.noalias() += pdd[k] * blk;
+      const auto gblk = XG.middleRows(m * k, m);
+      dGp_all.noalias() += p[k] * gblk;
+      dGpd_all.noalias() += pd[k] * gblk;
     }
+    Din.topRows(kSlots) = ds;
+    for (int k = 0; k < 6; ++k)
+      Din.row(kSlots + k) = dsd.row(kRateSlot[k]), Din.row(kSlots + 6 + k) = dsdd.row(kRateSlot[k]);
+    Din.row(22).noalias() = -0.5 * p.transpose() * dGp_all;
+    Din.row(23).noalias() = -p.transpose() * dGpd_all;
+    Din.row(24).noalias() = -(pd.transpose() * dGpd_all + pdd.transpose() * dGp_all);
+    Din.middleRows(kLocal, kSec) = dsec_of_element[pe];
+    Din.row(kTension) = dtension.row(pe);
+    for (int c = 0; c < nv; ++c)
+      if (s.element[c] == pe)
+        Din(kTension, c) = s.dsection[c].mass * tension_per_mass(model.rotor, pt.x, xe[pe + 1]);
+    // dBᵀ g for every variable: gᵀ [dB_1 | …] read as modes × variables.
+    gB.noalias() = g.transpose() * s.dB_all[q];
+    extra = Eigen::Map<const Eigen::MatrixXd>(gB.data(), m, nv);
+    extra.noalias() += Nx * dGp_all;
     Dout.noalias() = Jl * Din;
     const double w = pt.weight;
     // dr += w [dBᵀ g + dG p N_x + Bᵀ dg + G p dN_x] (separate products: no temporaries).

@@ -30,6 +30,9 @@ struct BladeModelSensitivity {
   std::vector<int> element;                                  // element of each variable
   std::vector<section::SectionProperties<double>> dsection;  // ∂(sections[element])/∂D_j
   std::vector<response::ModalBasisDerivative> basis;         // ∂(basis)/∂D_j
+  // The same basis derivatives side by side per spanwise point, for batched products:
+  // [dB_1 | … | dB_nv] (slots × modes·nv) and [dG_1 | … | dG_nv] (modes × modes·nv).
+  std::vector<Eigen::MatrixXd> dB_all, dG_all;
 };
 
 // `structure` is the analysis of `design`, `model` the blade model built from it (make_blade_model).
