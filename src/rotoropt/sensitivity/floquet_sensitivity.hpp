@@ -23,7 +23,8 @@ namespace rotoropt::sensitivity {
 // The change of the perturbation equations' base state along one design variable.
 struct BaseStateDerivative {
   Eigen::MatrixXd dharmonics;  // response modes × harmonic columns, as PeriodicResponse::harmonics
-  Eigen::Matrix<double, response::kControls, 1> dcontrols = Eigen::Matrix<double, response::kControls, 1>::Zero();
+  Eigen::Matrix<double, response::kControls, 1> dcontrols =
+      Eigen::Matrix<double, response::kControls, 1>::Zero();
 };
 
 struct RootSensitivity {
@@ -31,6 +32,17 @@ struct RootSensitivity {
   Eigen::RowVectorXd dreal;  // dα/dD_j, per rev
   Eigen::RowVectorXd dimag;  // dω/dD_j, per rev
 };
+
+// M, C, K of the stability-mode blocks at ψ (as PerturbationModel::at) and, per variable of `s`,
+// their directional derivatives dM, dC, dK along the design variable and its base-state change.
+struct PerturbationMatricesSensitivity {
+  stability::PerturbationMatrices value;
+  std::vector<stability::PerturbationMatrices> d;
+};
+// An empty dharmonics means no change of the harmonic content. std::invalid_argument on mismatched sizes.
+PerturbationMatricesSensitivity perturbation_matrices_sensitivity(
+    const stability::PerturbationModel& pm, const BladeModelSensitivity& s,
+    const std::vector<BaseStateDerivative>& dbase, double psi);
 
 // One entry per root of `floquet` (same order), columns per variable of `s`. `s` must be the
 // blade-model sensitivity of pm.model() (its basis: response modes then extra stability modes) for the

@@ -68,6 +68,12 @@ class PerturbationModel {
   const std::vector<std::string>& labels() const { return labels_; }
   const Eigen::VectorXd& omega() const { return omega_; }
   int size() const { return static_cast<int>(labels_.size()); }
+  // What the sensitivity stage needs of the base state and the basis (floquet_sensitivity.hpp).
+  const response::BladeModel& model() const { return model_; }
+  const Eigen::MatrixXd& harmonics() const { return harmonics_; }
+  const Eigen::Matrix<double, response::kControls, 1>& controls() const { return controls_; }
+  const std::vector<int>& rows() const { return rows_; }
+  int response_modes() const { return response_modes_; }
 
  private:
   response::BladeModel model_;  // basis: response modes, then any extra stability modes

@@ -1,0 +1,124 @@
+// Forward dual number over a scalar T (double or Jet<N>): a value and one directional derivative.
+// Dual<Jet<N>> gives, in one pass, a Jet's local Jacobian and its derivative along a direction, the
+// second derivatives the design sensitivity of the stability tangent needs (Eq. 10-12,
+// floquet_sensitivity.hpp). Comparisons act on the value, as for Jet.
+#pragma once
+
+#include <cmath>
+#include <type_traits>
+
+#include "rotoropt/core/jet.hpp"
+
+namespace rotoropt {
+
+template <class T>
+struct Dual {
+  T a{};  // value
+  T d{};  // directional derivative
+
+  Dual() = default;
+  Dual(double value) : a(value), d(0.0) {}  // NOLINT: implicit from double, like a constant
+  Dual(const T& value)                      // NOLINT: implicit from T (Jet)
+      requires(!std::is_same_v<T, double>)
+      : a(value), d(0.0) {}
+  Dual(const T& value, const T& derivative) : a(value), d(derivative) {}
+
+  Dual& operator+=(const Dual& o) {
+    a += o.a;
+    d += o.d;
+    return *this;
+  }
+  Dual& operator-=(const Dual& o) {
+    a -= o.a;
+    d -= o.d;
+    return *this;
+  }
+  Dual& operator*=(const Dual& o) { return *this = *this * o; }
+  Dual& operator/=(const Dual& o) { return *this = *this / o; }
+  Dual operator-() const { return Dual(-a, -d); }
+  Dual operator+() const { return *this; }
+
+  friend Dual operator+(const Dual& x, const Dual& y) { return Dual(x.a + y.a, x.d + y.d); }
+  friend Dual operator-(const Dual& x, const Dual& y) { return Dual(x.a - y.a, x.d - y.d); }
+  friend Dual operator*(const Dual& x, const Dual& y) { return Dual(x.a * y.a, x.d * y.a + x.a * y.d); }
+  friend Dual operator/(const Dual& x, const Dual& y) {
+    const T q = x.a / y.a;
+    return Dual(q, (x.d - q * y.d) / y.a);
+  }
+  friend Dual operator+(const Dual& x, double s) { return Dual(x.a + s, x.d); }
+  friend Dual operator+(double s, const Dual& x) { return Dual(x.a + s, x.d); }
+  friend Dual operator-(const Dual& x, double s) { return Dual(x.a - s, x.d); }
+  friend Dual operator-(double s, const Dual& x) { return Dual(s - x.a, -x.d); }
+  friend Dual operator*(const Dual& x, double s) { return Dual(x.a * s, x.d * s); }
+  friend Dual operator*(double s, const Dual& x) { return Dual(x.a * s, x.d * s); }
+  friend Dual operator/(const Dual& x, double s) { return Dual(x.a / s, x.d / s); }
+  friend Dual operator/(double s, const Dual& x) {
+    const T q = s / x.a;
+    return Dual(q, -(q / x.a) * x.d);
+  }
+
+  friend bool operator<(const Dual& x, const Dual& y) { return value_of(x.a) < value_of(y.a); }
+  friend bool operator>(const Dual& x, const Dual& y) { return value_of(x.a) > value_of(y.a); }
+  friend bool operator<=(const Dual& x, const Dual& y) { return value_of(x.a) <= value_of(y.a); }
+  friend bool operator>=(const Dual& x, const Dual& y) { return value_of(x.a) >= value_of(y.a); }
+  friend bool operator==(const Dual& x, const Dual& y) { return value_of(x.a) == value_of(y.a); }
+  friend bool operator!=(const Dual& x, const Dual& y) { return value_of(x.a) != value_of(y.a); }
+};
+
+template <class T>
+double value_of(const Dual<T>& x) {
+  return value_of(x.a);
+}
+
+template <class T>
+Dual<T> sin(const Dual<T>& x) {
+  using std::cos;
+  using std::sin;
+  return Dual<T>(sin(x.a), cos(x.a) * x.d);
+}
+template <class T>
+Dual<T> cos(const Dual<T>& x) {
+  using std::cos;
+  using std::sin;
+  return Dual<T>(cos(x.a), -(sin(x.a) * x.d));
+}
+template <class T>
+Dual<T> tan(const Dual<T>& x) {
+  using std::tan;
+  const T t = tan(x.a);
+  return Dual<T>(t, (1.0 + t * t) * x.d);
+}
+template <class T>
+Dual<T> exp(const Dual<T>& x) {
+  using std::exp;
+  const T e = exp(x.a);
+  return Dual<T>(e, e * x.d);
+}
+template <class T>
+Dual<T> log(const Dual<T>& x) {
+  using std::log;
+  return Dual<T>(log(x.a), x.d / x.a);
+}
+template <class T>
+Dual<T> sqrt(const Dual<T>& x) {
+  using std::sqrt;
+  const T s = sqrt(x.a);
+  return Dual<T>(s, x.d * (0.5 / s));
+}
+template <class T>
+Dual<T> abs(const Dual<T>& x) {
+  return value_of(x.a) < 0.0 ? -x : x;
+}
+template <class T>
+Dual<T> atan2(const Dual<T>& y, const Dual<T>& x) {
+  using std::atan2;
+  const T r2 = x.a * x.a + y.a * y.a;
+  return Dual<T>(atan2(y.a, x.a), (y.d * x.a - x.d * y.a) / r2);
+}
+template <class T>
+Dual<T> pow(const Dual<T>& x, double p) {
+  using std::pow;
+  return Dual<T>(pow(x.a, p), (p * pow(x.a, p - 1.0)) * x.d);
+}
+
+}  // namespace rotoropt
