@@ -1,0 +1,304 @@
+// Direct sensitivities of the Floquet roots (Eq. 10-12) against fourth-order central differences of
+// the whole stability stage rebuilt at D ± h: sections → structure → modes → blade model →
+// perturbation model, about a base state H0 + t dH, c0 + t dc moving with the design (an arbitrary
+// direction standing in for the response sensitivity). Mode shapes from the eigen-solver have
+// arbitrary signs: each perturbed mode is aligned to the baseline before differencing.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "rotoropt/input/case_input.hpp"
+#include "rotoropt/pipeline/analysis.hpp"
+#include "rotoropt/response/modal_residual.hpp"
+#include "rotoropt/section/design.hpp"
+#include "rotoropt/sensitivity/floquet_sensitivity.hpp"
+#include "rotoropt/sensitivity/magnus_sensitivity.hpp"
+#include "rotoropt/sensitivity/residual_sensitivity.hpp"
+#include "rotoropt/sensitivity/structure_sensitivity.hpp"
+#include "rotoropt/stability/floquet.hpp"
+#include "test_support.hpp"
+
+using namespace rotoropt;
+
+namespace {
+
+constexpr int kStabilityModes = 6;
+constexpr int kSteps = 64;
+const char* const kRoots[] = {"1L", "1F", "1T"};
+
+struct Perturbed {
+  std::unique_ptr<stability::PerturbationModel> pm;
+  Eigen::VectorXd sign;  // ±1 per basis mode of pm.model(): shape aligned to the baseline's
+};
+
+struct StabilityCase {
+  input::CaseInput c;
+  structure::BladeMesh mesh;
+  section::SectionModel sm;
+  Eigen::VectorXd D;
+  std::vector<int> variables;
+  std::vector<double> step;
+  std::unique_ptr<stability::PerturbationModel> pm;
+  stability::FloquetResult floquet;
+  sensitivity::BladeModelSensitivity bms;
+  std::vector<sensitivity::BaseStateDerivative> dbase;
+  std::vector<std::array<Perturbed, 4>> pert;  // t = −2h, −h, h, 2h
+};
+
+// An arbitrary change of the harmonic content and controls for variable c, of the base state's size.
+sensitivity::BaseStateDerivative direction(const Eigen::MatrixXd& H, int c) {
+  sensitivity::BaseStateDerivative d;
+  const double scale = std::max(H.cwiseAbs().maxCoeff(), 1e-3);
+  d.dharmonics.resize(H.rows(), H.cols());
+  for (int i = 0; i < H.rows(); ++i)
+    for (int k = 0; k < H.cols(); ++k)
+      d.dharmonics(i, k) = 0.3 * scale * std::sin(1.3 * i + 0.7 * k + 0.4 + c) / (1.0 + 0.5 * k);
+  d.dcontrols << 0.01, 0.005, -0.004, 0.002, 0.003;
+  d.dcontrols *= 1.0 + 0.3 * std::cos(c);
+  return d;
+}
+
+// Base state: a converged trimmed response (`response`) or, when null, an arbitrary one.
+StabilityCase make_setup(const input::CaseInput& c, const std::vector<int>& variables,
+                         const response::PeriodicResponse* response, double rel_step) {
+  StabilityCase s;
+  s.c = c;
+  s.mesh = structure::make_blade_mesh(c);
+  s.sm = section::make_section_model(c);
+  s.D = section::initial_design(c);
+  s.variables = variables;
+  const auto sec = section::element_sections<double>(s.sm, s.D);
+  const auto st = structure::analyze_structure(s.mesh, sec);
+  const auto model = response::make_blade_model(c, s.mesh, st, sec, c.analysis.modes);
+  response::PeriodicResponse base;
+  if (response) {
+    base = *response;
+  } else {
+    const int m = model.basis.modes, nh = 7;
+    base.harmonics.resize(m, nh);
+    for (int i = 0; i < m; ++i)
+      for (int k = 0; k < nh; ++k) base.harmonics(i, k) = 0.02 * std::cos(0.9 * i + 1.7 * k) / (1.0 + k);
+    base.trim.theta0 = 0.15, base.trim.theta1c = 0.03, base.trim.theta1s = -0.06, base.trim.lambda = 0.05,
+    base.trim.alpha_s = 0.04;
+  }
+  s.pm = std::make_unique<stability::PerturbationModel>(model, s.mesh, st.modes, base, kStabilityModes);
+  s.floquet = stability::floquet_stability(*s.pm, {kStabilityModes, kSteps});
+  const auto& index = s.pm->model().basis.index;
+  const auto ss = sensitivity::structure_sensitivity(s.mesh, s.sm, s.D, st, 1.0, index);
+  s.bms = sensitivity::blade_model_sensitivity(s.mesh, s.sm, s.D, st, ss, s.pm->model(), variables);
+  const Eigen::MatrixXd phi = response::basis_shapes(st.modes, s.pm->model().basis);
+  const int mr = s.pm->response_modes(), m = s.pm->model().basis.modes;
+  s.pert.resize(variables.size());
+  for (std::size_t v = 0; v < variables.size(); ++v) {
+    const int j = variables[v];
+    s.dbase.push_back(direction(base.harmonics, static_cast<int>(v)));
+    const double h = rel_step * std::max(std::abs(s.D[j]), 1.0);
+    s.step.push_back(h);
+    const double k[4] = {-2.0, -1.0, 1.0, 2.0};
+    for (int i = 0; i < 4; ++i) {
+      const double t = k[i] * h;
+      Eigen::VectorXd Dk = s.D;
+      Dk[j] += t;
+      const auto seck = section::element_sections<double>(s.sm, Dk);
+      const auto stk = structure::analyze_structure(s.mesh, seck);
+      const auto modelk = response::make_blade_model(c, s.mesh, stk, seck, c.analysis.modes);
+      EXPECT_EQ(modelk.basis.index, model.basis.index);
+      // Signs of the response modes first (the harmonics' rows), then of the extended basis.
+      Eigen::MatrixXd phik = response::basis_shapes(stk.modes, modelk.basis);
+      Eigen::VectorXd sr(mr);
+      for (int a = 0; a < mr; ++a) sr[a] = phik.col(a).dot(st.matrices.M * phi.col(a)) < 0.0 ? -1.0 : 1.0;
+      response::PeriodicResponse rk = base;
+      rk.harmonics = sr.asDiagonal() * (base.harmonics + t * s.dbase[v].dharmonics);
+      const auto& dc = s.dbase[v].dcontrols;
+      rk.trim.theta0 += t * dc[0], rk.trim.theta1c += t * dc[1], rk.trim.theta1s += t * dc[2],
+          rk.trim.lambda += t * dc[3], rk.trim.alpha_s += t * dc[4];
+      Perturbed& P = s.pert[v][i];
+      P.pm = std::make_unique<stability::PerturbationModel>(modelk, s.mesh, stk.modes, rk, kStabilityModes);
+      EXPECT_EQ(P.pm->model().basis.index, index);
+      EXPECT_EQ(P.pm->labels(), s.pm->labels());
+      phik = response::basis_shapes(stk.modes, P.pm->model().basis);
+      P.sign.resize(m);
+      for (int a = 0; a < m; ++a) P.sign[a] = phik.col(a).dot(st.matrices.M * phi.col(a)) < 0.0 ? -1.0 : 1.0;
+    }
+  }
+  return s;
+}
+
+double fd(const double f[4], double h) {
+  return (f[0] - 8.0 * f[1] + 8.0 * f[2] - f[3]) / (12.0 * h);
+}
+
+// (1) dM, dC, dK at a few ψ against central differences of PerturbationModel::at, signs aligned.
+void check_matrices(const StabilityCase& s, const std::vector<double>& psis, double tol) {
+  const auto names = section::design_names(s.sm);
+  const int n = s.pm->size();
+  const std::vector<int>& R = s.pm->rows();
+  double worst[3] = {0.0, 0.0, 0.0};
+  for (double psi : psis) {
+    const auto an = sensitivity::perturbation_matrices_sensitivity(*s.pm, s.bms, s.dbase, psi);
+    const auto base = s.pm->at(psi);
+    // The value part is the tangent of PerturbationModel::at.
+    EXPECT_LT((an.value.M - base.M).cwiseAbs().maxCoeff(), 1e-12 * base.M.cwiseAbs().maxCoeff());
+    EXPECT_LT((an.value.C - base.C).cwiseAbs().maxCoeff(), 1e-12 * base.C.cwiseAbs().maxCoeff());
+    EXPECT_LT((an.value.K - base.K).cwiseAbs().maxCoeff(), 1e-12 * base.K.cwiseAbs().maxCoeff());
+    const int nv = static_cast<int>(s.variables.size());
+    std::vector<std::array<Eigen::MatrixXd, 3>> num(nv), ana(nv);
+    double scale[3] = {0.0, 0.0, 0.0};
+    for (int v = 0; v < nv; ++v) {
+      stability::PerturbationMatrices P[4];
+      for (int i = 0; i < 4; ++i) {
+        P[i] = s.pert[v][i].pm->at(psi);
+        Eigen::VectorXd S(n);
+        for (int a = 0; a < n; ++a) S[a] = s.pert[v][i].sign[R[a]];
+        P[i].M = S.asDiagonal() * P[i].M * S.asDiagonal();
+        P[i].C = S.asDiagonal() * P[i].C * S.asDiagonal();
+        P[i].K = S.asDiagonal() * P[i].K * S.asDiagonal();
+      }
+      const double h = s.step[v];
+      num[v][0] = (P[0].M - 8.0 * P[1].M + 8.0 * P[2].M - P[3].M) / (12.0 * h);
+      num[v][1] = (P[0].C - 8.0 * P[1].C + 8.0 * P[2].C - P[3].C) / (12.0 * h);
+      num[v][2] = (P[0].K - 8.0 * P[1].K + 8.0 * P[2].K - P[3].K) / (12.0 * h);
+      ana[v] = {an.d[v].M, an.d[v].C, an.d[v].K};
+      for (int x = 0; x < 3; ++x) scale[x] = std::max(scale[x], num[v][x].cwiseAbs().maxCoeff());
+    }
+    const char* label[3] = {"dM", "dC", "dK"};
+    for (int v = 0; v < nv; ++v)
+      for (int x = 0; x < 3; ++x) {
+        const double err = (ana[v][x] - num[v][x]).cwiseAbs().maxCoeff() / scale[x];
+        worst[x] = std::max(worst[x], err);
+        EXPECT_LT(err, tol) << label[x] << " " << names[s.variables[v]] << " psi " << psi << "\nanalytic\n"
+                            << ana[v][x] << "\nfd\n"
+                            << num[v][x];
+      }
+  }
+  std::printf("  worst relative error: dM %.2e, dC %.2e, dK %.2e\n", worst[0], worst[1], worst[2]);
+}
+
+// (2) dα, dω of the roots 1L, 1F, 1T against central differences of floquet_stability.
+void check_roots(const StabilityCase& s, double tol) {
+  const auto names = section::design_names(s.sm);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto rs = sensitivity::floquet_root_sensitivity(*s.pm, s.floquet, s.bms, s.dbase);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const int nv = static_cast<int>(s.variables.size());
+  ASSERT_EQ(rs.size(), s.floquet.roots.size());
+  std::vector<stability::FloquetResult> fl(4 * nv);
+  for (int v = 0; v < nv; ++v)
+    for (int i = 0; i < 4; ++i)
+      fl[4 * v + i] = stability::floquet_stability(*s.pert[v][i].pm, {kStabilityModes, kSteps});
+  for (const char* label : kRoots) {
+    int k = 0;
+    while (k < static_cast<int>(rs.size()) && rs[k].label != label) ++k;
+    ASSERT_LT(k, static_cast<int>(rs.size())) << label;
+    Eigen::RowVectorXd fre(nv), fim(nv);
+    for (int v = 0; v < nv; ++v) {
+      double re[4], im[4];
+      for (int i = 0; i < 4; ++i) {
+        const auto* r = fl[4 * v + i].find(label);
+        ASSERT_NE(r, nullptr);
+        re[i] = r->real, im[i] = r->imag;
+      }
+      fre[v] = fd(re, s.step[v]), fim[v] = fd(im, s.step[v]);
+    }
+    const double ere = (rs[k].dreal - fre).cwiseAbs().maxCoeff() / fre.cwiseAbs().maxCoeff();
+    const double eim = (rs[k].dimag - fim).cwiseAbs().maxCoeff() / fim.cwiseAbs().maxCoeff();
+    EXPECT_LT(ere, tol) << label << "\nanalytic " << rs[k].dreal << "\nfd       " << fre;
+    EXPECT_LT(eim, tol) << label << "\nanalytic " << rs[k].dimag << "\nfd       " << fim;
+    std::printf(
+        "  %s: dalpha rel. error %.2e (max |dalpha| %.3e), domega rel. error %.2e (max |domega| %.3e)\n",
+        label, ere, fre.cwiseAbs().maxCoeff(), eim, fim.cwiseAbs().maxCoeff());
+  }
+  std::printf("  floquet_root_sensitivity: %d variables, %.1f ms\n", nv, ms);
+}
+
+std::vector<int> element_variables(int element, std::initializer_list<int> which) {
+  std::vector<int> out;
+  for (int k : which) out.push_back(section::kDesignPerElement * element + k);
+  return out;
+}
+
+}  // namespace
+
+// Generic blade about its trimmed response: m_ns, y_ns, y0, EIy, EIz, GJ scales of two elements.
+TEST(FloquetSensitivity, GenericBladeMatchesCentralDifferences) {
+  const auto c = input::read_case(test::source_path("cases/generic.toml"));
+  const auto a = pipeline::run(c, {true, false});
+  std::vector<int> vars = element_variables(1, {0, 1, 2, 3, 4, 5});
+  for (int j : element_variables(3, {0, 2, 5})) vars.push_back(j);
+  const StabilityCase s = make_setup(c, vars, &*a.response, 1e-3);
+  check_matrices(s, {0.4, 2.3, 5.1}, 1e-6);
+  check_roots(s, 1e-6);
+}
+
+// Box-beam blade: b_s, h_s, t_b, t_h and the non-structural mass.
+TEST(FloquetSensitivity, BoxBeamBladeMatchesCentralDifferences) {
+  const auto c = input::read_case(test::source_path("cases/boxbeam.toml"));
+  const auto a = pipeline::run(c, {true, false});
+  std::vector<int> vars = element_variables(0, {2, 3, 4, 5});
+  for (int j : element_variables(2, {0, 1, 4})) vars.push_back(j);
+  const StabilityCase s = make_setup(c, vars, &*a.response, 1e-3);
+  check_matrices(s, {1.0, 3.7}, 1e-6);
+  check_roots(s, 1e-6);
+}
+
+// Articulated root with flap and lag springs and a lag damper, precone, pretwist, offsets, modal
+// structural damping and Drees inflow, about an arbitrary base state: the terms the shipped cases
+// leave at zero.
+TEST(FloquetSensitivity, ArticulatedDampedBlade) {
+  auto c = input::read_case(test::source_path("cases/generic.toml"));
+  c.rotor.root = input::RootType::articulated;
+  c.rotor.hub_offset = 0.05;
+  c.rotor.flap_spring = 0.05;
+  c.rotor.lag_spring = 0.08;
+  c.rotor.lag_damper = 0.02;
+  c.rotor.precone_deg = 2.5;
+  c.blade.properties.twist_deg.values = {-8.0};
+  c.blade.properties.eg.values = {0.002};
+  c.blade.properties.eA.values = {0.001};
+  c.analysis.structural_damping = 0.02;
+  c.analysis.modes = 8;
+  c.aero->inflow = input::InflowModel::drees;
+  std::vector<int> vars = element_variables(0, {0, 1, 3, 4, 5});
+  for (int j : element_variables(4, {0, 2})) vars.push_back(j);
+  const StabilityCase s = make_setup(c, vars, nullptr, 1e-3);
+  check_matrices(s, {0.7, 3.9}, 1e-6);
+  check_roots(s, 1e-6);
+}
+
+// The shared-exponential loop gives multiplier_derivative's dλ; sizes are checked.
+TEST(FloquetSensitivity, MatchesMultiplierDerivativeAndChecksSizes) {
+  const auto c = input::read_case(test::source_path("cases/boxbeam.toml"));
+  const auto a = pipeline::run(c, {true, false});
+  const StabilityCase s = make_setup(c, element_variables(1, {4}), &*a.response, 1e-3);
+  const auto rs = sensitivity::floquet_root_sensitivity(*s.pm, s.floquet, s.bms, s.dbase);
+  const auto& prop = s.floquet.propagation;
+  const auto cg = stability::magnus_gauss_points();
+  std::vector<std::array<Eigen::MatrixXd, 2>> dA(prop.steps.size());
+  for (std::size_t j = 0; j < prop.steps.size(); ++j)
+    for (int g = 0; g < 2; ++g) {
+      const double psi = (static_cast<double>(j) + cg[g]) * prop.h;
+      const auto pms = sensitivity::perturbation_matrices_sensitivity(*s.pm, s.bms, s.dbase, psi);
+      dA[j][g] = sensitivity::state_matrix_derivative(
+          pms.value.M, g == 0 ? prop.steps[j].A1 : prop.steps[j].A2, pms.d[0].M, pms.d[0].C, pms.d[0].K);
+    }
+  for (std::size_t k = 0; k < s.floquet.roots.size(); ++k) {
+    const auto& r = s.floquet.roots[k];
+    const auto sw = sensitivity::multiplier_sweep(prop, s.floquet.right.col(r.eigen_index),
+                                                  s.floquet.left.col(r.eigen_index));
+    const std::complex<double> dl = sensitivity::multiplier_derivative(prop, sw, dA);
+    EXPECT_NEAR(rs[k].dreal[0], sensitivity::root_real_part_derivative(r.multiplier, dl),
+                1e-12 * std::abs(dl) + 1e-15);
+  }
+  std::vector<sensitivity::BaseStateDerivative> none;
+  EXPECT_THROW(sensitivity::floquet_root_sensitivity(*s.pm, s.floquet, s.bms, none), std::invalid_argument);
+  auto bad = s.dbase;
+  bad[0].dharmonics.resize(2, 3);
+  EXPECT_THROW(sensitivity::floquet_root_sensitivity(*s.pm, s.floquet, s.bms, bad), std::invalid_argument);
+  // No base-state change: an empty dharmonics is allowed.
+  auto design_only = s.dbase;
+  design_only[0].dharmonics.resize(0, 0);
+  EXPECT_NO_THROW(sensitivity::floquet_root_sensitivity(*s.pm, s.floquet, s.bms, design_only));
+}
