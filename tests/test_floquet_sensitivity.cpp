@@ -80,7 +80,9 @@ StabilityCase make_setup(const input::CaseInput& c, const std::vector<int>& vari
     const int m = model.basis.modes, nh = 7;
     base.harmonics.resize(m, nh);
     for (int i = 0; i < m; ++i)
-      for (int k = 0; k < nh; ++k) base.harmonics(i, k) = 0.02 * std::cos(0.9 * i + 1.7 * k) / (1.0 + k);
+      for (int k = 0; k < nh; ++k)  // amplitudes as of a forced response, ~ 1/ω²
+        base.harmonics(i, k) =
+            0.02 * std::cos(0.9 * i + 1.7 * k) / (1.0 + k) / std::max(1.0, std::pow(model.basis.omega[i], 2));
     base.trim.theta0 = 0.15, base.trim.theta1c = 0.03, base.trim.theta1s = -0.06, base.trim.lambda = 0.05,
     base.trim.alpha_s = 0.04;
   }
@@ -263,9 +265,10 @@ TEST(FloquetSensitivity, ArticulatedDampedBlade) {
   c.aero->inflow = input::InflowModel::drees;
   std::vector<int> vars = element_variables(0, {0, 1, 3, 4, 5});
   for (int j : element_variables(4, {0, 2})) vars.push_back(j);
-  const StabilityCase s = make_setup(c, vars, nullptr, 1e-3);
-  check_matrices(s, {0.7, 3.9}, 1e-6);
-  check_roots(s, 1e-6);
+  // The roots' fourth-order truncation error reaches 7e-6 at a step of 1e-3 (1T: dα ~ 1.5 per unit
+  // variable), the matrices' rounding error 7e-7 at 3e-4: each is checked at its own step.
+  check_matrices(make_setup(c, vars, nullptr, 1e-3), {0.7, 3.9}, 1e-6);
+  check_roots(make_setup(c, vars, nullptr, 3e-4), 1e-6);
 }
 
 // The shared-exponential loop gives multiplier_derivative's dλ; sizes are checked.
