@@ -21,3 +21,33 @@ static void BM_FloquetStability(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FloquetStability)->Arg(32)->Arg(64)->Unit(benchmark::kMillisecond);
+
+// Direct sensitivities of the Floquet roots (Eq. 10-12) for the first `variables` design variables
+// of the box-beam blade (64 Magnus steps), about the trimmed response with an arbitrary base-state
+// change; the blade-model sensitivity is set up outside the timing.
+#include "rotoropt/sensitivity/floquet_sensitivity.hpp"
+#include "rotoropt/sensitivity/structure_sensitivity.hpp"
+
+static void BM_FloquetRootSensitivity(benchmark::State& state) {
+  const auto c = input::read_case(ROTOROPT_SOURCE_DIR "/cases/boxbeam.toml");
+  const pipeline::Analysis a = pipeline::run(c, {true, false});
+  const stability::PerturbationModel pm(*a.blade, a.mesh, a.structure.modes, *a.response, 6);
+  const auto f = stability::floquet_stability(pm, {6, 64});
+  const int nv = static_cast<int>(state.range(0));
+  std::vector<int> vars;
+  for (int j = 0; j < nv; ++j) vars.push_back(j);
+  const auto ss = sensitivity::structure_sensitivity(a.mesh, a.section_model, a.design, a.structure, 1.0,
+                                                     pm.model().basis.index);
+  const auto s = sensitivity::blade_model_sensitivity(a.mesh, a.section_model, a.design, a.structure, ss,
+                                                      pm.model(), vars);
+  std::vector<sensitivity::BaseStateDerivative> dbase(nv);
+  for (int j = 0; j < nv; ++j) {
+    dbase[j].dharmonics = 0.1 * a.response->harmonics;
+    dbase[j].dcontrols.setConstant(0.01);
+  }
+  for (auto _ : state) {
+    auto r = sensitivity::floquet_root_sensitivity(pm, f, s, dbase);
+    benchmark::DoNotOptimize(r.data());
+  }
+}
+BENCHMARK(BM_FloquetRootSensitivity)->Arg(5)->Arg(30)->Unit(benchmark::kMicrosecond);
