@@ -28,9 +28,10 @@ using response::kSw;
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 // Local inputs as evaluate_blade seeds them: field values (10), rates (6), accelerations (6), u_f and
-// its two rates (3), then the controls (5). The dual part carries the design direction.
+// its two rates (3); not the controls (M, C, K need no ∂/∂controls). The dual part carries the
+// design direction.
 constexpr int kLocal = 25;
-constexpr int kJet = kLocal + kControls;
+constexpr int kJet = kLocal;
 using JetT = Jet<kJet>;
 using DualT = Dual<JetT>;
 constexpr std::array<int, 6> kRateSlot = {kSu, kSv, kSdv, kSw, kSdw, kSphi};
@@ -146,9 +147,8 @@ class TangentSensitivity {
         double duf = 0.0, duf_t = 0.0, duf_tt = 0.0, dtension = 0.0;
         section::SectionProperties<DualT> sec;
         for (int i = 0; i < kSec; ++i) sec[i] = DualT(JetT(model_.sections[pe][i]));
-        response::Controls<DualT> cd{DualT(JetT(ctl[0], kLocal + 0)), DualT(JetT(ctl[1], kLocal + 1)),
-                                     DualT(JetT(ctl[2], kLocal + 2)), DualT(JetT(ctl[3], kLocal + 3)),
-                                     DualT(JetT(ctl[4], kLocal + 4))};
+        response::Controls<DualT> cd{DualT(JetT(ctl[0])), DualT(JetT(ctl[1])), DualT(JetT(ctl[2])),
+                                     DualT(JetT(ctl[3])), DualT(JetT(ctl[4]))};
         if (dir) {
           // The direction of the local inputs: s = B p → dB p + B dp, u_f = −½ pᵀGp → ..., (Eq. 8).
           const auto& dB = s_.basis[c].dB[q];
@@ -203,7 +203,7 @@ class TangentSensitivity {
         if (c == 0) {
           // The tangent itself, the stability rows and columns of evaluate_blade's chain rule.
           chain(Jl_, BR_, BrR_, GpR_, GpdR_, GpddR_, Jm_);
-          Jr_.noalias() = BR_.transpose() * Jm_.topRows(kSlots);
+          Jr_.noalias() = BR_.transpose().lazyProduct(Jm_.topRows(kSlots));
           Jr_.noalias() += GpR_ * Jm_.row(kSlots);
           out.value.K += w * (Jr_.leftCols(n) + Nx * GRR_);
           out.value.C += w * Jr_.middleCols(n, n);
@@ -221,15 +221,15 @@ class TangentSensitivity {
         for (int k = 0; k < 6; ++k) dBrR_.row(k) = dBR_.row(kRateSlot[k]);
         chain(dJl_, BR_, BrR_, GpR_, GpdR_, GpddR_, dJm_);
         auto dJp = dJm_.leftCols(n), dJv = dJm_.middleCols(n, n), dJa = dJm_.rightCols(n);
-        dJp.noalias() += Jl_.leftCols(kSlots) * dBR_;
+        dJp.noalias() += Jl_.leftCols(kSlots).lazyProduct(dBR_);
         dJp.noalias() -= c_uf * dGpR_.transpose() + c_uft * dGpdR_.transpose() + c_uftt * dGpddR_.transpose();
-        dJv.noalias() += Jl_.middleCols(kSlots, 6) * dBrR_;
+        dJv.noalias() += Jl_.middleCols(kSlots, 6).lazyProduct(dBrR_);
         dJv.noalias() -= c_uft * dGpR_.transpose() + 2.0 * c_uftt * dGpdR_.transpose();
-        dJa.noalias() += Jl_.middleCols(kSlots + 6, 6) * dBrR_;
+        dJa.noalias() += Jl_.middleCols(kSlots + 6, 6).lazyProduct(dBrR_);
         dJa.noalias() -= c_uftt * dGpR_.transpose();
         // d(Bᵀ Jm + Gp Jm_N) and d(N_x G).
-        dJr_.noalias() = dBR_.transpose() * Jm_.topRows(kSlots);
-        dJr_.noalias() += BR_.transpose() * dJm_.topRows(kSlots);
+        dJr_.noalias() = dBR_.transpose().lazyProduct(Jm_.topRows(kSlots));
+        dJr_.noalias() += BR_.transpose().lazyProduct(dJm_.topRows(kSlots));
         dJr_.noalias() += dGpR_ * Jm_.row(kSlots);
         dJr_.noalias() += GpR_ * dJm_.row(kSlots);
         auto& d = out.d[c];
@@ -276,12 +276,12 @@ class TangentSensitivity {
                     Eigen::Matrix<double, kOut, Eigen::Dynamic>& Jm) {
     const int n = static_cast<int>(BR.cols());
     const auto c_uf = J.col(22), c_uft = J.col(23), c_uftt = J.col(24);
-    Jm.leftCols(n).noalias() = J.leftCols(kSlots) * BR;
+    Jm.leftCols(n).noalias() = J.leftCols(kSlots).lazyProduct(BR);
     Jm.leftCols(n).noalias() -=
         c_uf * GpR.transpose() + c_uft * GpdR.transpose() + c_uftt * GpddR.transpose();
-    Jm.middleCols(n, n).noalias() = J.middleCols(kSlots, 6) * BrR;
+    Jm.middleCols(n, n).noalias() = J.middleCols(kSlots, 6).lazyProduct(BrR);
     Jm.middleCols(n, n).noalias() -= c_uft * GpR.transpose() + 2.0 * c_uftt * GpdR.transpose();
-    Jm.rightCols(n).noalias() = J.middleCols(kSlots + 6, 6) * BrR;
+    Jm.rightCols(n).noalias() = J.middleCols(kSlots + 6, 6).lazyProduct(BrR);
     Jm.rightCols(n).noalias() -= c_uftt * GpR.transpose();
   }
 
