@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <stdexcept>
 
 #include "rotoropt/input/case_input.hpp"
@@ -27,7 +28,7 @@ namespace {
 
 constexpr int kStabilityModes = 6;
 constexpr int kSteps = 64;
-const char* const kRoots[] = {"1L", "1F", "1T"};
+const char* const kRoots[] = {"1L", "1F", "1T", "2L", "2F", "2T"};
 
 struct Perturbed {
   std::unique_ptr<stability::PerturbationModel> pm;
@@ -205,6 +206,12 @@ void check_roots(const StabilityCase& s, double tol) {
       }
       fre[v] = fd(re, s.step[v]), fim[v] = fd(im, s.step[v]);
     }
+    {  // which branch ω = ±|arg λ|/2π + k the root takes (dω's sign in dλ)
+      const auto* r = s.floquet.find(label);
+      const double theta = std::abs(std::arg(r->multiplier)) / (2.0 * std::numbers::pi);
+      std::printf("  %s: omega %.4f, |arg lambda|/2pi %.4f, Im lambda %+.2e\n", label, r->imag, theta,
+                  r->multiplier.imag());
+    }
     const double ere = (rs[k].dreal - fre).cwiseAbs().maxCoeff() / fre.cwiseAbs().maxCoeff();
     const double eim = (rs[k].dimag - fim).cwiseAbs().maxCoeff() / fim.cwiseAbs().maxCoeff();
     EXPECT_LT(ere, tol) << label << "\nanalytic " << rs[k].dreal << "\nfd       " << fre;
@@ -267,7 +274,12 @@ TEST(FloquetSensitivity, ArticulatedDampedBlade) {
   for (int j : element_variables(4, {0, 2})) vars.push_back(j);
   // The roots' fourth-order truncation error reaches 7e-6 at a step of 1e-3 (1T: dα ~ 1.5 per unit
   // variable), the matrices' rounding error 7e-7 at 3e-4: each is checked at its own step.
-  check_matrices(make_setup(c, vars, nullptr, 1e-3), {0.7, 3.9}, 1e-6);
+  const StabilityCase s = make_setup(c, vars, nullptr, 1e-3);
+  ASSERT_TRUE(s.pm->model().articulated);
+  EXPECT_GT(s.pm->model().structural_damping, 0.0);
+  for (int v = 0; v < static_cast<int>(vars.size()); ++v)  // the hinge rows move with the design
+    EXPECT_GT(s.bms.basis[v].droot_dv.norm() * s.bms.basis[v].droot_dw.norm(), 0.0);
+  check_matrices(s, {0.7, 3.9}, 1e-6);
   check_roots(make_setup(c, vars, nullptr, 3e-4), 1e-6);
 }
 
