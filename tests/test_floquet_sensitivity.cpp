@@ -268,19 +268,19 @@ TEST(FloquetSensitivity, ArticulatedDampedBlade) {
   c.blade.properties.eg.values = {0.002};
   c.blade.properties.eA.values = {0.001};
   c.analysis.structural_damping = 0.02;
-  c.analysis.modes = 8;
+  c.analysis.modes = 5;  // 1L 1F 1T 1A 2L: 2F and 2T are extra stability modes (no base state)
   c.aero->inflow = input::InflowModel::drees;
   std::vector<int> vars = element_variables(0, {0, 1, 3, 4, 5});
   for (int j : element_variables(4, {0, 2})) vars.push_back(j);
-  // The roots' fourth-order truncation error reaches 7e-6 at a step of 1e-3 (1T: dα ~ 1.5 per unit
-  // variable), the matrices' rounding error 7e-7 at 3e-4: each is checked at its own step.
   const StabilityCase s = make_setup(c, vars, nullptr, 1e-3);
   ASSERT_TRUE(s.pm->model().articulated);
+  EXPECT_EQ(s.pm->response_modes(), 5);
+  EXPECT_EQ(s.pm->model().basis.modes, 7);
   EXPECT_GT(s.pm->model().structural_damping, 0.0);
   for (int v = 0; v < static_cast<int>(vars.size()); ++v)  // the hinge rows move with the design
     EXPECT_GT(s.bms.basis[v].droot_dv.norm() * s.bms.basis[v].droot_dw.norm(), 0.0);
   check_matrices(s, {0.7, 3.9}, 1e-6);
-  check_roots(make_setup(c, vars, nullptr, 3e-4), 1e-6);
+  check_roots(s, 1e-6);
 }
 
 // The shared-exponential loop gives multiplier_derivative's dλ; sizes are checked.

@@ -345,6 +345,7 @@ std::vector<RootSensitivity> floquet_root_sensitivity(const stability::Perturbat
     out[k].dreal.setZero(nv);
     out[k].dimag.setZero(nv);
   }
+  if (nv == 0) return out;
   Eigen::MatrixXcd dlambda = Eigen::MatrixXcd::Zero(nroots, nv);
   const auto cg = stability::magnus_gauss_points();
   PerturbationMatricesSensitivity pms;
