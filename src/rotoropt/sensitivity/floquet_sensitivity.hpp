@@ -6,8 +6,10 @@
 //     move with D).
 // dM, dC, dK at each Magnus Gauss point are the directional derivatives of the exact tangent of the
 // modal residual (second derivatives of the section loads, by a dual number over the Jet that gives
-// the tangent); dA by state_matrix_derivative, dλ by multiplier_derivative through the same Magnus
-// steps and exponentials (magnus_sensitivity.hpp), dα by Eq. (12) corrected, dω = Im(dλ/λ) / T.
+// the tangent); dA by state_matrix_derivative, dλ as multiplier_derivative through the same Magnus
+// steps and exponentials (magnus_sensitivity.hpp; each step's L_exp(Ω_j, dΩ_j) computed once per
+// variable and shared by the roots), dα by Eq. (12) corrected, dω = ±Im(dλ/λ) / T with the sign of
+// the branch ω = ±|arg λ| / T + k the root took (k is locally constant).
 #pragma once
 
 #include <Eigen/Core>
