@@ -6,8 +6,10 @@
 //     move with D).
 // dM, dC, dK at each Magnus Gauss point are the directional derivatives of the exact tangent of the
 // modal residual (second derivatives of the section loads, by a dual number over the Jet that gives
-// the tangent); dA by state_matrix_derivative, dλ by multiplier_derivative through the same Magnus
-// steps and exponentials (magnus_sensitivity.hpp), dα by Eq. (12) corrected, dω = Im(dλ/λ) / T.
+// the tangent); dA by state_matrix_derivative, dλ as multiplier_derivative through the same Magnus
+// steps and exponentials (magnus_sensitivity.hpp; each step's L_exp(Ω_j, dΩ_j) computed once per
+// variable and shared by the roots), dα by Eq. (12) corrected, dω = ±Im(dλ/λ) / T with the sign of
+// the branch ω = ±|arg λ| / T + k the root took (k is locally constant).
 #pragma once
 
 #include <Eigen/Core>
@@ -32,6 +34,17 @@ struct RootSensitivity {
   Eigen::RowVectorXd dreal;  // dα/dD_j, per rev
   Eigen::RowVectorXd dimag;  // dω/dD_j, per rev
 };
+
+// M, C, K of the stability-mode blocks at ψ (as PerturbationModel::at) and, per variable of `s`,
+// their directional derivatives dM, dC, dK along the design variable and its base-state change.
+struct PerturbationMatricesSensitivity {
+  stability::PerturbationMatrices value;
+  std::vector<stability::PerturbationMatrices> d;
+};
+// An empty dharmonics means no change of the harmonic content. std::invalid_argument on mismatched sizes.
+PerturbationMatricesSensitivity perturbation_matrices_sensitivity(
+    const stability::PerturbationModel& pm, const BladeModelSensitivity& s,
+    const std::vector<BaseStateDerivative>& dbase, double psi);
 
 // One entry per root of `floquet` (same order), columns per variable of `s`. `s` must be the
 // blade-model sensitivity of pm.model() (its basis: response modes then extra stability modes) for the
