@@ -60,7 +60,7 @@ struct Check {
 // variables (all of the design space if empty). Tight Newton tolerance so that the differences carry
 // the discretization's function, not the iteration's error.
 Check check_direct(input::CaseInput c, const Eigen::VectorXd& D, const std::vector<std::string>& functions,
-                   const std::vector<int>& which, bool stability) {
+                   const std::vector<int>& which, bool stability, double fine_step = 1e-4) {
   c.analysis.tolerance = 1e-12;
   c.analysis.max_iterations = 80;
   const pipeline::Problem problem = pipeline::make_problem(c);
@@ -82,10 +82,10 @@ Check check_direct(input::CaseInput c, const Eigen::VectorXd& D, const std::vect
   pipeline::Options popt = opt;
   popt.keep_tangent = false;
   const pipeline::WarmStart warm = pipeline::warm_start(base);
-  // Steps: 1e-4 of the variable's range for the response and stability functions (their truncation
-  // error at 1e-3 reaches 8e-5 on the stiffness scales, 1e-5 at 3e-4); 2e-3 for the structure-only functions
-  // (the frequencies carry the dense eigen-solver's absolute error, about ε λ_max ≈ 2e-9 in ω², which a
-  // smaller step would amplify past 1e-5).
+  // Steps: `fine_step` (1e-4) of the variable's range for the response and stability functions (their
+  // truncation error at 1e-3 reaches 8e-5 on the stiffness scales, 1e-5 at 3e-4); 2e-3 for the structure-only
+  // functions (the frequencies carry the dense eigen-solver's absolute error, about ε λ_max ≈ 2e-9 in ω²,
+  // which a smaller step would amplify past 1e-5).
   pipeline::Options sopt;
   sopt.response = false;
   for (int k = 0; k < nv; ++k) {
@@ -113,7 +113,7 @@ Check check_direct(input::CaseInput c, const Eigen::VectorXd& D, const std::vect
       for (int i = 0; i < nf; ++i) d[i] = (-f[0][i] + 8 * f[1][i] - 8 * f[2][i] + f[3][i]) / (12 * h);
       return d;
     };
-    const Eigen::VectorXd fine = difference(1e-4 * range, popt, &warm);
+    const Eigen::VectorXd fine = difference(fine_step * range, popt, &warm);
     const Eigen::VectorXd coarse = difference(2e-3 * range, sopt, nullptr);
     for (int i = 0; i < nf; ++i) fd(i, k) = std::isfinite(coarse[i]) ? coarse[i] : fine[i];
   }
@@ -138,9 +138,10 @@ Check check_direct(input::CaseInput c, const Eigen::VectorXd& D, const std::vect
   return out;
 }
 
-const std::vector<std::string> kResponseFunctions = {
-    "objective", "Fx4",     "Fy4",        "Fz4",          "Mx4",      "My4",      "Mz4",     "theta0",
-    "theta1c",   "theta1s", "shaft_tilt", "autorotation", "omega_1L", "omega_1F", "omega_1T"};
+const std::vector<std::string> kAllFunctions = {
+    "objective", "Fx4",      "Fy4",      "Fz4",        "Mx4",           "My4",           "Mz4",
+    "theta0",    "theta1c",  "theta1s",  "shaft_tilt", "autorotation",  "omega_1L",      "omega_1F",
+    "omega_1T",  "alpha_1L", "alpha_1F", "alpha_1T",   "omega_stab_1L", "omega_stab_1F", "omega_stab_1T"};
 
 // A seeded random interior design: each free variable uniform in the middle 60 % of its bounds.
 Eigen::VectorXd random_interior(const input::CaseInput& c, unsigned seed) {
@@ -162,33 +163,33 @@ input::CaseInput read(const std::string& rel) {
 
 }  // namespace
 
-TEST(DirectSensitivity, GenericResponseFunctionsAtTheInitialDesign) {
+TEST(DirectSensitivity, GenericFunctionsAtTheInitialDesign) {
   const input::CaseInput c = read("cases/generic.toml");
-  const Check r = check_direct(c, section::initial_design(c), kResponseFunctions, {}, false);
+  const Check r = check_direct(c, section::initial_design(c), kAllFunctions, {}, true);
   std::printf("worst relative error %.2e (%s / %s)\n", r.worst, r.worst_function.c_str(),
               r.worst_variable.c_str());
   EXPECT_LT(r.worst, 1e-5) << r.worst_function << " / " << r.worst_variable << "\n" << r.table;
 }
 
-TEST(DirectSensitivity, BoxBeamResponseFunctionsAtTheInitialDesign) {
+TEST(DirectSensitivity, BoxBeamFunctionsAtTheInitialDesign) {
   const input::CaseInput c = read("cases/boxbeam.toml");
-  const Check r = check_direct(c, section::initial_design(c), kResponseFunctions, {}, false);
+  const Check r = check_direct(c, section::initial_design(c), kAllFunctions, {}, true);
   std::printf("worst relative error %.2e (%s / %s)\n", r.worst, r.worst_function.c_str(),
               r.worst_variable.c_str());
   EXPECT_LT(r.worst, 1e-5) << r.worst_function << " / " << r.worst_variable << "\n" << r.table;
 }
 
-TEST(DirectSensitivity, GenericResponseFunctionsAtARandomInteriorDesign) {
+TEST(DirectSensitivity, GenericFunctionsAtARandomInteriorDesign) {
   const input::CaseInput c = read("cases/generic.toml");
-  const Check r = check_direct(c, random_interior(c, 7), kResponseFunctions, {}, false);
+  const Check r = check_direct(c, random_interior(c, 7), kAllFunctions, {}, true);
   std::printf("worst relative error %.2e (%s / %s)\n", r.worst, r.worst_function.c_str(),
               r.worst_variable.c_str());
   EXPECT_LT(r.worst, 1e-5) << r.worst_function << " / " << r.worst_variable << "\n" << r.table;
 }
 
-TEST(DirectSensitivity, BoxBeamResponseFunctionsAtARandomInteriorDesign) {
+TEST(DirectSensitivity, BoxBeamFunctionsAtARandomInteriorDesign) {
   const input::CaseInput c = read("cases/boxbeam.toml");
-  const Check r = check_direct(c, random_interior(c, 11), kResponseFunctions, {}, false);
+  const Check r = check_direct(c, random_interior(c, 11), kAllFunctions, {}, true);
   std::printf("worst relative error %.2e (%s / %s)\n", r.worst, r.worst_function.c_str(),
               r.worst_variable.c_str());
   EXPECT_LT(r.worst, 1e-5) << r.worst_function << " / " << r.worst_variable << "\n" << r.table;
@@ -223,10 +224,14 @@ const std::vector<int> kEightVariables = {0, 7, 14, 21, 28, 11, 24, 29};
 
 TEST(DirectSensitivity, ArticulatedPreconedTwistedDreesWindTunnelCase) {
   const input::CaseInput c = articulated_case();
-  const std::vector<std::string> f = {"objective", "Fx4",      "Fz4",     "Mx4",     "My4",
-                                      "Mz4",       "theta0",   "theta1c", "theta1s", "autorotation",
-                                      "omega_1L",  "omega_1F", "omega_1T"};
-  const Check r = check_direct(c, section::initial_design(c), f, kEightVariables, false);
+  const std::vector<std::string> f = {
+      "objective", "Fx4",      "Fz4",           "Mx4",           "My4",          "Mz4",      "theta0",
+      "theta1c",   "theta1s",  "autorotation",  "omega_1L",      "omega_1F",     "omega_1T", "alpha_1L",
+      "alpha_1F",  "alpha_1T", "omega_stab_1L", "omega_stab_1F", "omega_stab_1T"};
+  // The articulated rotor's 1L root is a small function of these variables (largest entry 0.008): the
+  // eigen-solution's round-off then limits the differences (1.5e-5 at 1e-4, 1.0e-5 at 3e-4, 5e-6 at
+  // 5e-4 of the range), so the step is 5e-4 here; at 2e-3 the truncation error is 1e-4.
+  const Check r = check_direct(c, section::initial_design(c), f, kEightVariables, true, 5e-4);
   std::printf("worst relative error %.2e (%s / %s)\n", r.worst, r.worst_function.c_str(),
               r.worst_variable.c_str());
   EXPECT_LT(r.worst, 1e-5) << r.worst_function << " / " << r.worst_variable << "\n" << r.table;
