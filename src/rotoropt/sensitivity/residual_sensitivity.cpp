@@ -116,11 +116,13 @@ BladeModelSensitivity blade_model_sensitivity(const structure::BladeMesh& mesh,
   const int m = model.basis.modes, nv = static_cast<int>(variables.size());
   const std::size_t points = model.basis.points.size();
   s.dB_all.assign(points, Eigen::MatrixXd(kSlots, m * nv));
-  s.dG_all.assign(points, Eigen::MatrixXd(m, m * nv));
+  s.dB_stack.assign(points, Eigen::MatrixXd(kSlots * nv, m));
+  s.dG_stack.assign(points, Eigen::MatrixXd(m * nv, m));
   for (std::size_t q = 0; q < points; ++q)
     for (int c = 0; c < nv; ++c) {
       s.dB_all[q].middleCols(m * c, m) = s.basis[c].dB[q];
-      s.dG_all[q].middleCols(m * c, m) = s.basis[c].dG[q];
+      s.dB_stack[q].middleRows(kSlots * c, kSlots) = s.basis[c].dB[q];
+      s.dG_stack[q].middleRows(m * c, m) = s.basis[c].dG[q];
     }
   return s;
 }
@@ -146,7 +148,7 @@ ResidualSensitivity residual_sensitivity(const response::BladeModel& model, cons
                                      JetT(controls[3]), JetT(controls[4])};
   Eigen::Matrix<double, kIn, Eigen::Dynamic> Din(kIn, nv);
   Eigen::Matrix<double, kOut, Eigen::Dynamic> Dout(kOut, nv);
-  Eigen::MatrixXd extra(m, nv), ds, dsd, dsdd, dGp_all, dGpd_all;
+  Eigen::MatrixXd extra(m, nv), states(m, 3), dBs(kSlots * nv, 3), dGs(m * nv, 2);
   Eigen::RowVectorXd gB(m * nv);
   Eigen::VectorXd Gp(m), Gpd(m), Gpdd(m);
   // Section changes by element (zero for the variables of other elements), and the tension change
@@ -194,19 +196,12 @@ ResidualSensitivity residual_sensitivity(const response::BladeModel& model, cons
     for (int k = 0; k < 6; ++k) Jl.row(kSlots + 1 + k) = o.root[k].v.transpose();
     // Per variable, the change of the local inputs: s = B p → dB p, u_f = −½ pᵀGp → −½ pᵀdG p, ...,
     // for all variables at once: dB_j p = Σ_k p_k (column k of dB_j), from the side-by-side blocks.
-    const Eigen::Map<const Eigen::MatrixXd> XB(s.dB_all[q].data(), kSlots * m, nv);
-    const Eigen::Map<const Eigen::MatrixXd> XG(s.dG_all[q].data(), m * m, nv);
-    ds.setZero(kSlots, nv), dsd.setZero(kSlots, nv), dsdd.setZero(kSlots, nv);
-    dGp_all.setZero(m, nv), dGpd_all.setZero(m, nv);
-    for (int k = 0; k < m; ++k) {
-      const auto blk = XB.middleRows(kSlots * k, kSlots);
-      ds.noalias() += p[k] * blk;
-      dsd.noalias() += pd[k] * blk;
-      dsdd.noalias() += pdd[k] * blk;
-      const auto gblk = XG.middleRows(m * k, m);
-      dGp_all.noalias() += p[k] * gblk;
-      dGpd_all.noalias() += pd[k] * gblk;
-    }
+    states.col(0) = p, states.col(1) = pd, states.col(2) = pdd;
+    dBs.noalias() = s.dB_stack[q] * states;              // column c: [dB_1 c; …; dB_nv c]
+    dGs.noalias() = s.dG_stack[q] * states.leftCols(2);  // [dG_j p], [dG_j ṗ]
+    const Eigen::Map<const Eigen::MatrixXd> ds(dBs.col(0).data(), kSlots, nv),
+        dsd(dBs.col(1).data(), kSlots, nv), dsdd(dBs.col(2).data(), kSlots, nv),
+        dGp_all(dGs.col(0).data(), m, nv), dGpd_all(dGs.col(1).data(), m, nv);
     Din.topRows(kSlots) = ds;
     for (int k = 0; k < 6; ++k)
       Din.row(kSlots + k) = dsd.row(kRateSlot[k]), Din.row(kSlots + 6 + k) = dsdd.row(kRateSlot[k]);

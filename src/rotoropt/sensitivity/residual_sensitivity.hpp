@@ -31,8 +31,9 @@ struct BladeModelSensitivity {
   std::vector<section::SectionProperties<double>> dsection;  // ∂(sections[element])/∂D_j
   std::vector<response::ModalBasisDerivative> basis;         // ∂(basis)/∂D_j
   // The same basis derivatives side by side per spanwise point, for batched products:
-  // [dB_1 | … | dB_nv] (slots × modes·nv) and [dG_1 | … | dG_nv] (modes × modes·nv).
-  std::vector<Eigen::MatrixXd> dB_all, dG_all;
+  // [dB_1 | … | dB_nv] (slots × modes·nv), and stacked [dB_1; …; dB_nv] (slots·nv × modes) and
+  // [dG_1; …; dG_nv] (modes·nv × modes), so that dB_j p for all j is one product.
+  std::vector<Eigen::MatrixXd> dB_all, dB_stack, dG_stack;
 };
 
 // `structure` is the analysis of `design`, `model` the blade model built from it (make_blade_model).

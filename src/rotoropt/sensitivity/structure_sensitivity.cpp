@@ -13,7 +13,6 @@ StructureSensitivity structure_sensitivity(const structure::BladeMesh& mesh,
                                            const section::SectionModel& model, const Eigen::VectorXd& design,
                                            const structure::StructureResult& structure,
                                            double baseline_inertia, const std::vector<int>& shape_modes) {
-  using J1 = Jet<1>;
   const int nd = static_cast<int>(design.size()), n = mesh.free_dofs;
   const structure::RotatingModes& md = structure.modes;
   const Eigen::MatrixXd& Phi = md.shapes;
@@ -29,14 +28,30 @@ StructureSensitivity structure_sensitivity(const structure::BladeMesh& mesh,
         throw std::runtime_error(
             fmt::format("mode shape sensitivity: mode {} has a repeated frequency ({:.6g}/rev)",
                         md.info[i].label, std::sqrt(std::max(md.omega2[i], 0.0))));
+  // One Jet pass per element for its six variables (each acts on its own section and, through the
+  // centrifugal tension, on the elements inboard of it).
+  using J6 = Jet<section::kDesignPerElement>;
+  std::vector<Eigen::MatrixXd> dKs(nd), dMs(nd);
+  Eigen::VectorXd dI(nd);
+  for (int e = 0; e * section::kDesignPerElement < nd; ++e) {
+    Eigen::Matrix<J6, Eigen::Dynamic, 1> De = design.cast<J6>();
+    for (int k = 0; k < section::kDesignPerElement; ++k) {
+      const int j = section::kDesignPerElement * e + k;
+      De[j] = J6(design[j], k);
+    }
+    const auto sec = section::element_sections<J6>(model, De);
+    const auto sm = structure::assemble_structure<J6>(mesh, sec);
+    const J6 I = structure::autorotation_inertia<J6>(mesh, sec);
+    for (int k = 0; k < section::kDesignPerElement; ++k) {
+      const int j = section::kDesignPerElement * e + k;
+      dKs[j].resize(n, n), dMs[j].resize(n, n);
+      for (int a = 0; a < n; ++a)
+        for (int b = 0; b < n; ++b) dKs[j](a, b) = sm.K(a, b).v[k], dMs[j](a, b) = sm.M(a, b).v[k];
+      dI[j] = I.v[k];
+    }
+  }
   for (int j = 0; j < nd; ++j) {
-    Eigen::Matrix<J1, Eigen::Dynamic, 1> Dj = design.cast<J1>();
-    Dj[j] = J1(design[j], 0);
-    const auto sec = section::element_sections<J1>(model, Dj);
-    const auto sm = structure::assemble_structure<J1>(mesh, sec);
-    Eigen::MatrixXd dK(n, n), dM(n, n);
-    for (int a = 0; a < n; ++a)
-      for (int b = 0; b < n; ++b) dK(a, b) = sm.K(a, b).v[0], dM(a, b) = sm.M(a, b).v[0];
+    Eigen::MatrixXd dK = std::move(dKs[j]), dM = std::move(dMs[j]);
     dK = 0.5 * (dK + dK.transpose()).eval();  // rotating_modes solves with the symmetric parts
     dM = 0.5 * (dM + dM.transpose()).eval();
     // Eq. (7) for every mode at once: the diagonals of Φᵀ dK Φ and Φᵀ dM Φ.
@@ -57,7 +72,7 @@ StructureSensitivity structure_sensitivity(const structure::BladeMesh& mesh,
     s.dK.push_back(std::move(dK));
     s.dM.push_back(std::move(dM));
     s.dshapes.push_back(std::move(dshape));
-    s.dautorotation_ratio[j] = structure::autorotation_inertia<J1>(mesh, sec).v[0] / baseline_inertia;
+    s.dautorotation_ratio[j] = dI[j] / baseline_inertia;
   }
   return s;
 }
