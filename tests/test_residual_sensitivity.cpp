@@ -217,3 +217,36 @@ TEST(ResidualSensitivity, SubsetOfVariablesAndContracts) {
   EXPECT_THROW(sensitivity::blade_model_sensitivity(mesh, sm, Eigen::VectorXd(D.head(12)), b.st, b.model),
                std::invalid_argument);
 }
+
+// The total root-load derivative of the force summation (one Jet pass with the controls) equals the
+// explicit design derivative plus the exact state and control Jacobians of evaluate_blade times the
+// given directions; an articulated, preconed, twisted, damped blade so that every term is present.
+TEST(ResidualSensitivity, RootLoadTotalDerivativeMatchesItsParts) {
+  auto c = input::read_case(test::source_path("cases/generic.toml"));
+  c.rotor.root = input::RootType::articulated;
+  c.rotor.hub_offset = 0.05;
+  c.rotor.flap_spring = 0.05;
+  c.rotor.lag_damper = 0.02;
+  c.rotor.precone_deg = 2.5;
+  c.blade.properties.eg.values = {0.002};
+  c.analysis.modes = 8;
+  const auto mesh = structure::make_blade_mesh(c);
+  const auto sm = section::make_section_model(c);
+  const Eigen::VectorXd D = section::initial_design(c);
+  const Built b = build(c, mesh, sm, D);
+  const auto bs = sensitivity::blade_model_sensitivity(mesh, sm, D, b.st, b.model);
+  const int m = b.model.basis.modes, nv = static_cast<int>(bs.variables.size());
+  const State s = arbitrary_state(m, 1.3);
+  const Eigen::MatrixXd dP = Eigen::MatrixXd::Random(m, nv), dPd = Eigen::MatrixXd::Random(m, nv),
+                        dPdd = Eigen::MatrixXd::Random(m, nv), dc = Eigen::MatrixXd::Random(5, nv);
+  const Eigen::MatrixXd total =
+      sensitivity::root_load_derivative(b.model, bs, s.p, s.pd, s.pdd, dP, dPd, dPdd, s.ctl, dc, s.psi);
+  const auto rs = sensitivity::residual_sensitivity(b.model, bs, s.p, s.pd, s.pdd, s.ctl, s.psi);
+  const auto ev = response::evaluate_blade(b.model, s.p, s.pd, s.pdd, s.ctl, s.psi, true);
+  const Eigen::MatrixXd parts =
+      rs.droot + ev.jac->root_p * dP + ev.jac->root_v * dPd + ev.jac->root_a * dPdd + ev.jac->root_c * dc;
+  EXPECT_LT((total - parts).cwiseAbs().maxCoeff(), 1e-12 * parts.cwiseAbs().maxCoeff());
+  EXPECT_THROW(sensitivity::root_load_derivative(b.model, bs, s.p, s.pd, s.pdd, dP.leftCols(3), dPd, dPdd,
+                                                 s.ctl, dc, s.psi),
+               std::invalid_argument);
+}

@@ -139,14 +139,8 @@ void hub_load_derivative(const response::BladeModel& model, const response::Peri
       response::harmonic_state(dharmonics[c], psi, dp, dpd, dpdd);
       dP.col(c) = dp, dPd.col(c) = dpd, dPdd.col(c) = dpdd;
     }
-    const response::BladeEvaluation ev = response::evaluate_blade(model, p, pd, pdd, ctl, psi, true);
-    const ResidualSensitivity rs = residual_sensitivity(model, bs, p, pd, pdd, ctl, psi);
-    const response::BladeJacobian& J = *ev.jac;
-    Eigen::MatrixXd droot = rs.droot;
-    droot.noalias() += J.root_p * dP;
-    droot.noalias() += J.root_v * dPd;
-    droot.noalias() += J.root_a * dPdd;
-    droot.noalias() += J.root_c * dcontrols;
+    const Eigen::MatrixXd droot =
+        root_load_derivative(model, bs, p, pd, pdd, dP, dPd, dPdd, ctl, dcontrols, psi);
     const Eigen::MatrixXd dF = hub_rotation(psi) * droot;
     dcos += (2.0 * Nb / n * std::cos(Nb * psi)) * dF;
     dsin += (2.0 * Nb / n * std::sin(Nb * psi)) * dF;

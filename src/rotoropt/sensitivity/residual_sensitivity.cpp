@@ -242,6 +242,102 @@ ResidualSensitivity residual_sensitivity(const response::BladeModel& model, cons
   return out;
 }
 
+Eigen::MatrixXd root_load_derivative(const response::BladeModel& model, const BladeModelSensitivity& s,
+                                     const Eigen::VectorXd& p, const Eigen::VectorXd& pd,
+                                     const Eigen::VectorXd& pdd, const Eigen::MatrixXd& dP,
+                                     const Eigen::MatrixXd& dPd, const Eigen::MatrixXd& dPdd,
+                                     const Eigen::Matrix<double, response::kControls, 1>& controls,
+                                     const Eigen::MatrixXd& dcontrols, double psi) {
+  // Jet over the local inputs of residual_sensitivity, then the five controls.
+  constexpr int kCtl = kIn, kAll = kIn + response::kControls;
+  using JetR = Jet<kAll>;
+  const response::ModalBasis& b = model.basis;
+  const int m = b.modes, nv = static_cast<int>(s.variables.size());
+  if (dP.rows() != m || dP.cols() != nv || dPd.rows() != m || dPd.cols() != nv || dPdd.rows() != m ||
+      dPdd.cols() != nv || dcontrols.rows() != response::kControls || dcontrols.cols() != nv)
+    throw std::invalid_argument("root load derivative: state or control directions of the wrong size");
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(6, nv);
+  const int ne = static_cast<int>(model.sections.size());
+  const std::vector<double>& xe = model.element_ends;
+  std::vector<double> T_outer(ne, 0.0);
+  for (int k = ne - 2; k >= 0; --k)
+    T_outer[k] =
+        T_outer[k + 1] + model.sections[k + 1].mass * tension_per_mass(model.rotor, xe[k + 1], xe[k + 2]);
+  const response::Controls<JetR> ctl{JetR(controls[0], kCtl + 0), JetR(controls[1], kCtl + 1),
+                                     JetR(controls[2], kCtl + 2), JetR(controls[3], kCtl + 3),
+                                     JetR(controls[4], kCtl + 4)};
+  Eigen::Matrix<double, kAll, Eigen::Dynamic> Din(kAll, nv);
+  Eigen::MatrixXd states(m, 3), dBs(kSlots * nv, 3), dGs(m * nv, 2), BdP(kSlots, nv), BdPd(kSlots, nv),
+      BdPdd(kSlots, nv);
+  Eigen::VectorXd Gp(m), Gpd(m), Gpdd(m);
+  std::vector<Eigen::MatrixXd> dsec_of_element(ne, Eigen::MatrixXd::Zero(kSec, nv));
+  Eigen::MatrixXd dtension = Eigen::MatrixXd::Zero(ne, nv);
+  for (int c = 0; c < nv; ++c) {
+    const int e = s.element[c];
+    for (int i = 0; i < kSec; ++i) dsec_of_element[e](i, c) = s.dsection[c][i];
+    for (int k = 0; k < e; ++k)
+      dtension(k, c) = s.dsection[c].mass * tension_per_mass(model.rotor, xe[e], xe[e + 1]);
+  }
+  states.col(0) = p, states.col(1) = pd, states.col(2) = pdd;
+  for (std::size_t q = 0; q < b.points.size(); ++q) {
+    const response::SectionPoint& pt = b.points[q];
+    const int pe = pt.element;
+    const auto& B = b.B[q];
+    const auto& G = b.G[q];
+    const double tension =
+        T_outer[pe] + model.sections[pe].mass * tension_per_mass(model.rotor, pt.x, xe[pe + 1]);
+    const Eigen::Matrix<double, kSlots, 1> sv = B * p, sd = B * pd, sdd = B * pdd;
+    Gp.noalias() = G * p;
+    Gpd.noalias() = G * pd;
+    Gpdd.noalias() = G * pdd;
+    response::LocalState<JetR> st;
+    for (int k = 0; k < kSlots; ++k) st.s[k] = JetR(sv[k], k);
+    JetR* rates[6] = {&st.u_t, &st.v_t, &st.dv_t, &st.w_t, &st.dw_t, &st.phi_t};
+    JetR* accs[6] = {&st.u_tt, &st.v_tt, &st.dv_tt, &st.w_tt, &st.dw_tt, &st.phi_tt};
+    for (int k = 0; k < 6; ++k) {
+      *rates[k] = JetR(sd[kRateSlot[k]], kSlots + k);
+      *accs[k] = JetR(sdd[kRateSlot[k]], kSlots + 6 + k);
+    }
+    st.uf = JetR(-0.5 * p.dot(Gp), 22);
+    st.uf_t = JetR(-p.dot(Gpd), 23);
+    st.uf_tt = JetR(-(pd.dot(Gpd) + p.dot(Gpdd)), 24);
+    section::SectionProperties<JetR> sec;
+    for (int i = 0; i < kSec; ++i) sec[i] = JetR(model.sections[pe][i], kLocal + i);
+    const response::LocalOutput<JetR> o = response::section_loads_at_tension<JetR, JetR>(
+        pt, sec, model.rotor, model.aero, st, ctl, psi, JetR(tension, kTension));
+    Eigen::Matrix<double, 6, kAll> Jl;
+    for (int k = 0; k < 6; ++k) Jl.row(k) = o.root[k].v.transpose();
+    // The total change of the local inputs along each variable: the state change through B and G,
+    // and the design change through dB, dG, the section and the tension (as residual_sensitivity).
+    dBs.noalias() = s.dB_stack[q] * states;
+    dGs.noalias() = s.dG_stack[q] * states.leftCols(2);
+    BdP.noalias() = B * dP;
+    BdPd.noalias() = B * dPd;
+    BdPdd.noalias() = B * dPdd;
+    const Eigen::Map<const Eigen::MatrixXd> ds(dBs.col(0).data(), kSlots, nv),
+        dsd(dBs.col(1).data(), kSlots, nv), dsdd(dBs.col(2).data(), kSlots, nv),
+        dGp_all(dGs.col(0).data(), m, nv), dGpd_all(dGs.col(1).data(), m, nv);
+    Din.topRows(kSlots) = ds + BdP;
+    for (int k = 0; k < 6; ++k) {
+      Din.row(kSlots + k) = dsd.row(kRateSlot[k]) + BdPd.row(kRateSlot[k]);
+      Din.row(kSlots + 6 + k) = dsdd.row(kRateSlot[k]) + BdPdd.row(kRateSlot[k]);
+    }
+    // u_f = −½ pᵀGp, u̇_f = −pᵀGṗ, ü_f = −(ṗᵀGṗ + pᵀGp̈) (G symmetric).
+    Din.row(22).noalias() = -0.5 * p.transpose() * dGp_all - Gp.transpose() * dP;
+    Din.row(23).noalias() = -p.transpose() * dGpd_all - Gpd.transpose() * dP - Gp.transpose() * dPd;
+    Din.row(24).noalias() = -(pd.transpose() * dGpd_all + pdd.transpose() * dGp_all) -
+                            2.0 * Gpd.transpose() * dPd - Gpdd.transpose() * dP - Gp.transpose() * dPdd;
+    Din.middleRows(kLocal, kSec) = dsec_of_element[pe];
+    Din.row(kTension) = dtension.row(pe);
+    for (int c = 0; c < nv; ++c)
+      if (s.element[c] == pe)
+        Din(kTension, c) = s.dsection[c].mass * tension_per_mass(model.rotor, pt.x, xe[pe + 1]);
+    Din.bottomRows(response::kControls) = dcontrols;
+    out.noalias() += pt.weight * (Jl * Din);
+  }
+  return out;
+}
+
 Eigen::MatrixXd tip_w_sensitivity(const BladeModelSensitivity& s) {
   const int nv = static_cast<int>(s.variables.size());
   Eigen::MatrixXd out(nv > 0 ? s.basis[0].dtip_w.size() : 0, nv);

@@ -66,6 +66,18 @@ ResidualSensitivity residual_sensitivity(const response::BladeModel& model, cons
                                          const Eigen::Matrix<double, response::kControls, 1>& controls,
                                          double psi);
 
+// The total derivative of the root loads along each variable: its explicit design change (as
+// `residual_sensitivity`'s droot) plus the state change dP, dṖ, dP̈ (modes × variables) and the
+// control change (kControls × variables), from one Jet pass per spanwise point. Equals droot +
+// root_p dP + root_v dṖ + root_a dP̈ + root_c dcontrols of evaluate_blade, at a fraction of the cost
+// (the force summation of the hub loads, Eq. 9, calls it at every azimuth).
+Eigen::MatrixXd root_load_derivative(const response::BladeModel& model, const BladeModelSensitivity& s,
+                                     const Eigen::VectorXd& p, const Eigen::VectorXd& pd,
+                                     const Eigen::VectorXd& pdd, const Eigen::MatrixXd& dP,
+                                     const Eigen::MatrixXd& dPd, const Eigen::MatrixXd& dPdd,
+                                     const Eigen::Matrix<double, response::kControls, 1>& controls,
+                                     const Eigen::MatrixXd& dcontrols, double psi);
+
 // d(tip row)/dD_j of the tip flap deflection w(L) = tip_w p, as modes × variables (column j is
 // d(tip_w)ᵀ/dD_j); the wind-tunnel trim's flapping equations use it.
 Eigen::MatrixXd tip_w_sensitivity(const BladeModelSensitivity& s);
