@@ -18,12 +18,19 @@ struct FunctionTable {
 
 // Every function the analysis has, in a fixed order: objective, the six 4/rev loads, the trim
 // (degrees), autorotation, omega_<label> for the response modes (basis order), then alpha_ and
-// omega_stab_ for each identified Floquet root (root order) when the analysis ran the stability stage.
+// omega_stab_ for each identified Floquet root (root order: alpha_1L, omega_stab_1L, alpha_1F, ...) when
+// the analysis ran the stability stage. std::invalid_argument for an analysis without the response.
 FunctionTable function_values(const pipeline::Analysis& a);
 
-// The names function_values would give for analyses of this problem (without running one), with or
-// without the Floquet roots. Used to check --functions before any analysis.
+// The names function_values would give for analyses with the basis of `a`, with or
+// without the Floquet roots (with_stability needs an analysis that ran the stability stage:
+// std::invalid_argument otherwise). Used to check --functions.
 std::vector<std::string> function_names(const pipeline::Analysis& a, bool with_stability);
+
+// As above, and with_stability for an analysis that did not run the stability stage: the root labels
+// are then those the stage would identify (one per stability mode of the case, select_modes).
+std::vector<std::string> function_names(const pipeline::Problem& problem, const pipeline::Analysis& a,
+                                        bool with_stability);
 
 // True for names of Floquet-root functions (alpha_*, omega_stab_*).
 bool is_stability_function(const std::string& name);
