@@ -33,17 +33,20 @@ struct SensitivityOptions {
   // Finite differences: the step of free variable i is fd_step × scale_i (DesignSpace::scale, the
   // paper's CONMIN scale factors), each perturbed analysis warm-started from the baseline.
   double fd_step = 1e-4;
+  // The Newton tolerance of every analysis of the finite differences, the baseline included (at most
+  // the case's; finite_difference.hpp, kFiniteDifferenceTolerance).
+  double fd_tolerance = 1e-12;
 };
 
 struct Sensitivity {
-  std::string method;                          // "direct", "fd", "fd-central"
-  std::vector<std::string> design_variables;   // free variable names, e.g. "m_ns[3]"
-  std::vector<std::string> functions;          // in the order of `values` and the rows of `gradient`
+  std::string method;                         // "direct", "fd", "fd-central"
+  std::vector<std::string> design_variables;  // free variable names, e.g. "m_ns[3]"
+  std::vector<std::string> functions;         // in the order of `values` and the rows of `gradient`
   Eigen::VectorXd values;
-  Eigen::MatrixXd gradient;                    // functions × design variables
+  Eigen::MatrixXd gradient;                              // functions × design variables
   std::vector<std::pair<std::string, double>> timing_s;  // stage name → wall seconds
-  int analyses = 0;                            // whole analyses run (1 for direct)
-  pipeline::Analysis analysis;                 // the baseline analysis at x
+  int analyses = 0;                                      // whole analyses run (1 for direct)
+  pipeline::Analysis analysis;                           // the baseline analysis at x
 
   // Row of function `name`; std::out_of_range if it was not computed.
   int index_of(const std::string& name) const;

@@ -1,0 +1,110 @@
+#include "rotoropt/sensitivity/sensitivity.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <chrono>
+#include <optional>
+#include <stdexcept>
+
+#include "rotoropt/core/errors.hpp"
+#include "rotoropt/sensitivity/direct.hpp"
+#include "rotoropt/sensitivity/finite_difference.hpp"
+#include "rotoropt/sensitivity/functions.hpp"
+
+namespace rotoropt::sensitivity {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+}  // namespace
+
+Method parse_method(const std::string& name) {
+  if (name == "direct") return Method::direct;
+  if (name == "fd") return Method::fd;
+  if (name == "fd-central") return Method::fd_central;
+  throw std::invalid_argument(fmt::format("unknown method '{}' (known: direct, fd, fd-central)", name));
+}
+
+std::string method_name(Method m) {
+  switch (m) {
+    case Method::direct:
+      return "direct";
+    case Method::fd:
+      return "fd";
+    case Method::fd_central:
+      return "fd-central";
+  }
+  throw std::invalid_argument("method_name: not a method");
+}
+
+int Sensitivity::index_of(const std::string& name) const {
+  const auto it = std::find(functions.begin(), functions.end(), name);
+  if (it == functions.end()) throw std::out_of_range(fmt::format("sensitivity: no function '{}'", name));
+  return static_cast<int>(it - functions.begin());
+}
+
+Sensitivity evaluate(const pipeline::Problem& problem, const section::DesignSpace& space,
+                     const Eigen::VectorXd& x, const SensitivityOptions& options) {
+  const Clock::time_point start = Clock::now();
+  if (x.size() != space.size())
+    throw std::invalid_argument(fmt::format(
+        "sensitivity: x has {} entries, the design space has {} free variables", x.size(), space.size()));
+  const std::vector<std::string>& asked = options.functions;
+  for (std::size_t k = 0; k < asked.size(); ++k)
+    if (std::find(asked.begin(), asked.begin() + static_cast<std::ptrdiff_t>(k), asked[k]) !=
+        asked.begin() + static_cast<std::ptrdiff_t>(k))
+      throw InputError(fmt::format("sensitivity: --functions: '{}' is named twice", asked[k]));
+  const bool stability = asked.empty() || std::any_of(asked.begin(), asked.end(), is_stability_function);
+
+  Sensitivity s;
+  s.method = method_name(options.method);
+  s.design_variables = space.names();
+  // The baseline keeps its factorized tangent: the direct method's back-substitutions (Eq. 8) and the
+  // finite differences' warm start both use it.
+  // Finite differences converge every analysis more tightly than the case asks (noise / step).
+  const bool fd = options.method != Method::direct;
+  const std::optional<pipeline::Problem> fd_problem =
+      fd ? std::optional(finite_difference_problem(problem, options.fd_tolerance)) : std::nullopt;
+  const pipeline::Problem& p = fd ? *fd_problem : problem;
+  s.analysis = pipeline::run(p, space.full_design(x), {true, stability, true});
+  s.analyses = 1;
+  s.timing_s.emplace_back("analysis", seconds_since(start));
+
+  // The names depend on the modal basis, so they are checked against the baseline analysis.
+  FunctionTable table = function_values(s.analysis);
+  if (asked.empty()) {
+    s.functions = std::move(table.names);
+    s.values = std::move(table.values);
+  } else {
+    s.functions = asked;
+    s.values.resize(static_cast<Eigen::Index>(asked.size()));
+    for (std::size_t k = 0; k < asked.size(); ++k) {
+      const auto it = std::find(table.names.begin(), table.names.end(), asked[k]);
+      if (it == table.names.end())
+        throw InputError(fmt::format("sensitivity: --functions: unknown function '{}' (known: {})", asked[k],
+                                     fmt::join(function_names(problem, s.analysis, true), ", ")));
+      s.values[static_cast<Eigen::Index>(k)] = table.values[it - table.names.begin()];
+    }
+  }
+
+  const Clock::time_point gradient_start = Clock::now();
+  if (options.method == Method::direct) {
+    std::vector<int> variables;
+    for (const section::FreeVariable& v : space.variables()) variables.push_back(v.index);
+    s.gradient = direct_gradient(problem, s.analysis, variables, s.functions, s.timing_s);
+  } else {
+    FiniteDifferenceResult r = finite_difference_gradient(
+        p, space, x, s.analysis, s.functions, options.method == Method::fd_central, options.fd_step);
+    s.gradient = std::move(r.gradient);
+    s.analyses += r.analyses;
+  }
+  s.timing_s.emplace_back("sensitivity", seconds_since(gradient_start));
+  s.timing_s.emplace_back("total", seconds_since(start));
+  return s;
+}
+
+}  // namespace rotoropt::sensitivity
