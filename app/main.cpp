@@ -1,18 +1,23 @@
 // rotoropt: thin command-line front end to the library.
 //   rotoropt modes CASE.toml [--elements N] [--json PATH|-] [--count N]
 //   rotoropt analyze CASE.toml [--elements N] [--json PATH|-] [--no-stability]
+//   rotoropt sensitivity CASE.toml [--method direct|fd|fd-central] [--functions a,b,...] [--json PATH|-]
+//                        [--elements N] [--check] [--tolerance T] [--step S]
 // Exit status: 0 success, 2 bad input (case file or command line), 3 analysis did not converge,
-// 1 anything else (a bug). Every error is one line on standard error.
+// 1 anything else (a bug) or a failed `sensitivity --check`. Every error is one line on standard error.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <charconv>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <optional>
 #include <string>
 #include <system_error>
+#include <vector>
 
 #include "rotoropt/commands/commands.hpp"
 #include "rotoropt/core/errors.hpp"
@@ -39,6 +44,36 @@ int flag_integer(const std::string& flag, const std::string& text, int lo, int h
     throw rotoropt::InputError(
         fmt::format("{}: must be between {} and {} (got {})", flag, lo, hi, one_line(text)));
   return v;
+}
+
+// The number value of option `flag`, given as `text`, in (lo, hi]; InputError otherwise.
+double flag_number(const std::string& flag, const std::string& text, double lo, double hi) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v))
+    throw rotoropt::InputError(
+        fmt::format("{}: expected a number in ({:g}, {:g}] (got \"{}\")", flag, lo, hi, one_line(text)));
+  if (!(v > lo && v <= hi))
+    throw rotoropt::InputError(
+        fmt::format("{}: must be in ({:g}, {:g}] (got {})", flag, lo, hi, one_line(text)));
+  return v;
+}
+
+// A comma-separated list of names (spaces around the names ignored); InputError for an empty name.
+std::vector<std::string> flag_list(const std::string& flag, const std::string& text) {
+  std::vector<std::string> out;
+  std::size_t begin = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', begin);
+    std::string name = text.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
+    name.erase(0, name.find_first_not_of(" \t"));
+    name.erase(name.find_last_not_of(" \t") + 1);
+    if (name.empty())
+      throw rotoropt::InputError(fmt::format("{}: empty name in the list \"{}\"", flag, one_line(text)));
+    out.push_back(name);
+    if (comma == std::string::npos) return out;
+    begin = comma + 1;
+  }
 }
 
 // A --json destination must be standard output or a file in an existing folder: checked before the
@@ -86,6 +121,22 @@ int main(int argc, char** argv) {
   bool no_stability = false;
   analyze->add_flag("--no-stability", no_stability, "skip the Floquet stability analysis");
 
+  auto* sens = app.add_subcommand(
+      "sensitivity",
+      "values and design gradients of the objective and behaviour functions (docs/sensitivity.md)");
+  sens->add_option("case", case_path, "case file (TOML)")->required();
+  sens->add_option("--elements", elements, "re-mesh with N equal elements");
+  sens->add_option("--json", json_path, "write JSON results to PATH, or '-' for standard output");
+  std::optional<std::string> method, functions, tolerance, step;
+  sens->add_option("--method", method, "direct (default), fd or fd-central");
+  sens->add_option("--functions", functions, "comma-separated function names (default: all)");
+  bool check = false;
+  sens->add_flag("--check", check,
+                 "compare --method (default direct) with fd-central; exit 1 on disagreement");
+  sens->add_option("--tolerance", tolerance, "--check: largest relative error accepted (default 1e-4)");
+  sens->add_option("--step", step,
+                   "finite-difference step, times each variable's scale factor (default 1e-4)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -101,12 +152,35 @@ int main(int argc, char** argv) {
     std::optional<int> n_elements;
     if (elements) n_elements = flag_integer("--elements", *elements, 1, rotoropt::input::kMaxBladeElements);
     const int n_count = count ? flag_integer("--count", *count, 10, 1000) : 12;
+    rotoropt::commands::SensitivityCommandOptions so;
+    if (method) {
+      try {
+        so.method = rotoropt::sensitivity::parse_method(*method);
+      } catch (const std::invalid_argument& e) {
+        throw rotoropt::InputError(fmt::format("--method: {}", one_line(e.what())));
+      }
+    }
+    if (functions) so.functions = flag_list("--functions", *functions);
+    if (tolerance) so.tolerance = flag_number("--tolerance", *tolerance, 0.0, 1.0);
+    if (step) so.step = flag_number("--step", *step, 0.0, 0.1);
+    so.check = check;
+    if (check && so.method == rotoropt::sensitivity::Method::fd_central)
+      throw rotoropt::InputError(
+          "--check: compares --method with fd-central; --method fd-central would check itself");
     check_json_path(json_path);
     if (modes->parsed())
       rotoropt::commands::emit(rotoropt::commands::modes(load(case_path, n_elements), n_count), json_path);
     if (analyze->parsed())
       rotoropt::commands::emit(rotoropt::commands::analyze(load(case_path, n_elements), !no_stability),
                                json_path);
+    if (sens->parsed()) {
+      const rotoropt::commands::Report r = rotoropt::commands::sensitivity(load(case_path, n_elements), so);
+      rotoropt::commands::emit(r, json_path);
+      if (!r.failure.empty()) {
+        std::cerr << "error: " << one_line(r.failure) << "\n";
+        return 1;
+      }
+    }
     return 0;
   } catch (const rotoropt::InputError& e) {
     std::cerr << "error: " << one_line(e.what()) << "\n";

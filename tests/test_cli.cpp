@@ -31,8 +31,10 @@ std::filesystem::path scratch() {
   return dir;
 }
 
-CliRun run(const std::string& args) {
-  const std::string cmd = std::string(ROTOROPT_CLI) + " " + args + " 2>" + (scratch() / "stderr").string();
+// `env`: variable assignments for the shell, e.g. "NAME=value" (empty: none).
+CliRun run(const std::string& args, const std::string& env = "") {
+  const std::string cmd = (env.empty() ? "" : env + " ") + std::string(ROTOROPT_CLI) + " " + args + " 2>" +
+                          (scratch() / "stderr").string();
   CliRun r{-1, {}};
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -236,4 +238,132 @@ TEST(Cli, ModesTableHasNoNegativeOrSignedZeroFrequencies) {
     EXPECT_EQ(f["kind"], "elastic");
     EXPECT_GT(f["per_rev"].get<double>(), 0.0);
   }
+}
+
+namespace {
+
+// The box beam with 4 free variables (m_ns and t_b on elements 2 and 4), in the test's scratch folder.
+std::string few_variables_case() {
+  const auto path = scratch() / "boxbeam_4dv.toml";
+  std::ifstream in(rotoropt::test::source_path("cases/boxbeam.toml"));
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  text += "\n[design_variables]\nnames = [\"m_ns\", \"t_b\"]\nelements = [2, 4]\n";
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+bool direct_not_built(const CliRun& r, const std::string& err) {
+  return r.status == 1 && err.find("not built yet") != std::string::npos;
+}
+
+}  // namespace
+
+TEST(CliSensitivity, JsonHasTheKeysTheOptimizerReads) {
+  const CliRun r =
+      run("sensitivity " + few_variables_case() +
+          " --method fd --functions objective,Fz4,theta0,omega_1F,autorotation,alpha_1L --json -");
+  ASSERT_EQ(r.status, 0) << stderr_text();
+  const auto j = nlohmann::json::parse(r.out);
+  const std::vector<std::string> names = {"m_ns[2]", "t_b[2]", "m_ns[4]", "t_b[4]"};
+  EXPECT_EQ(j["design_variables"].get<std::vector<std::string>>(), names);
+  ASSERT_EQ(j["functions"].size(), 6u);
+  for (const char* f : {"objective", "Fz4", "theta0", "omega_1F", "autorotation", "alpha_1L"}) {
+    ASSERT_TRUE(j["functions"].contains(f)) << f;
+    EXPECT_TRUE(j["functions"][f]["value"].is_number()) << f;
+    ASSERT_EQ(j["functions"][f]["gradient"].size(), 4u) << f;
+  }
+  // The autorotational inertia grows with the non-structural mass (Eq. 6), more so outboard.
+  const auto& da = j["functions"]["autorotation"]["gradient"];
+  EXPECT_GT(da[2].get<double>(), da[0].get<double>());
+  EXPECT_GT(da[0].get<double>(), 0.0);
+  EXPECT_NEAR(j["functions"]["autorotation"]["value"].get<double>(), 1.01, 1e-9);
+  for (const char* k : {"analysis", "sensitivity", "total"}) EXPECT_TRUE(j["timing_s"][k].is_number()) << k;
+  EXPECT_EQ(j["method"], "fd");
+  EXPECT_EQ(j["analyses"], 5);  // the baseline and one per variable
+}
+
+TEST(CliSensitivity, TableShowsTheLargestGradientEntriesByName) {
+  const CliRun r = run("sensitivity " + few_variables_case() + " --method fd --functions objective,theta0");
+  ASSERT_EQ(r.status, 0) << stderr_text();
+  EXPECT_NE(r.out.find("objective"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("t_b[4]"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("nan"), std::string::npos) << r.out;
+}
+
+// The check machinery itself, independent of the direct method: forward differences agree with
+// central ones to their truncation error (up to about 1e-2 of the largest entry at the default step:
+// omega_3T along t_b[4]).
+TEST(CliSensitivity, CheckComparesTheMethodWithCentralDifferences) {
+  const std::string path = few_variables_case();
+  const CliRun ok = run("sensitivity " + path + " --method fd --check --tolerance 5e-2 --json -");
+  ASSERT_EQ(ok.status, 0) << stderr_text();
+  const auto j = nlohmann::json::parse(ok.out);
+  EXPECT_TRUE(j["check"]["passed"].get<bool>());
+  EXPECT_EQ(j["check"]["reference"], "fd-central");
+  EXPECT_EQ(j["check"]["analyses"], 8);
+  for (const auto& [name, f] : j["check"]["functions"].items()) {
+    EXPECT_LE(f["worst_relative_error"].get<double>(), 5e-2) << name;
+    EXPECT_TRUE(f["variable"].is_string()) << name;
+  }
+  const CliRun bad =
+      run("sensitivity " + path + " --method fd --check --tolerance 5e-2 --functions objective,Fx4",
+          "ROTOROPT_TEST_PERTURB_GRADIENT=objective:0.2");
+  EXPECT_EQ(bad.status, 1);
+  const std::string err = stderr_text();
+  EXPECT_EQ(err.rfind("error: --check: 1 of 2 functions disagree", 0), 0u) << err;
+  EXPECT_NE(err.find("objective"), std::string::npos) << err;
+  EXPECT_EQ(err.find("Fx4"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_NE(bad.out.find("FAILED"), std::string::npos) << bad.out;
+}
+
+// `--check` as users run it: direct against fd-central, within the default tolerance 1e-4.
+TEST(CliSensitivity, CheckPassesForTheDirectMethod) {
+  const CliRun r = run("sensitivity " + few_variables_case() + " --check --json -");
+  const std::string err = stderr_text();
+  if (direct_not_built(r, err)) GTEST_SKIP() << "the direct method is not built yet on this branch";
+  ASSERT_EQ(r.status, 0) << err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["method"], "direct");
+  EXPECT_TRUE(j["check"]["passed"].get<bool>());
+  EXPECT_EQ(j["check"]["tolerance"], 1e-4);
+  EXPECT_TRUE(j["check"]["functions"].contains("alpha_1L"));
+  for (const auto& [name, f] : j["check"]["functions"].items())
+    EXPECT_LE(f["worst_relative_error"].get<double>(), 1e-4) << name;
+}
+
+// A gradient perturbed on purpose (test-only hook) makes --check fail, naming the function.
+TEST(CliSensitivity, CheckFailsForAPerturbedDirectGradient) {
+  const CliRun r =
+      run("sensitivity " + few_variables_case() + " --check --functions objective,alpha_1L,theta0",
+          "ROTOROPT_TEST_PERTURB_GRADIENT=alpha_1L:1e-3");
+  const std::string err = stderr_text();
+  if (direct_not_built(r, err)) GTEST_SKIP() << "the direct method is not built yet on this branch";
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(err.rfind("error: --check: 1 of 3 functions disagree", 0), 0u) << err;
+  EXPECT_NE(err.find("alpha_1L"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+}
+
+TEST(CliSensitivity, BadFlagsExitTwoWithOneLineNamingTheFlag) {
+  const std::string path = few_variables_case();
+  auto expect_bad = [&](const std::string& args, const std::string& start, const std::string& has = "") {
+    const CliRun r = run("sensitivity " + path + " " + args);
+    EXPECT_EQ(r.status, 2) << args;
+    const std::string err = stderr_text();
+    EXPECT_EQ(err.rfind(start, 0), 0u) << args << ": " << err;
+    EXPECT_NE(err.find(has), std::string::npos) << args << ": " << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << args << ": " << err;
+    EXPECT_TRUE(r.out.empty()) << args << ": " << r.out;
+  };
+  expect_bad("--method adjoint", "error: --method: ", "'adjoint'");
+  expect_bad("--method fd --functions objective,xyz",
+             "error: sensitivity: --functions: ", "unknown function 'xyz'");
+  expect_bad("--method fd --functions objective,,Fx4", "error: --functions: ");
+  expect_bad("--method fd --functions objective,objective", "error: sensitivity: --functions: ", "twice");
+  for (const char* t : {"0", "-1e-4", "nan", "inf", "abc", "1e-4x", "2"})
+    expect_bad(std::string("--check --tolerance ") + t, "error: --tolerance: ");
+  for (const char* h : {"0", "-1e-4", "nan", "0.5", "x"})
+    expect_bad(std::string("--method fd --step ") + h, "error: --step: ");
+  expect_bad("--method fd-central --check", "error: --check: ");
 }

@@ -4,14 +4,17 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "rotoropt/input/case_input.hpp"
+#include "rotoropt/sensitivity/sensitivity.hpp"
 
 namespace rotoropt::commands {
 
 struct Report {
   nlohmann::ordered_json json;
   std::string table;
+  std::string failure;  // non-empty: the command ran but its check failed (one line; exit status 1)
 };
 
 // `rotoropt modes`: rotating natural frequencies (Eq. 5), labels, autorotational inertia (Eq. 6).
@@ -30,5 +33,25 @@ Report analyze(const input::CaseInput& c, bool with_stability = true);
 
 // Frequencies list as in `modes` (shared by the commands).
 nlohmann::ordered_json frequencies_json_of(const input::CaseInput& c, int count);
+
+}  // namespace rotoropt::commands
+
+namespace rotoropt::commands {
+
+struct SensitivityCommandOptions {
+  sensitivity::Method method = sensitivity::Method::direct;
+  std::vector<std::string> functions;  // empty: all
+  double step = 1e-4;                  // finite-difference step × each variable's scale factor
+  // --check: compare `method` with fd-central (in the manner of OpenMDAO's check_partials); the check
+  // fails if a function's worst relative error exceeds `tolerance`.
+  bool check = false;
+  double tolerance = 1e-4;
+};
+
+// `rotoropt sensitivity` (docs/sensitivity.md): every function's value and gradient with respect to
+// the free design variables of the case's [design_variables] table, at its initial design.
+// TEST-ONLY: the environment variable ROTOROPT_TEST_PERTURB_GRADIENT=<function>:<relative> multiplies
+// that function's gradient (of `method`) by 1 + relative, so that tests can make --check fail.
+Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& options);
 
 }  // namespace rotoropt::commands

@@ -1,0 +1,197 @@
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+
+#include "rotoropt/commands/commands.hpp"
+#include "rotoropt/core/errors.hpp"
+#include "rotoropt/pipeline/analysis.hpp"
+#include "rotoropt/section/design_space.hpp"
+#include "rotoropt/sensitivity/finite_difference.hpp"
+
+namespace rotoropt::commands {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr int kLargest = 3;  // gradient entries shown per function in the table
+
+// A gradient entry for the table: three significant decimals, never "-0".
+std::string entry(double g) {
+  return g == 0.0 ? "0" : fmt::format("{:.3e}", g);
+}
+// A function value: six significant digits, never "-0".
+std::string value(double v) {
+  return v == 0.0 ? "0" : fmt::format("{:.6g}", v);
+}
+
+nlohmann::ordered_json row_json(const Eigen::MatrixXd& m, Eigen::Index r) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::array();
+  for (Eigen::Index k = 0; k < m.cols(); ++k) j.push_back(m(r, k) == 0.0 ? 0.0 : m(r, k));
+  return j;
+}
+
+// TEST-ONLY hook (docs/sensitivity.md): ROTOROPT_TEST_PERTURB_GRADIENT=<function>:<relative> multiplies
+// that function's gradient by 1 + relative, so that the tests can make --check fail on purpose.
+void apply_test_perturbation(sensitivity::Sensitivity& s) {
+  const char* env = std::getenv("ROTOROPT_TEST_PERTURB_GRADIENT");
+  if (!env || !*env) return;
+  const std::string text(env);
+  const std::size_t colon = text.rfind(':');
+  char* end = nullptr;
+  const std::string number = colon == std::string::npos ? "" : text.substr(colon + 1);
+  const double relative = std::strtod(number.c_str(), &end);
+  if (number.empty() || end != number.c_str() + number.size() || !std::isfinite(relative))
+    throw std::invalid_argument(fmt::format(
+        "ROTOROPT_TEST_PERTURB_GRADIENT: expected <function>:<relative>, got \"{}\" (test-only hook)", text));
+  const std::string function = text.substr(0, colon);
+  const auto it = std::find(s.functions.begin(), s.functions.end(), function);
+  if (it == s.functions.end())
+    throw std::invalid_argument(fmt::format(
+        "ROTOROPT_TEST_PERTURB_GRADIENT: function '{}' was not computed (test-only hook)", function));
+  s.gradient.row(it - s.functions.begin()) *= 1.0 + relative;
+}
+
+// The comparison of one function's gradient with the reference.
+struct Agreement {
+  double worst = 0.0;  // max_j |g_j - g_ref_j| / max(max_j |g_ref_j|, tiny)
+  int variable = 0;    // where it occurs
+};
+Agreement agreement(const Eigen::RowVectorXd& g, const Eigen::RowVectorXd& ref) {
+  Agreement a;
+  const double norm = std::max(ref.cwiseAbs().maxCoeff(), std::numeric_limits<double>::min());
+  for (Eigen::Index j = 0; j < g.size(); ++j) {
+    const double e = std::abs(g[j] - ref[j]) / norm;
+    if (e > a.worst || !std::isfinite(e)) {
+      a.worst = e, a.variable = static_cast<int>(j);
+      if (!std::isfinite(e)) break;
+    }
+  }
+  return a;
+}
+
+nlohmann::ordered_json timing_json(const std::vector<std::pair<std::string, double>>& timing) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  for (const auto& [stage, seconds] : timing)
+    j[stage] = j.contains(stage) ? j[stage].get<double>() + seconds : seconds;
+  return j;
+}
+
+}  // namespace
+
+Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& o) {
+  if (o.check && o.method == sensitivity::Method::fd_central)
+    throw InputError("--check: compares --method with fd-central, so --method fd-central would check itself");
+  if (!(o.step > 0.0) || !std::isfinite(o.step))
+    throw InputError(fmt::format("--step: must be positive (got {})", o.step));
+  if (!(o.tolerance > 0.0) || !std::isfinite(o.tolerance))
+    throw InputError(fmt::format("--tolerance: must be positive (got {})", o.tolerance));
+  const pipeline::Problem problem = pipeline::make_problem(c);
+  const section::DesignSpace space(c, problem.section_model);
+  const Eigen::VectorXd& x = space.x0();
+  sensitivity::Sensitivity s = sensitivity::evaluate(problem, space, x, {o.method, o.functions, o.step});
+  apply_test_perturbation(s);
+
+  // --check: the reference shares the baseline analysis (warm start from its solution).
+  Eigen::MatrixXd reference;
+  std::vector<Agreement> agree;
+  int reference_analyses = 0;
+  double reference_seconds = 0.0;
+  if (o.check) {
+    const Clock::time_point t0 = Clock::now();
+    sensitivity::FiniteDifferenceResult fd = sensitivity::finite_difference_gradient(
+        sensitivity::finite_difference_problem(problem), space, x, s.analysis, s.functions, true, o.step);
+    reference_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    reference = std::move(fd.gradient);
+    reference_analyses = fd.analyses;
+    for (Eigen::Index k = 0; k < reference.rows(); ++k)
+      agree.push_back(agreement(s.gradient.row(k), reference.row(k)));
+  }
+
+  const int n = static_cast<int>(s.design_variables.size());
+  Report rep;
+  auto& j = rep.json;
+  j["design_variables"] = s.design_variables;
+  nlohmann::ordered_json functions = nlohmann::ordered_json::object();
+  for (std::size_t k = 0; k < s.functions.size(); ++k)
+    functions[s.functions[k]] = {{"value", s.values[static_cast<Eigen::Index>(k)]},
+                                 {"gradient", row_json(s.gradient, static_cast<Eigen::Index>(k))}};
+  j["functions"] = functions;
+  j["timing_s"] = timing_json(s.timing_s);
+  j["method"] = s.method;
+  j["analyses"] = s.analyses;
+
+  std::string t = fmt::format("design sensitivities: {} ({}, {} design variables, {} {})\n", c.path, s.method,
+                              n, s.analyses, s.analyses == 1 ? "analysis" : "analyses");
+  t += fmt::format("  {:<16} {:>13}   largest gradient entries (d function / d variable)\n", "function",
+                   "value");
+  std::vector<int> order(static_cast<std::size_t>(n));
+  for (std::size_t k = 0; k < s.functions.size(); ++k) {
+    const Eigen::RowVectorXd g = s.gradient.row(static_cast<Eigen::Index>(k));
+    std::iota(order.begin(), order.end(), 0);
+    const int shown = std::min(kLargest, n);
+    std::partial_sort(order.begin(), order.begin() + shown, order.end(),
+                      [&g](int a, int b) { return std::abs(g[a]) > std::abs(g[b]); });
+    t += fmt::format("  {:<16} {:>13}  ", s.functions[k], value(s.values[static_cast<Eigen::Index>(k)]));
+    for (int i = 0; i < shown; ++i)
+      t += fmt::format(" {:>9} {:>10}", s.design_variables[static_cast<std::size_t>(order[i])],
+                       entry(g[order[i]]));
+    t += "\n";
+  }
+  t += "  units: trim in degrees, frequencies and Floquet roots per rev, box dimensions in inches\n";
+  std::string times;
+  for (const auto& [stage, seconds] : s.timing_s) times += fmt::format(" {} {:.3f} s,", stage, seconds);
+  if (!times.empty()) times.pop_back();
+  t += "  wall time:" + times + "\n";
+
+  if (o.check) {
+    std::vector<std::string> failed;
+    nlohmann::ordered_json cf = nlohmann::ordered_json::object();
+    t += fmt::format(
+        "check of {} against fd-central (step {:g} x scale, {} analyses, {:.3f} s), tolerance {:g}\n",
+        s.method, o.step, reference_analyses, reference_seconds, o.tolerance);
+    t += fmt::format("  {:<16} {:>16}   {}\n", "function", "worst rel. error", "at variable");
+    for (std::size_t k = 0; k < s.functions.size(); ++k) {
+      const Agreement& a = agree[k];
+      const bool ok = a.worst <= o.tolerance;
+      const std::string& where = s.design_variables[static_cast<std::size_t>(a.variable)];
+      if (!ok)
+        failed.push_back(fmt::format("{} ({} at {})", s.functions[k],
+                                     std::isfinite(a.worst) ? entry(a.worst) : "non-finite", where));
+      // A non-finite error (a non-finite gradient) is reported as failed, and written as null-free JSON.
+      cf[s.functions[k]] = {
+          {"worst_relative_error", std::isfinite(a.worst) ? a.worst : std::numeric_limits<double>::max()},
+          {"variable", where},
+          {"passed", ok},
+          {"reference_gradient", row_json(reference, static_cast<Eigen::Index>(k))}};
+      t += fmt::format("  {:<16} {:>16}   {}{}\n", s.functions[k],
+                       std::isfinite(a.worst) ? entry(a.worst) : "non-finite", where, ok ? "" : "   FAILED");
+    }
+    j["check"] = {{"reference", "fd-central"},
+                  {"step", o.step},
+                  {"tolerance", o.tolerance},
+                  {"passed", failed.empty()},
+                  {"analyses", reference_analyses},
+                  {"timing_s", reference_seconds},
+                  {"functions", cf}};
+    if (failed.empty()) {
+      t += "  passed: every function within the tolerance\n";
+    } else {
+      std::string list;
+      for (const std::string& f : failed) list += (list.empty() ? "" : ", ") + f;
+      rep.failure =
+          fmt::format("--check: {} of {} functions disagree with fd-central beyond the tolerance {:g}: {}",
+                      failed.size(), s.functions.size(), o.tolerance, list);
+      t += "  FAILED: " + list + "\n";
+    }
+  }
+  rep.table = t;
+  return rep;
+}
+
+}  // namespace rotoropt::commands
