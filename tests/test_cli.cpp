@@ -279,7 +279,8 @@ TEST(CliSensitivity, JsonHasTheKeysTheOptimizerReads) {
   EXPECT_NEAR(j["functions"]["autorotation"]["value"].get<double>(), 1.01, 1e-9);
   for (const char* k : {"analysis", "sensitivity", "total"}) EXPECT_TRUE(j["timing_s"][k].is_number()) << k;
   EXPECT_EQ(j["method"], "fd");
-  EXPECT_EQ(j["analyses"], 5);  // the baseline and one per variable
+  // The baseline, its re-convergence to the finite differences' tolerance, and one per variable.
+  EXPECT_EQ(j["analyses"], 6);
 }
 
 TEST(CliSensitivity, TableShowsTheLargestGradientEntriesByName) {

@@ -73,20 +73,28 @@ FiniteDifferenceResult finite_difference_gradient(const pipeline::Problem& probl
     throw std::invalid_argument("finite differences: Floquet roots asked for, but the baseline has none");
 
   FunctionLookup lookup(functions);
-  Eigen::VectorXd f0;
-  if (!central) {
-    const FunctionTable t0 = function_values(base);
-    for (const std::string& f : functions)
-      if (std::find(t0.names.begin(), t0.names.end(), f) == t0.names.end())
-        throw std::invalid_argument(fmt::format("finite differences: the baseline has no function '{}'", f));
-    f0 = lookup.values(t0, "");
-  }
+  const FunctionTable t0 = function_values(base);
+  for (const std::string& f : functions)
+    if (std::find(t0.names.begin(), t0.names.end(), f) == t0.names.end())
+      throw std::invalid_argument(fmt::format("finite differences: the baseline has no function '{}'", f));
   // One warm start for all perturbed analyses; they need no tangent at their solution.
   const pipeline::WarmStart warm = pipeline::warm_start(base);
   const pipeline::Options options{true, stability, false};
+  FiniteDifferenceResult out;
+  // Forward differences need the baseline values to the perturbed analyses' tolerance: a baseline
+  // converged more loosely is re-converged from itself (one modified-Newton step, no new tangent).
+  Eigen::VectorXd f0;
+  if (!central) {
+    const double tol = problem.settings.tolerance;
+    if (base.response->response_residual < tol && base.response->trim_residual < tol) {
+      f0 = lookup.values(t0, "");
+    } else {
+      f0 = lookup.values(function_values(pipeline::run(problem, base.design, options, &warm)), "nothing");
+      ++out.analyses;
+    }
+  }
   const std::vector<std::string> names = space.names();
 
-  FiniteDifferenceResult out;
   out.gradient.resize(static_cast<Eigen::Index>(functions.size()), space.size());
   Eigen::VectorXd xp = x;
   auto analysis_at = [&]() -> pipeline::Analysis {

@@ -30,8 +30,9 @@ pipeline::Problem finite_difference_problem(const pipeline::Problem& problem,
 
 // Forward (central = false) or central differences with step h_i = step × scale_i of free variable i,
 // about the baseline analysis `base` at free values x (run with keep_tangent). Rows follow `functions`.
-// The perturbed analyses converge to problem.settings.tolerance: pass a finite_difference_problem (and,
-// for forward differences, a baseline converged with it).
+// The perturbed analyses converge to problem.settings.tolerance: pass a finite_difference_problem. For
+// forward differences a baseline that does not meet it is re-converged first (one more analysis,
+// warm-started from itself), so that `base` may be the case-tolerance analysis the direct method uses.
 FiniteDifferenceResult finite_difference_gradient(const pipeline::Problem& problem,
                                                   const section::DesignSpace& space, const Eigen::VectorXd& x,
                                                   const pipeline::Analysis& base,

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <optional>
 #include <stdexcept>
 
 #include "rotoropt/core/errors.hpp"
@@ -65,12 +64,7 @@ Sensitivity evaluate(const pipeline::Problem& problem, const section::DesignSpac
   s.design_variables = space.names();
   // The baseline keeps its factorized tangent: the direct method's back-substitutions (Eq. 8) and the
   // finite differences' warm start both use it.
-  // Finite differences converge every analysis more tightly than the case asks (noise / step).
-  const bool fd = options.method != Method::direct;
-  const std::optional<pipeline::Problem> fd_problem =
-      fd ? std::optional(finite_difference_problem(problem, options.fd_tolerance)) : std::nullopt;
-  const pipeline::Problem& p = fd ? *fd_problem : problem;
-  s.analysis = pipeline::run(p, space.full_design(x), {true, stability, true});
+  s.analysis = pipeline::run(problem, space.full_design(x), {true, stability, true});
   s.analyses = 1;
   s.timing_s.emplace_back("analysis", seconds_since(start));
 
@@ -97,8 +91,10 @@ Sensitivity evaluate(const pipeline::Problem& problem, const section::DesignSpac
     for (const section::FreeVariable& v : space.variables()) variables.push_back(v.index);
     s.gradient = direct_gradient(problem, s.analysis, variables, s.functions, s.timing_s);
   } else {
+    // Finite differences converge their analyses more tightly than the case asks (noise / step).
     FiniteDifferenceResult r = finite_difference_gradient(
-        p, space, x, s.analysis, s.functions, options.method == Method::fd_central, options.fd_step);
+        finite_difference_problem(problem, options.fd_tolerance), space, x, s.analysis, s.functions,
+        options.method == Method::fd_central, options.fd_step);
     s.gradient = std::move(r.gradient);
     s.analyses += r.analyses;
   }

@@ -33,8 +33,8 @@ struct SensitivityOptions {
   // Finite differences: the step of free variable i is fd_step × scale_i (DesignSpace::scale, the
   // paper's CONMIN scale factors), each perturbed analysis warm-started from the baseline.
   double fd_step = 1e-4;
-  // The Newton tolerance of every analysis of the finite differences, the baseline included (at most
-  // the case's; finite_difference.hpp, kFiniteDifferenceTolerance).
+  // The Newton tolerance of the perturbed analyses of the finite differences (at most the case's;
+  // finite_difference.hpp, kFiniteDifferenceTolerance).
   double fd_tolerance = 1e-12;
 };
 
