@@ -139,7 +139,7 @@ Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& o
                       [&g](int a, int b) { return std::abs(g[a]) > std::abs(g[b]); });
     t += fmt::format("  {:<16} {:>13}  ", s.functions[k], value(s.values[static_cast<Eigen::Index>(k)]));
     for (int i = 0; i < shown; ++i)
-      t += fmt::format(" {:>9} {:>10}", s.design_variables[static_cast<std::size_t>(order[i])],
+      t += fmt::format(" {:>12} {:>10}", s.design_variables[static_cast<std::size_t>(order[i])],
                        entry(g[order[i]]));
     t += "\n";
   }
