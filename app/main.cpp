@@ -167,6 +167,11 @@ int main(int argc, char** argv) {
     if (check && so.method == rotoropt::sensitivity::Method::fd_central)
       throw rotoropt::InputError(
           "--check: compares --method with fd-central; --method fd-central would check itself");
+    // A value that would be ignored is refused.
+    if (tolerance && !check) throw rotoropt::InputError("--tolerance: used only with --check");
+    if (step && !check && so.method == rotoropt::sensitivity::Method::direct)
+      throw rotoropt::InputError(
+          "--step: used only by finite differences (--method fd or fd-central, or --check)");
     check_json_path(json_path);
     if (modes->parsed())
       rotoropt::commands::emit(rotoropt::commands::modes(load(case_path, n_elements), n_count), json_path);

@@ -367,4 +367,7 @@ TEST(CliSensitivity, BadFlagsExitTwoWithOneLineNamingTheFlag) {
   for (const char* h : {"0", "-1e-4", "nan", "0.5", "x"})
     expect_bad(std::string("--method fd --step ") + h, "error: --step: ");
   expect_bad("--method fd-central --check", "error: --check: ");
+  // Values that would be ignored.
+  expect_bad("--method fd --tolerance 1e-3", "error: --tolerance: ", "only with --check");
+  expect_bad("--step 1e-3", "error: --step: ", "only by finite differences");
 }

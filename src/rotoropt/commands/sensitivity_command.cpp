@@ -143,7 +143,8 @@ Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& o
                        entry(g[order[i]]));
     t += "\n";
   }
-  t += "  units: trim in degrees, frequencies and Floquet roots per rev, box dimensions in inches\n";
+  t += "  units: trim in degrees, frequencies and Floquet roots per rev";
+  t += c.blade.section == input::SectionKind::boxbeam ? ", box dimensions in inches\n" : "\n";
   std::string times;
   for (const auto& [stage, seconds] : s.timing_s) times += fmt::format(" {} {:.3f} s,", stage, seconds);
   if (!times.empty()) times.pop_back();
@@ -177,7 +178,7 @@ Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& o
                   {"tolerance", o.tolerance},
                   {"passed", failed.empty()},
                   {"analyses", reference_analyses},
-                  {"timing_s", reference_seconds},
+                  {"timing_s", {{"sensitivity", reference_seconds}}},
                   {"functions", cf}};
     if (failed.empty()) {
       t += "  passed: every function within the tolerance\n";
