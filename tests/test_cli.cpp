@@ -316,6 +316,19 @@ TEST(CliSensitivity, CheckComparesTheMethodWithCentralDifferences) {
   EXPECT_EQ(err.find("Fx4"), std::string::npos) << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   EXPECT_NE(bad.out.find("FAILED"), std::string::npos) << bad.out;
+  // The result is still written, with the failed check in it.
+  const auto out = scratch() / "check.json";
+  std::filesystem::remove(out);
+  EXPECT_EQ(run("sensitivity " + path +
+                    " --method fd --check --tolerance 5e-2 --functions objective --json " + out.string(),
+                "ROTOROPT_TEST_PERTURB_GRADIENT=objective:0.2")
+                .status,
+            1);
+  std::ifstream in(out);
+  ASSERT_TRUE(in.good());
+  const auto written = nlohmann::json::parse(in);
+  EXPECT_FALSE(written["check"]["passed"].get<bool>());
+  EXPECT_FALSE(written["check"]["functions"]["objective"]["passed"].get<bool>());
 }
 
 // `--check` as users run it: direct against fd-central, within the default tolerance 1e-4.
