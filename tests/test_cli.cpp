@@ -252,10 +252,6 @@ std::string few_variables_case() {
   return path.string();
 }
 
-bool direct_not_built(const CliRun& r, const std::string& err) {
-  return r.status == 1 && err.find("not built yet") != std::string::npos;
-}
-
 }  // namespace
 
 TEST(CliSensitivity, JsonHasTheKeysTheOptimizerReads) {
@@ -335,7 +331,6 @@ TEST(CliSensitivity, CheckComparesTheMethodWithCentralDifferences) {
 TEST(CliSensitivity, CheckPassesForTheDirectMethod) {
   const CliRun r = run("sensitivity " + few_variables_case() + " --check --json -");
   const std::string err = stderr_text();
-  if (direct_not_built(r, err)) GTEST_SKIP() << "the direct method is not built yet on this branch";
   ASSERT_EQ(r.status, 0) << err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["method"], "direct");
@@ -352,7 +347,6 @@ TEST(CliSensitivity, CheckFailsForAPerturbedDirectGradient) {
       run("sensitivity " + few_variables_case() + " --check --functions objective,alpha_1L,theta0",
           "ROTOROPT_TEST_PERTURB_GRADIENT=alpha_1L:1e-3");
   const std::string err = stderr_text();
-  if (direct_not_built(r, err)) GTEST_SKIP() << "the direct method is not built yet on this branch";
   EXPECT_EQ(r.status, 1);
   EXPECT_EQ(err.rfind("error: --check: 1 of 3 functions disagree", 0), 0u) << err;
   EXPECT_NE(err.find("alpha_1L"), std::string::npos) << err;
