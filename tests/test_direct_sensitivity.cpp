@@ -16,6 +16,7 @@
 #include "rotoropt/section/design.hpp"
 #include "rotoropt/section/design_space.hpp"
 #include "rotoropt/sensitivity/direct.hpp"
+#include "rotoropt/sensitivity/functions.hpp"
 #include "test_support.hpp"
 
 using namespace rotoropt;
@@ -59,7 +60,7 @@ struct Check {
 // Direct gradient against a 4th-order central difference of the whole analysis for the given free
 // variables (all of the design space if empty). Tight Newton tolerance so that the differences carry
 // the discretization's function, not the iteration's error.
-Check check_direct(input::CaseInput c, const Eigen::VectorXd& D, const std::vector<std::string>& functions,
+Check check_direct(input::CaseInput c, const Eigen::VectorXd& D, std::vector<std::string> functions,
                    const std::vector<int>& which, bool stability, double fine_step = 1e-4) {
   c.analysis.tolerance = 1e-12;
   c.analysis.max_iterations = 80;
@@ -68,6 +69,9 @@ Check check_direct(input::CaseInput c, const Eigen::VectorXd& D, const std::vect
   pipeline::Options opt;
   opt.stability = stability;
   const pipeline::Analysis base = pipeline::run(problem, D, opt);
+  // Empty: every function the analysis has (the names only come from the library's table; the
+  // values of the differences are read here).
+  if (functions.empty()) functions = sensitivity::function_names(base, stability);
   std::vector<int> vars;  // indices into the free variables
   if (which.empty())
     for (int i = 0; i < space.size(); ++i) vars.push_back(i);
@@ -82,6 +86,7 @@ Check check_direct(input::CaseInput c, const Eigen::VectorXd& D, const std::vect
   pipeline::Options popt = opt;
   popt.keep_tangent = false;
   const pipeline::WarmStart warm = pipeline::warm_start(base);
+  const std::vector<double> f0 = read_functions(base, functions);
   // Steps: `fine_step` (1e-4) of the variable's range for the response and stability functions (their
   // truncation error at 1e-3 reaches 8e-5 on the stiffness scales, 1e-5 at 3e-4); 2e-3 for the structure-only
   // functions (the frequencies carry the dense eigen-solver's absolute error, about ε λ_max ≈ 2e-9 in ω²,
@@ -119,7 +124,9 @@ Check check_direct(input::CaseInput c, const Eigen::VectorXd& D, const std::vect
   }
   Check out;
   for (int i = 0; i < nf; ++i) {
-    const double ref = fd.row(i).cwiseAbs().maxCoeff();
+    // A function the variables do not move (the wind-tunnel shaft tilt, an input) has a zero
+    // gradient: its differences are round-off (about 1e-13 of its size), so the floor is 1e-7 of its size.
+    const double ref = std::max(fd.row(i).cwiseAbs().maxCoeff(), 1e-7 * std::max(1.0, std::abs(f0[i])));
     double fw = 0.0;
     int fk = 0;
     for (int k = 0; k < nv; ++k)
@@ -137,11 +144,6 @@ Check check_direct(input::CaseInput c, const Eigen::VectorXd& D, const std::vect
   }
   return out;
 }
-
-const std::vector<std::string> kAllFunctions = {
-    "objective", "Fx4",      "Fy4",      "Fz4",        "Mx4",           "My4",           "Mz4",
-    "theta0",    "theta1c",  "theta1s",  "shaft_tilt", "autorotation",  "omega_1L",      "omega_1F",
-    "omega_1T",  "alpha_1L", "alpha_1F", "alpha_1T",   "omega_stab_1L", "omega_stab_1F", "omega_stab_1T"};
 
 // A seeded random interior design: each free variable uniform in the middle 60 % of its bounds.
 Eigen::VectorXd random_interior(const input::CaseInput& c, unsigned seed) {
@@ -165,7 +167,7 @@ input::CaseInput read(const std::string& rel) {
 
 TEST(DirectSensitivity, GenericFunctionsAtTheInitialDesign) {
   const input::CaseInput c = read("cases/generic.toml");
-  const Check r = check_direct(c, section::initial_design(c), kAllFunctions, {}, true);
+  const Check r = check_direct(c, section::initial_design(c), {}, {}, true);
   std::printf("worst relative error %.2e (%s / %s)\n", r.worst, r.worst_function.c_str(),
               r.worst_variable.c_str());
   EXPECT_LT(r.worst, 1e-5) << r.worst_function << " / " << r.worst_variable << "\n" << r.table;
@@ -173,7 +175,7 @@ TEST(DirectSensitivity, GenericFunctionsAtTheInitialDesign) {
 
 TEST(DirectSensitivity, BoxBeamFunctionsAtTheInitialDesign) {
   const input::CaseInput c = read("cases/boxbeam.toml");
-  const Check r = check_direct(c, section::initial_design(c), kAllFunctions, {}, true);
+  const Check r = check_direct(c, section::initial_design(c), {}, {}, true);
   std::printf("worst relative error %.2e (%s / %s)\n", r.worst, r.worst_function.c_str(),
               r.worst_variable.c_str());
   EXPECT_LT(r.worst, 1e-5) << r.worst_function << " / " << r.worst_variable << "\n" << r.table;
@@ -181,7 +183,7 @@ TEST(DirectSensitivity, BoxBeamFunctionsAtTheInitialDesign) {
 
 TEST(DirectSensitivity, GenericFunctionsAtARandomInteriorDesign) {
   const input::CaseInput c = read("cases/generic.toml");
-  const Check r = check_direct(c, random_interior(c, 7), kAllFunctions, {}, true);
+  const Check r = check_direct(c, random_interior(c, 7), {}, {}, true);
   std::printf("worst relative error %.2e (%s / %s)\n", r.worst, r.worst_function.c_str(),
               r.worst_variable.c_str());
   EXPECT_LT(r.worst, 1e-5) << r.worst_function << " / " << r.worst_variable << "\n" << r.table;
@@ -189,7 +191,7 @@ TEST(DirectSensitivity, GenericFunctionsAtARandomInteriorDesign) {
 
 TEST(DirectSensitivity, BoxBeamFunctionsAtARandomInteriorDesign) {
   const input::CaseInput c = read("cases/boxbeam.toml");
-  const Check r = check_direct(c, random_interior(c, 11), kAllFunctions, {}, true);
+  const Check r = check_direct(c, random_interior(c, 11), {}, {}, true);
   std::printf("worst relative error %.2e (%s / %s)\n", r.worst, r.worst_function.c_str(),
               r.worst_variable.c_str());
   EXPECT_LT(r.worst, 1e-5) << r.worst_function << " / " << r.worst_variable << "\n" << r.table;
@@ -224,14 +226,10 @@ const std::vector<int> kEightVariables = {0, 7, 14, 21, 28, 11, 24, 29};
 
 TEST(DirectSensitivity, ArticulatedPreconedTwistedDreesWindTunnelCase) {
   const input::CaseInput c = articulated_case();
-  const std::vector<std::string> f = {
-      "objective", "Fx4",      "Fz4",           "Mx4",           "My4",          "Mz4",      "theta0",
-      "theta1c",   "theta1s",  "autorotation",  "omega_1L",      "omega_1F",     "omega_1T", "alpha_1L",
-      "alpha_1F",  "alpha_1T", "omega_stab_1L", "omega_stab_1F", "omega_stab_1T"};
   // The articulated rotor's 1L root is a small function of these variables (largest entry 0.008): the
   // eigen-solution's round-off then limits the differences (1.5e-5 at 1e-4, 1.0e-5 at 3e-4, 5e-6 at
   // 5e-4 of the range), so the step is 5e-4 here; at 2e-3 the truncation error is 1e-4.
-  const Check r = check_direct(c, section::initial_design(c), f, kEightVariables, true, 5e-4);
+  const Check r = check_direct(c, section::initial_design(c), {}, kEightVariables, true, 5e-4);
   std::printf("worst relative error %.2e (%s / %s)\n", r.worst, r.worst_function.c_str(),
               r.worst_variable.c_str());
   EXPECT_LT(r.worst, 1e-5) << r.worst_function << " / " << r.worst_variable << "\n" << r.table;
