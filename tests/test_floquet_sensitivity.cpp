@@ -63,8 +63,10 @@ sensitivity::BaseStateDerivative direction(const Eigen::MatrixXd& H, int c) {
 }
 
 // Base state: a converged trimmed response (`response`) or, when null, an arbitrary one.
+// `perturbed` false: no perturbed models (for the comparisons of the two implementations).
 StabilityCase make_setup(const input::CaseInput& c, const std::vector<int>& variables,
-                         const response::PeriodicResponse* response, double rel_step) {
+                         const response::PeriodicResponse* response, double rel_step, bool perturbed = true,
+                         int stability_modes = kStabilityModes) {
   StabilityCase s;
   s.c = c;
   s.mesh = structure::make_blade_mesh(c);
@@ -87,8 +89,8 @@ StabilityCase make_setup(const input::CaseInput& c, const std::vector<int>& vari
     base.trim.theta0 = 0.15, base.trim.theta1c = 0.03, base.trim.theta1s = -0.06, base.trim.lambda = 0.05,
     base.trim.alpha_s = 0.04;
   }
-  s.pm = std::make_unique<stability::PerturbationModel>(model, s.mesh, st.modes, base, kStabilityModes);
-  s.floquet = stability::floquet_stability(*s.pm, {kStabilityModes, kSteps});
+  s.pm = std::make_unique<stability::PerturbationModel>(model, s.mesh, st.modes, base, stability_modes);
+  s.floquet = stability::floquet_stability(*s.pm, {stability_modes, kSteps});
   const auto& index = s.pm->model().basis.index;
   const auto ss = sensitivity::structure_sensitivity(s.mesh, s.sm, s.D, st, 1.0, index);
   s.bms = sensitivity::blade_model_sensitivity(s.mesh, s.sm, s.D, st, ss, s.pm->model(), variables);
@@ -100,6 +102,7 @@ StabilityCase make_setup(const input::CaseInput& c, const std::vector<int>& vari
     s.dbase.push_back(direction(base.harmonics, static_cast<int>(v)));
     const double h = rel_step * std::max(std::abs(s.D[j]), 1.0);
     s.step.push_back(h);
+    if (!perturbed) continue;
     const double k[4] = {-2.0, -1.0, 1.0, 2.0};
     for (int i = 0; i < 4; ++i) {
       const double t = k[i] * h;
@@ -316,4 +319,83 @@ TEST(FloquetSensitivity, MatchesMultiplierDerivativeAndChecksSizes) {
   auto design_only = s.dbase;
   design_only[0].dharmonics.resize(0, 0);
   EXPECT_NO_THROW(sensitivity::floquet_root_sensitivity(*s.pm, s.floquet, s.bms, design_only));
+}
+
+namespace {
+
+double rel_diff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return (a - b).cwiseAbs().maxCoeff() / std::max(b.cwiseAbs().maxCoeff(), 1e-300);
+}
+
+// The optimized path (stability-coordinate Jet, batched directions) against the previous
+// implementation: dM, dC, dK at a few ψ and the root sensitivities, to round-off.
+void check_against_reference(const StabilityCase& s, const std::vector<double>& psis, double tol) {
+  const int nv = static_cast<int>(s.variables.size());
+  double worst = 0.0;
+  for (double psi : psis) {
+    const auto f = sensitivity::perturbation_matrices_sensitivity(*s.pm, s.bms, s.dbase, psi);
+    const auto r = sensitivity::detail::perturbation_matrices_sensitivity_reference(*s.pm, s.bms, s.dbase, psi);
+    ASSERT_EQ(f.d.size(), r.d.size());
+    const double e[3] = {rel_diff(f.value.M, r.value.M), rel_diff(f.value.C, r.value.C),
+                         rel_diff(f.value.K, r.value.K)};
+    for (double x : e) EXPECT_LT(x, tol) << "value, psi " << psi;
+    for (int v = 0; v < nv; ++v) {
+      const double d[3] = {rel_diff(f.d[v].M, r.d[v].M), rel_diff(f.d[v].C, r.d[v].C),
+                           rel_diff(f.d[v].K, r.d[v].K)};
+      for (double x : d) {
+        EXPECT_LT(x, tol) << "variable " << v << ", psi " << psi;
+        worst = std::max(worst, x);
+      }
+    }
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto fr = sensitivity::floquet_root_sensitivity(*s.pm, s.floquet, s.bms, s.dbase);
+  const auto t1 = std::chrono::steady_clock::now();
+  const auto rr = sensitivity::detail::floquet_root_sensitivity_reference(*s.pm, s.floquet, s.bms, s.dbase);
+  const auto t2 = std::chrono::steady_clock::now();
+  ASSERT_EQ(fr.size(), rr.size());
+  double worst_root = 0.0;
+  for (std::size_t k = 0; k < fr.size(); ++k) {
+    EXPECT_EQ(fr[k].label, rr[k].label);
+    const double e[2] = {rel_diff(fr[k].dreal, rr[k].dreal), rel_diff(fr[k].dimag, rr[k].dimag)};
+    for (double x : e) {
+      EXPECT_LT(x, tol) << fr[k].label;
+      worst_root = std::max(worst_root, x);
+    }
+  }
+  using ms = std::chrono::duration<double, std::milli>;
+  std::printf("  optimized vs reference: dM, dC, dK %.2e, roots %.2e; %d variables %.1f ms (reference %.1f ms)\n",
+              worst, worst_root, nv, ms(t1 - t0).count(), ms(t2 - t1).count());
+}
+
+}  // namespace
+
+// Box beam, 13 variables (a full batch and a partial one), and a 4-mode stability model (padded).
+TEST(FloquetSensitivity, OptimizedMatchesReferenceBoxBeam) {
+  const auto c = input::read_case(test::source_path("cases/boxbeam.toml"));
+  const auto a = pipeline::run(c, {true, false});
+  std::vector<int> vars;
+  for (int j = 0; j < 13; ++j) vars.push_back(j);
+  check_against_reference(make_setup(c, vars, &*a.response, 1e-3, false), {0.3, 2.9, 5.6}, 1e-12);
+  check_against_reference(make_setup(c, {1, 7, 20}, &*a.response, 1e-3, false, 4), {1.1, 4.4}, 1e-12);
+}
+
+// The articulated, damped blade with extra stability modes beyond the response basis.
+TEST(FloquetSensitivity, OptimizedMatchesReferenceArticulated) {
+  auto c = input::read_case(test::source_path("cases/generic.toml"));
+  c.rotor.root = input::RootType::articulated;
+  c.rotor.hub_offset = 0.05;
+  c.rotor.flap_spring = 0.05;
+  c.rotor.lag_spring = 0.08;
+  c.rotor.lag_damper = 0.02;
+  c.rotor.precone_deg = 2.5;
+  c.blade.properties.twist_deg.values = {-8.0};
+  c.blade.properties.eg.values = {0.002};
+  c.blade.properties.eA.values = {0.001};
+  c.analysis.structural_damping = 0.02;
+  c.analysis.modes = 5;
+  c.aero->inflow = input::InflowModel::drees;
+  std::vector<int> vars = element_variables(0, {0, 1, 3, 4, 5});
+  for (int j : element_variables(4, {0, 2})) vars.push_back(j);
+  check_against_reference(make_setup(c, vars, nullptr, 1e-3, false), {0.7, 3.9}, 1e-12);
 }

@@ -4,6 +4,7 @@
 // floquet_sensitivity.hpp). Comparisons act on the value, as for Jet.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <type_traits>
 
@@ -119,6 +120,176 @@ template <class T>
 Dual<T> pow(const Dual<T>& x, double p) {
   using std::pow;
   return Dual<T>(pow(x.a, p), (p * pow(x.a, p - 1.0)) * x.d);
+}
+
+}  // namespace rotoropt
+
+namespace rotoropt {
+
+// K directional derivatives over one value: the value part (a Jet's local Jacobian, say) is computed
+// once for K design directions instead of once per direction (floquet_sensitivity.cpp). Same
+// arithmetic per direction as Dual<T>; comparisons act on the value.
+template <class T, int K>
+struct MultiDual {
+  T a{};                  // value
+  std::array<T, K> d{};   // directional derivatives
+
+  MultiDual() = default;
+  MultiDual(double value) : a(value) {}  // NOLINT: implicit from double, like a constant
+  MultiDual(const T& value)              // NOLINT: implicit from T (Jet)
+      requires(!std::is_same_v<T, double>)
+      : a(value) {}
+
+  MultiDual& operator+=(const MultiDual& o) {
+    a += o.a;
+    for (int k = 0; k < K; ++k) d[k] += o.d[k];
+    return *this;
+  }
+  MultiDual& operator-=(const MultiDual& o) {
+    a -= o.a;
+    for (int k = 0; k < K; ++k) d[k] -= o.d[k];
+    return *this;
+  }
+  MultiDual& operator*=(const MultiDual& o) { return *this = *this * o; }
+  MultiDual& operator/=(const MultiDual& o) { return *this = *this / o; }
+  MultiDual operator-() const {
+    MultiDual r;
+    r.a = -a;
+    for (int k = 0; k < K; ++k) r.d[k] = -d[k];
+    return r;
+  }
+  MultiDual operator+() const { return *this; }
+
+  // r = f(x) with r.d = f'(x.a) x.d.
+  MultiDual scaled(const T& value, const T& slope) const {
+    MultiDual r;
+    r.a = value;
+    for (int k = 0; k < K; ++k) r.d[k] = slope * d[k];
+    return r;
+  }
+
+  friend MultiDual operator+(const MultiDual& x, const MultiDual& y) {
+    MultiDual r;
+    r.a = x.a + y.a;
+    for (int k = 0; k < K; ++k) r.d[k] = x.d[k] + y.d[k];
+    return r;
+  }
+  friend MultiDual operator-(const MultiDual& x, const MultiDual& y) {
+    MultiDual r;
+    r.a = x.a - y.a;
+    for (int k = 0; k < K; ++k) r.d[k] = x.d[k] - y.d[k];
+    return r;
+  }
+  friend MultiDual operator*(const MultiDual& x, const MultiDual& y) {
+    MultiDual r;
+    r.a = x.a * y.a;
+    for (int k = 0; k < K; ++k) r.d[k] = x.d[k] * y.a + x.a * y.d[k];
+    return r;
+  }
+  friend MultiDual operator/(const MultiDual& x, const MultiDual& y) {
+    MultiDual r;
+    r.a = x.a / y.a;
+    for (int k = 0; k < K; ++k) r.d[k] = (x.d[k] - r.a * y.d[k]) / y.a;
+    return r;
+  }
+  friend MultiDual operator+(MultiDual x, double s) {
+    x.a += s;
+    return x;
+  }
+  friend MultiDual operator+(double s, MultiDual x) {
+    x.a += s;
+    return x;
+  }
+  friend MultiDual operator-(MultiDual x, double s) {
+    x.a -= s;
+    return x;
+  }
+  friend MultiDual operator-(double s, const MultiDual& x) {
+    MultiDual r = -x;
+    r.a += s;
+    return r;
+  }
+  friend MultiDual operator*(MultiDual x, double s) {
+    x.a *= s;
+    for (int k = 0; k < K; ++k) x.d[k] *= s;
+    return x;
+  }
+  friend MultiDual operator*(double s, MultiDual x) { return x * s; }
+  friend MultiDual operator/(MultiDual x, double s) {
+    x.a /= s;
+    for (int k = 0; k < K; ++k) x.d[k] /= s;
+    return x;
+  }
+  friend MultiDual operator/(double s, const MultiDual& x) {
+    const T q = s / x.a;
+    return x.scaled(q, -(q / x.a));
+  }
+
+  friend bool operator<(const MultiDual& x, const MultiDual& y) { return value_of(x.a) < value_of(y.a); }
+  friend bool operator>(const MultiDual& x, const MultiDual& y) { return value_of(x.a) > value_of(y.a); }
+  friend bool operator<=(const MultiDual& x, const MultiDual& y) { return value_of(x.a) <= value_of(y.a); }
+  friend bool operator>=(const MultiDual& x, const MultiDual& y) { return value_of(x.a) >= value_of(y.a); }
+  friend bool operator==(const MultiDual& x, const MultiDual& y) { return value_of(x.a) == value_of(y.a); }
+  friend bool operator!=(const MultiDual& x, const MultiDual& y) { return value_of(x.a) != value_of(y.a); }
+};
+
+template <class T, int K>
+double value_of(const MultiDual<T, K>& x) {
+  return value_of(x.a);
+}
+
+template <class T, int K>
+MultiDual<T, K> sin(const MultiDual<T, K>& x) {
+  using std::cos;
+  using std::sin;
+  return x.scaled(sin(x.a), cos(x.a));
+}
+template <class T, int K>
+MultiDual<T, K> cos(const MultiDual<T, K>& x) {
+  using std::cos;
+  using std::sin;
+  return x.scaled(cos(x.a), -sin(x.a));
+}
+template <class T, int K>
+MultiDual<T, K> tan(const MultiDual<T, K>& x) {
+  using std::tan;
+  const T t = tan(x.a);
+  return x.scaled(t, 1.0 + t * t);
+}
+template <class T, int K>
+MultiDual<T, K> exp(const MultiDual<T, K>& x) {
+  using std::exp;
+  const T e = exp(x.a);
+  return x.scaled(e, e);
+}
+template <class T, int K>
+MultiDual<T, K> log(const MultiDual<T, K>& x) {
+  using std::log;
+  return x.scaled(log(x.a), 1.0 / x.a);
+}
+template <class T, int K>
+MultiDual<T, K> sqrt(const MultiDual<T, K>& x) {
+  using std::sqrt;
+  const T s = sqrt(x.a);
+  return x.scaled(s, 0.5 / s);
+}
+template <class T, int K>
+MultiDual<T, K> abs(const MultiDual<T, K>& x) {
+  return value_of(x.a) < 0.0 ? -x : x;
+}
+template <class T, int K>
+MultiDual<T, K> atan2(const MultiDual<T, K>& y, const MultiDual<T, K>& x) {
+  using std::atan2;
+  const T r2 = x.a * x.a + y.a * y.a;
+  MultiDual<T, K> r;
+  r.a = atan2(y.a, x.a);
+  for (int k = 0; k < K; ++k) r.d[k] = (y.d[k] * x.a - x.d[k] * y.a) / r2;
+  return r;
+}
+template <class T, int K>
+MultiDual<T, K> pow(const MultiDual<T, K>& x, double p) {
+  using std::pow;
+  return x.scaled(pow(x.a, p), p * pow(x.a, p - 1.0));
 }
 
 }  // namespace rotoropt

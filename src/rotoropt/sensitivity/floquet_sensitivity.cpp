@@ -40,6 +40,18 @@ constexpr int kSec = section::SectionProperties<double>::size;
 using LocalJac = Eigen::Matrix<double, kOut, kJet>;
 using SlotRows = Eigen::Matrix<double, kSlots, Eigen::Dynamic>;
 using RateRows = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+// The fast path: the Jet seeded with the stability coordinates (δp, δṗ, δp̈ of up to kStab modes,
+// fewer padded with zeros), so M, C, K come from the Jet parts with no chain product; the design
+// directions of kBatch variables share one value part (MultiDual).
+constexpr int kStab = 6;
+constexpr int kJs = 3 * kStab;
+using JetS = Jet<kJs>;
+constexpr int kBatch = 10;
+using Mat6 = Eigen::Matrix<double, kStab, kStab>;
+using Vec6 = Eigen::Matrix<double, kStab, 1>;
+using Slot6 = Eigen::Matrix<double, kSlots, kStab>;
+using SlotVec = Eigen::Matrix<double, kSlots, 1>;
+using Blocks = std::array<Mat6, 3>;  // K, C, M
 
 // ∫ (e + ξ cβ) cβ dξ over [a, b]: the tension carried across [a, b] per unit mass.
 double tension_per_mass(const structure::RotorGeometry& rotor, double a, double b) {
@@ -101,24 +113,19 @@ class TangentSensitivity {
 
   int variables() const { return nv_; }
 
+  // The fast path when the stability modes fit the fixed-size Jet, else the reference.
   void at(double psi, PerturbationMatricesSensitivity& out) {
+    if (n_ > kStab) return at_reference(psi, out);
+    at_fast(psi, out);
+  }
+
+  // The previous path: Dual<Jet<25>> on the local inputs, one pass per variable, chained to the
+  // stability coordinates as in evaluate_blade.
+  void at_reference(double psi, PerturbationMatricesSensitivity& out) {
     const response::ModalBasis& b = model_.basis;
-    const int mr = pm_.response_modes(), n = n_;
-    auto zero = [n](stability::PerturbationMatrices& x) {
-      x.M.setZero(n, n), x.C.setZero(n, n), x.K.setZero(n, n);
-    };
-    zero(out.value);
-    out.d.resize(nv_);
-    for (auto& d : out.d) zero(d);
-    // Base state and its change (Eq. 8): harmonic_state is linear in the harmonics; the extra
-    // stability modes carry no base state.
-    response::harmonic_state(pm_.harmonics(), psi, p_, pd_, pdd_);
-    P_.head(mr) = p_, Pd_.head(mr) = pd_, Pdd_.head(mr) = pdd_;
-    for (int c = 0; c < nv_; ++c) {
-      if (dbase_[c].dharmonics.size() == 0) continue;
-      response::harmonic_state(dbase_[c].dharmonics, psi, p_, pd_, pdd_);
-      dP_[c].head(mr) = p_, dPd_[c].head(mr) = pd_, dPdd_[c].head(mr) = pdd_;
-    }
+    const int n = n_;
+    zero(out);
+    base_state(psi);
     const auto& ctl = pm_.controls();
     const std::vector<double>& xe = model_.element_ends;
     for (std::size_t q = 0; q < b.points.size(); ++q) {
@@ -238,7 +245,37 @@ class TangentSensitivity {
         d.M += w * dJr_.rightCols(n);
       }
     }
-    // Root springs and lag damper (articulated) through the root rows, modal damping 2 ζ ω.
+    add_root_and_damping(out);
+  }
+
+ private:
+  void zero(PerturbationMatricesSensitivity& out) const {
+    const int n = n_;
+    auto z = [n](stability::PerturbationMatrices& x) {
+      x.M.setZero(n, n), x.C.setZero(n, n), x.K.setZero(n, n);
+    };
+    z(out.value);
+    out.d.resize(nv_);
+    for (auto& d : out.d) z(d);
+  }
+
+  // Base state and its change (Eq. 8): harmonic_state is linear in the harmonics; the extra
+  // stability modes carry no base state.
+  void base_state(double psi) {
+    const int mr = pm_.response_modes();
+    response::harmonic_state(pm_.harmonics(), psi, p_, pd_, pdd_);
+    P_.head(mr) = p_, Pd_.head(mr) = pd_, Pdd_.head(mr) = pdd_;
+    for (int c = 0; c < nv_; ++c) {
+      if (dbase_[c].dharmonics.size() == 0) continue;
+      response::harmonic_state(dbase_[c].dharmonics, psi, p_, pd_, pdd_);
+      dP_[c].head(mr) = p_, dPd_[c].head(mr) = pd_, dPdd_[c].head(mr) = pdd_;
+    }
+  }
+
+  // Root springs and lag damper (articulated) through the root rows, modal damping 2 ζ ω.
+  void add_root_and_damping(PerturbationMatricesSensitivity& out) const {
+    const response::ModalBasis& b = model_.basis;
+    const int n = n_;
     const auto &rw = b.root_dw, &rv = b.root_dv;
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j) {
@@ -262,7 +299,192 @@ class TangentSensitivity {
       }
   }
 
- private:
+  // The design direction of one variable at one spanwise point (Eq. 8): the local inputs' change
+  // and the change of their map to the stability coordinates (dB, dG).
+  struct PointDirection {
+    SlotVec ds, dsd, dsdd;
+    Slot6 dBR;
+    Vec6 dGpR, dGpdR, dGpddR;
+    Mat6 dGRR;
+    double duf = 0.0, duf_t = 0.0, duf_tt = 0.0, dtension = 0.0;
+    bool own = false;  // the variable's element is the point's: the section properties move
+  };
+
+  // The base state at one spanwise point and its map to the stability coordinates (zero padded).
+  struct PointBase {
+    int q = 0, element = 0;
+    double w = 0.0, tension = 0.0, uf = 0.0, uf_t = 0.0, uf_tt = 0.0;
+    SlotVec sv, sd, sdd;
+    Slot6 BR;
+    Vec6 GpR, GpdR, GpddR;
+    Mat6 GRR;
+  };
+
+  void at_fast(double psi, PerturbationMatricesSensitivity& out) {
+    const response::ModalBasis& b = model_.basis;
+    const int n = n_;
+    zero(out);
+    base_state(psi);
+    const std::vector<double>& xe = model_.element_ends;
+    for (auto& x : val_) x.setZero();
+    dblk_.resize(nv_);
+    for (auto& d : dblk_)
+      for (auto& x : d) x.setZero();
+    dir_.resize(nv_);
+    PointBase& pb = pb_;
+    pb.BR.setZero(), pb.GpR.setZero(), pb.GpdR.setZero(), pb.GpddR.setZero(), pb.GRR.setZero();
+    for (std::size_t q = 0; q < b.points.size(); ++q) {
+      const response::SectionPoint& pt = b.points[q];
+      const int pe = pt.element;
+      const auto& B = b.B[q];
+      const auto& G = b.G[q];
+      const double tpm = tension_per_mass(model_.rotor, pt.x, xe[pe + 1]);
+      pb.q = static_cast<int>(q), pb.element = pe, pb.w = pt.weight;
+      pb.tension = T_outer_[pe] + model_.sections[pe].mass * tpm;
+      pb.sv.noalias() = B * P_, pb.sd.noalias() = B * Pd_, pb.sdd.noalias() = B * Pdd_;
+      Gp_.noalias() = G * P_;
+      Gpd_.noalias() = G * Pd_;
+      Gpdd_.noalias() = G * Pdd_;
+      pb.uf = -0.5 * P_.dot(Gp_), pb.uf_t = -P_.dot(Gpd_), pb.uf_tt = -(Pd_.dot(Gpd_) + P_.dot(Gpdd_));
+      for (int i = 0; i < n; ++i) {
+        pb.BR.col(i) = B.col(R_[i]);
+        pb.GpR[i] = Gp_[R_[i]], pb.GpdR[i] = Gpd_[R_[i]], pb.GpddR[i] = Gpdd_[R_[i]];
+        for (int j = 0; j < n; ++j) pb.GRR(i, j) = G(R_[i], R_[j]);
+      }
+      for (int c = 0; c < nv_; ++c) {
+        // s = B p → dB p + B dp, u_f = −½ pᵀGp → −½ (dpᵀGp + pᵀ(dG p + G dp)), ... (Eq. 8).
+        PointDirection& dr = dir_[c];
+        const auto& dB = s_.basis[c].dB[q];
+        const auto& dG = s_.basis[c].dG[q];
+        const Eigen::VectorXd &dp = dP_[c], &dpd = dPd_[c], &dpdd = dPdd_[c];
+        dr.ds.noalias() = dB * P_;
+        dr.ds.noalias() += B * dp;
+        dr.dsd.noalias() = dB * Pd_;
+        dr.dsd.noalias() += B * dpd;
+        dr.dsdd.noalias() = dB * Pdd_;
+        dr.dsdd.noalias() += B * dpdd;
+        dGp_.noalias() = dG * P_;
+        dGp_.noalias() += G * dp;
+        dGpd_.noalias() = dG * Pd_;
+        dGpd_.noalias() += G * dpd;
+        dGpdd_.noalias() = dG * Pdd_;
+        dGpdd_.noalias() += G * dpdd;
+        dr.duf = -0.5 * (dp.dot(Gp_) + P_.dot(dGp_));
+        dr.duf_t = -(dp.dot(Gpd_) + P_.dot(dGpd_));
+        dr.duf_tt = -(dpd.dot(Gpd_) + Pd_.dot(dGpd_) + dp.dot(Gpdd_) + P_.dot(dGpdd_));
+        dr.dBR.setZero(), dr.dGpR.setZero(), dr.dGpdR.setZero(), dr.dGpddR.setZero(), dr.dGRR.setZero();
+        for (int i = 0; i < n; ++i) {
+          dr.dBR.col(i) = dB.col(R_[i]);
+          dr.dGpR[i] = dGp_[R_[i]], dr.dGpdR[i] = dGpd_[R_[i]], dr.dGpddR[i] = dGpdd_[R_[i]];
+          for (int j = 0; j < n; ++j) dr.dGRR(i, j) = dG(R_[i], R_[j]);
+        }
+        const int e = s_.element[c];
+        const double dm = s_.dsection[c].mass;
+        dr.own = e == pe;
+        dr.dtension = e == pe  ? dm * tpm
+                      : e > pe ? dm * tension_per_mass(model_.rotor, xe[e], xe[e + 1])
+                               : 0.0;
+      }
+      // Batches of kBatch variables (a pass with no direction when there are none, for the value).
+      if (nv_ == 0) pass<1>(pt, psi, 0, 0);
+      for (int c0 = 0; c0 < nv_; c0 += kBatch) pass<kBatch>(pt, psi, c0, std::min(kBatch, nv_ - c0));
+    }
+    for (int x = 0; x < 3; ++x) {
+      auto& v = x == 0 ? out.value.K : x == 1 ? out.value.C : out.value.M;
+      v = val_[x].topLeftCorner(n, n);
+      for (int c = 0; c < nv_; ++c) {
+        auto& d = x == 0 ? out.d[c].K : x == 1 ? out.d[c].C : out.d[c].M;
+        d = dblk_[c][x].topLeftCorner(n, n);
+      }
+    }
+    add_root_and_damping(out);
+  }
+
+  // One MultiDual<Jet> pass at the point of pb_ for the variables [c0, c0 + count): the Jet parts
+  // are ∂(g, N_x)/∂(δp, δṗ, δp̈) directly (s = B(p + δp), u_f = −½ (p + δp)ᵀG(p + δp), ...), the
+  // dual parts their design derivatives; r = Σ w [Bᵀ g + (G p) N_x] gives K, C, M (Eq. 11).
+  template <int K>
+  void pass(const response::SectionPoint& pt, double psi, int c0, int count) {
+    using MD = MultiDual<JetS, K>;
+    const PointBase& pb = pb_;
+    const int pe = pb.element;
+    const auto& ctl = pm_.controls();
+    // Jet parts of the seeded inputs: value v, derivatives rows of the map on the three blocks.
+    auto seeded = [](double v, const auto& r0, const auto& r1, const auto& r2) {
+      JetS j(v);
+      j.v.template segment<kStab>(0) = r0;
+      j.v.template segment<kStab>(kStab) = r1;
+      j.v.template segment<kStab>(2 * kStab) = r2;
+      return j;
+    };
+    const Vec6 z = Vec6::Zero();
+    response::LocalState<MD> st;
+    MD* rates[6] = {&st.u_t, &st.v_t, &st.dv_t, &st.w_t, &st.dw_t, &st.phi_t};
+    MD* accs[6] = {&st.u_tt, &st.v_tt, &st.dv_tt, &st.w_tt, &st.dw_tt, &st.phi_tt};
+    for (int k = 0; k < kSlots; ++k) st.s[k] = MD(seeded(pb.sv[k], pb.BR.row(k).transpose(), z, z));
+    for (int k = 0; k < 6; ++k) {
+      const int r = kRateSlot[k];
+      *rates[k] = MD(seeded(pb.sd[r], z, pb.BR.row(r).transpose(), z));
+      *accs[k] = MD(seeded(pb.sdd[r], z, z, pb.BR.row(r).transpose()));
+    }
+    // u_f = −½ pᵀGp, u̇_f = −pᵀGṗ, ü_f = −(ṗᵀGṗ + pᵀGp̈) in p + δp, ṗ + δṗ, p̈ + δp̈.
+    st.uf = MD(seeded(pb.uf, -pb.GpR, z, z));
+    st.uf_t = MD(seeded(pb.uf_t, -pb.GpdR, -pb.GpR, z));
+    st.uf_tt = MD(seeded(pb.uf_tt, -pb.GpddR, -2.0 * pb.GpdR, -pb.GpR));
+    section::SectionProperties<MD> sec;
+    for (int i = 0; i < kSec; ++i) sec[i] = MD(JetS(model_.sections[pe][i]));
+    response::Controls<MD> cd{MD(JetS(ctl[0])), MD(JetS(ctl[1])), MD(JetS(ctl[2])), MD(JetS(ctl[3])),
+                              MD(JetS(ctl[4]))};
+    MD* cds[kControls] = {&cd.theta0, &cd.theta1c, &cd.theta1s, &cd.lambda, &cd.alpha_s};
+    MD tension{JetS(pb.tension)};
+    for (int j = 0; j < count; ++j) {
+      const int c = c0 + j;
+      const PointDirection& dr = dir_[c];
+      for (int k = 0; k < kSlots; ++k) st.s[k].d[j] = seeded(dr.ds[k], dr.dBR.row(k).transpose(), z, z);
+      for (int k = 0; k < 6; ++k) {
+        const int r = kRateSlot[k];
+        rates[k]->d[j] = seeded(dr.dsd[r], z, dr.dBR.row(r).transpose(), z);
+        accs[k]->d[j] = seeded(dr.dsdd[r], z, z, dr.dBR.row(r).transpose());
+      }
+      st.uf.d[j] = seeded(dr.duf, -dr.dGpR, z, z);
+      st.uf_t.d[j] = seeded(dr.duf_t, -dr.dGpdR, -dr.dGpR, z);
+      st.uf_tt.d[j] = seeded(dr.duf_tt, -dr.dGpddR, -2.0 * dr.dGpdR, -dr.dGpR);
+      if (dr.own)
+        for (int i = 0; i < kSec; ++i) sec[i].d[j] = JetS(s_.dsection[c][i]);
+      for (int k = 0; k < kControls; ++k) cds[k]->d[j] = JetS(dbase_[c].dcontrols[k]);
+      tension.d[j] = JetS(dr.dtension);
+    }
+    const response::LocalOutput<MD> o =
+        response::section_loads_at_tension<MD, MD>(pt, sec, model_.rotor, model_.aero, st, cd, psi, tension);
+    Eigen::Matrix<double, kSlots, kJs> Jg, dJg;
+    for (int k = 0; k < kSlots; ++k) Jg.row(k) = o.g[k].a.v.transpose();
+    const Eigen::Matrix<double, 1, kJs> JN = o.axial_load.a.v.transpose();
+    const double Nx = o.axial_load.a.a, w = pb.w;
+    Eigen::Matrix<double, kStab, kJs> Jr;
+    if (c0 == 0) {
+      Jr.noalias() = pb.BR.transpose() * Jg;
+      Jr.noalias() += pb.GpR * JN;
+      val_[0] += w * (Jr.template leftCols<kStab>() + Nx * pb.GRR);
+      val_[1] += w * Jr.template middleCols<kStab>(kStab);
+      val_[2] += w * Jr.template rightCols<kStab>();
+    }
+    for (int j = 0; j < count; ++j) {
+      const int c = c0 + j;
+      const PointDirection& dr = dir_[c];
+      for (int k = 0; k < kSlots; ++k) dJg.row(k) = o.g[k].d[j].v.transpose();
+      const auto& dN = o.axial_load.d[j];
+      // d(Bᵀ g + Gp N_x) and d(N_x G).
+      Jr.noalias() = dr.dBR.transpose() * Jg;
+      Jr.noalias() += pb.BR.transpose() * dJg;
+      Jr.noalias() += dr.dGpR * JN;
+      Jr.noalias() += pb.GpR * dN.v.transpose();
+      Blocks& d = dblk_[c];
+      d[0] += w * (Jr.template leftCols<kStab>() + dN.a * pb.GRR + Nx * dr.dGRR);
+      d[1] += w * Jr.template middleCols<kStab>(kStab);
+      d[2] += w * Jr.template rightCols<kStab>();
+    }
+  }
+
   static DualT& cd_at(response::Controls<DualT>& c, int k) {
     DualT* all[kControls] = {&c.theta0, &c.theta1c, &c.theta1s, &c.lambda, &c.alpha_s};
     return *all[k];
@@ -302,23 +524,28 @@ class TangentSensitivity {
   LocalJac Jl_, dJl_;
   Eigen::Matrix<double, kOut, Eigen::Dynamic> Jm_, dJm_;
   Eigen::MatrixXd Jr_, dJr_;
+  // The fast path's work space.
+  Blocks val_;
+  std::vector<Blocks> dblk_;
+  std::vector<PointDirection> dir_;
+  PointBase pb_;
 };
 
-}  // namespace
-
-PerturbationMatricesSensitivity perturbation_matrices_sensitivity(
-    const stability::PerturbationModel& pm, const BladeModelSensitivity& s,
-    const std::vector<BaseStateDerivative>& dbase, double psi) {
+PerturbationMatricesSensitivity matrices(const stability::PerturbationModel& pm, const BladeModelSensitivity& s,
+                                         const std::vector<BaseStateDerivative>& dbase, double psi,
+                                         bool reference) {
   TangentSensitivity ts(pm, s, dbase);
   PerturbationMatricesSensitivity out;
-  ts.at(psi, out);
+  if (reference)
+    ts.at_reference(psi, out);
+  else
+    ts.at(psi, out);
   return out;
 }
 
-std::vector<RootSensitivity> floquet_root_sensitivity(const stability::PerturbationModel& pm,
-                                                      const stability::FloquetResult& floquet,
-                                                      const BladeModelSensitivity& s,
-                                                      const std::vector<BaseStateDerivative>& dbase) {
+std::vector<RootSensitivity> roots(const stability::PerturbationModel& pm,
+                                   const stability::FloquetResult& floquet, const BladeModelSensitivity& s,
+                                   const std::vector<BaseStateDerivative>& dbase, bool reference) {
   const stability::MagnusPropagation& prop = floquet.propagation;
   const int n = pm.size(), nroots = static_cast<int>(floquet.roots.size());
   if (prop.steps.empty() || prop.transition.rows() != 2 * n || floquet.right.rows() != 2 * n ||
@@ -355,7 +582,11 @@ std::vector<RootSensitivity> floquet_root_sensitivity(const stability::Perturbat
     const stability::MagnusStep& step = prop.steps[j];
     for (int g = 0; g < 2; ++g) {
       // dA at the Gauss point (Eq. 11): the tangent's blocks and their derivatives, then the state form.
-      ts.at((static_cast<double>(j) + cg[g]) * prop.h, pms);
+      const double psi = (static_cast<double>(j) + cg[g]) * prop.h;
+      if (reference)
+        ts.at_reference(psi, pms);
+      else
+        ts.at(psi, pms);
       const Eigen::MatrixXd& A = g == 0 ? step.A1 : step.A2;
       for (int c = 0; c < nv; ++c)
         dA[c][g] = state_matrix_derivative(pms.value.M, A, pms.d[c].M, pms.d[c].C, pms.d[c].K);
@@ -380,5 +611,37 @@ std::vector<RootSensitivity> floquet_root_sensitivity(const stability::Perturbat
   }
   return out;
 }
+
+}  // namespace
+
+PerturbationMatricesSensitivity perturbation_matrices_sensitivity(
+    const stability::PerturbationModel& pm, const BladeModelSensitivity& s,
+    const std::vector<BaseStateDerivative>& dbase, double psi) {
+  return matrices(pm, s, dbase, psi, false);
+}
+
+std::vector<RootSensitivity> floquet_root_sensitivity(const stability::PerturbationModel& pm,
+                                                      const stability::FloquetResult& floquet,
+                                                      const BladeModelSensitivity& s,
+                                                      const std::vector<BaseStateDerivative>& dbase) {
+  return roots(pm, floquet, s, dbase, false);
+}
+
+namespace detail {
+
+PerturbationMatricesSensitivity perturbation_matrices_sensitivity_reference(
+    const stability::PerturbationModel& pm, const BladeModelSensitivity& s,
+    const std::vector<BaseStateDerivative>& dbase, double psi) {
+  return matrices(pm, s, dbase, psi, true);
+}
+
+std::vector<RootSensitivity> floquet_root_sensitivity_reference(const stability::PerturbationModel& pm,
+                                                                const stability::FloquetResult& floquet,
+                                                                const BladeModelSensitivity& s,
+                                                                const std::vector<BaseStateDerivative>& dbase) {
+  return roots(pm, floquet, s, dbase, true);
+}
+
+}  // namespace detail
 
 }  // namespace rotoropt::sensitivity

@@ -54,4 +54,16 @@ std::vector<RootSensitivity> floquet_root_sensitivity(const stability::Perturbat
                                                       const BladeModelSensitivity& s,
                                                       const std::vector<BaseStateDerivative>& dbase);
 
+namespace detail {
+// The previous implementation (one Dual<Jet<25>> pass on the local inputs per variable, chained to the
+// stability coordinates), kept as the reference of the tests.
+PerturbationMatricesSensitivity perturbation_matrices_sensitivity_reference(
+    const stability::PerturbationModel& pm, const BladeModelSensitivity& s,
+    const std::vector<BaseStateDerivative>& dbase, double psi);
+std::vector<RootSensitivity> floquet_root_sensitivity_reference(const stability::PerturbationModel& pm,
+                                                                const stability::FloquetResult& floquet,
+                                                                const BladeModelSensitivity& s,
+                                                                const std::vector<BaseStateDerivative>& dbase);
+}  // namespace detail
+
 }  // namespace rotoropt::sensitivity
