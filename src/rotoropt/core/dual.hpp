@@ -140,6 +140,9 @@ struct MultiDual {
       requires(!std::is_same_v<T, double>)
       : a(value) {}
 
+  void set_direction(int k, const T& x) { d[k] = x; }
+  T direction(int k) const { return d[k]; }
+
   MultiDual& operator+=(const MultiDual& o) {
     a += o.a;
     for (int k = 0; k < K; ++k) d[k] += o.d[k];
@@ -232,6 +235,138 @@ struct MultiDual {
   friend bool operator==(const MultiDual& x, const MultiDual& y) { return value_of(x.a) == value_of(y.a); }
   friend bool operator!=(const MultiDual& x, const MultiDual& y) { return value_of(x.a) != value_of(y.a); }
 };
+
+
+// MultiDual over a Jet, laid out flat: the K directions' values (1 × K) and derivative vectors (N × K),
+// so that each operation is one Eigen expression over all directions (per direction the arithmetic of
+// Dual<Jet<N>>, to round-off).
+template <int N, int K>
+struct MultiDual<Jet<N>, K> {
+  using J = Jet<N>;
+  using Row = Eigen::Matrix<double, 1, K>;
+  using Mat = Eigen::Matrix<double, N, K>;
+  J a{};
+  Row da = Row::Zero();
+  Mat dv = Mat::Zero();
+
+  struct Uninit {};
+  explicit MultiDual(Uninit) : da(), dv() {}
+  MultiDual() = default;
+  MultiDual(double value) : a(value) {}  // NOLINT: implicit from double, like a constant
+  MultiDual(const J& value) : a(value) {}  // NOLINT: implicit from Jet
+
+  void set_direction(int k, const J& x) {
+    da[k] = x.a;
+    dv.col(k) = x.v;
+  }
+  J direction(int k) const { return J(da[k], typename J::Vec(dv.col(k))); }
+
+  MultiDual& operator+=(const MultiDual& o) {
+    a += o.a, da += o.da, dv += o.dv;
+    return *this;
+  }
+  MultiDual& operator-=(const MultiDual& o) {
+    a -= o.a, da -= o.da, dv -= o.dv;
+    return *this;
+  }
+  MultiDual& operator*=(const MultiDual& o) { return *this = *this * o; }
+  MultiDual& operator/=(const MultiDual& o) { return *this = *this / o; }
+  MultiDual operator-() const {
+    MultiDual r{Uninit{}};
+    r.a = -a, r.da = -da, r.dv = -dv;
+    return r;
+  }
+  MultiDual operator+() const { return *this; }
+
+  // r = f(x) with r.d = f'(x.a) x.d (slope a Jet).
+  MultiDual scaled(const J& value, const J& slope) const {
+    MultiDual r{Uninit{}};
+    r.a = value;
+    r.da = slope.a * da;
+    r.dv = slope.a * dv + slope.v.lazyProduct(da);
+    return r;
+  }
+
+  friend MultiDual operator+(const MultiDual& x, const MultiDual& y) {
+    MultiDual r{Uninit{}};
+    r.a = x.a + y.a, r.da = x.da + y.da, r.dv = x.dv + y.dv;
+    return r;
+  }
+  friend MultiDual operator-(const MultiDual& x, const MultiDual& y) {
+    MultiDual r{Uninit{}};
+    r.a = x.a - y.a, r.da = x.da - y.da, r.dv = x.dv - y.dv;
+    return r;
+  }
+  friend MultiDual operator*(const MultiDual& x, const MultiDual& y) {
+    MultiDual r{Uninit{}};
+    r.a = x.a * y.a;
+    r.da = x.da * y.a.a + x.a.a * y.da;
+    r.dv = x.dv * y.a.a + x.a.a * y.dv + x.a.v.lazyProduct(y.da) + y.a.v.lazyProduct(x.da);
+    return r;
+  }
+  friend MultiDual operator/(const MultiDual& x, const MultiDual& y) {
+    // d = (x.d − q y.d) / y.a in Jet arithmetic, q = x.a / y.a.
+    MultiDual r{Uninit{}};
+    r.a = x.a / y.a;
+    const double inv = 1.0 / y.a.a, q = r.a.a;
+    r.da = (x.da - q * y.da) * inv;
+    r.dv = (x.dv - q * y.dv - r.a.v.lazyProduct(y.da) - y.a.v.lazyProduct(r.da)) * inv;
+    return r;
+  }
+  friend MultiDual operator+(MultiDual x, double s) {
+    x.a.a += s;
+    return x;
+  }
+  friend MultiDual operator+(double s, MultiDual x) {
+    x.a.a += s;
+    return x;
+  }
+  friend MultiDual operator-(MultiDual x, double s) {
+    x.a.a -= s;
+    return x;
+  }
+  friend MultiDual operator-(double s, const MultiDual& x) {
+    MultiDual r = -x;
+    r.a.a += s;
+    return r;
+  }
+  friend MultiDual operator*(MultiDual x, double s) {
+    x.a = x.a * s, x.da *= s, x.dv *= s;
+    return x;
+  }
+  friend MultiDual operator*(double s, MultiDual x) { return x * s; }
+  friend MultiDual operator/(MultiDual x, double s) {
+    x.a = x.a / s, x.da /= s, x.dv /= s;
+    return x;
+  }
+  friend MultiDual operator/(double s, const MultiDual& x) {
+    const J q = s / x.a;
+    return x.scaled(q, -(q / x.a));
+  }
+
+  friend bool operator<(const MultiDual& x, const MultiDual& y) { return x.a.a < y.a.a; }
+  friend bool operator>(const MultiDual& x, const MultiDual& y) { return x.a.a > y.a.a; }
+  friend bool operator<=(const MultiDual& x, const MultiDual& y) { return x.a.a <= y.a.a; }
+  friend bool operator>=(const MultiDual& x, const MultiDual& y) { return x.a.a >= y.a.a; }
+  friend bool operator==(const MultiDual& x, const MultiDual& y) { return x.a.a == y.a.a; }
+  friend bool operator!=(const MultiDual& x, const MultiDual& y) { return x.a.a != y.a.a; }
+};
+
+template <int N, int K>
+MultiDual<Jet<N>, K> atan2(const MultiDual<Jet<N>, K>& y, const MultiDual<Jet<N>, K>& x) {
+  // d = (y.d x.a − x.d y.a) / r², r² = x.a² + y.a², in Jet arithmetic.
+  using MD = MultiDual<Jet<N>, K>;
+  const Jet<N> r2 = x.a * x.a + y.a * y.a;
+  MD u{typename MD::Uninit{}};
+  u.a = atan2(y.a, x.a);
+  u.da = y.da * x.a.a - x.da * y.a.a;
+  u.dv = y.dv * x.a.a + x.a.v.lazyProduct(y.da) - x.dv * y.a.a - y.a.v.lazyProduct(x.da);
+  const double inv = 1.0 / r2.a;
+  u.da *= inv;
+  u.dv = (u.dv - r2.v.lazyProduct(u.da)) * inv;
+  return u;
+}
+
 
 template <class T, int K>
 double value_of(const MultiDual<T, K>& x) {

@@ -42,11 +42,10 @@ using SlotRows = Eigen::Matrix<double, kSlots, Eigen::Dynamic>;
 using RateRows = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 // The fast path: the Jet seeded with the stability coordinates (δp, δṗ, δp̈ of up to kStab modes,
 // fewer padded with zeros), so M, C, K come from the Jet parts with no chain product; the design
-// directions of kBatch variables share one value part (MultiDual).
+// directions of a batch of variables share one value part (MultiDual, batches of 4, 8, 16 or 32).
 constexpr int kStab = 6;
 constexpr int kJs = 3 * kStab;
 using JetS = Jet<kJs>;
-constexpr int kBatch = 10;
 using Mat6 = Eigen::Matrix<double, kStab, kStab>;
 using Vec6 = Eigen::Matrix<double, kStab, 1>;
 using Slot6 = Eigen::Matrix<double, kSlots, kStab>;
@@ -385,9 +384,19 @@ class TangentSensitivity {
                       : e > pe ? dm * tension_per_mass(model_.rotor, xe[e], xe[e + 1])
                                : 0.0;
       }
-      // Batches of kBatch variables (a pass with no direction when there are none, for the value).
+      // Batches of up to 32 variables, the last rounded up to 4, 8, 16 or 32 directions (a pass costs
+      // about two directions more than its directions); a pass with none for the value alone.
       if (nv_ == 0) pass<1>(pt, psi, 0, 0);
-      for (int c0 = 0; c0 < nv_; c0 += kBatch) pass<kBatch>(pt, psi, c0, std::min(kBatch, nv_ - c0));
+      for (int c0 = 0; c0 < nv_;) {
+        const int r = nv_ - c0;
+        const int k = r > 16 ? 32 : r > 8 ? 16 : r > 4 ? 8 : 4;
+        const int count = std::min(k, r);
+        if (k == 32) pass<32>(pt, psi, c0, count);
+        if (k == 16) pass<16>(pt, psi, c0, count);
+        if (k == 8) pass<8>(pt, psi, c0, count);
+        if (k == 4) pass<4>(pt, psi, c0, count);
+        c0 += count;
+      }
     }
     for (int x = 0; x < 3; ++x) {
       auto& v = x == 0 ? out.value.K : x == 1 ? out.value.C : out.value.M;
@@ -440,19 +449,19 @@ class TangentSensitivity {
     for (int j = 0; j < count; ++j) {
       const int c = c0 + j;
       const PointDirection& dr = dir_[c];
-      for (int k = 0; k < kSlots; ++k) st.s[k].d[j] = seeded(dr.ds[k], dr.dBR.row(k).transpose(), z, z);
+      for (int k = 0; k < kSlots; ++k) st.s[k].set_direction(j, seeded(dr.ds[k], dr.dBR.row(k).transpose(), z, z));
       for (int k = 0; k < 6; ++k) {
         const int r = kRateSlot[k];
-        rates[k]->d[j] = seeded(dr.dsd[r], z, dr.dBR.row(r).transpose(), z);
-        accs[k]->d[j] = seeded(dr.dsdd[r], z, z, dr.dBR.row(r).transpose());
+        rates[k]->set_direction(j, seeded(dr.dsd[r], z, dr.dBR.row(r).transpose(), z));
+        accs[k]->set_direction(j, seeded(dr.dsdd[r], z, z, dr.dBR.row(r).transpose()));
       }
-      st.uf.d[j] = seeded(dr.duf, -dr.dGpR, z, z);
-      st.uf_t.d[j] = seeded(dr.duf_t, -dr.dGpdR, -dr.dGpR, z);
-      st.uf_tt.d[j] = seeded(dr.duf_tt, -dr.dGpddR, -2.0 * dr.dGpdR, -dr.dGpR);
+      st.uf.set_direction(j, seeded(dr.duf, -dr.dGpR, z, z));
+      st.uf_t.set_direction(j, seeded(dr.duf_t, -dr.dGpdR, -dr.dGpR, z));
+      st.uf_tt.set_direction(j, seeded(dr.duf_tt, -dr.dGpddR, -2.0 * dr.dGpdR, -dr.dGpR));
       if (dr.own)
-        for (int i = 0; i < kSec; ++i) sec[i].d[j] = JetS(s_.dsection[c][i]);
-      for (int k = 0; k < kControls; ++k) cds[k]->d[j] = JetS(dbase_[c].dcontrols[k]);
-      tension.d[j] = JetS(dr.dtension);
+        for (int i = 0; i < kSec; ++i) sec[i].set_direction(j, JetS(s_.dsection[c][i]));
+      for (int k = 0; k < kControls; ++k) cds[k]->set_direction(j, JetS(dbase_[c].dcontrols[k]));
+      tension.set_direction(j, JetS(dr.dtension));
     }
     const response::LocalOutput<MD> o =
         response::section_loads_at_tension<MD, MD>(pt, sec, model_.rotor, model_.aero, st, cd, psi, tension);
@@ -471,15 +480,15 @@ class TangentSensitivity {
     for (int j = 0; j < count; ++j) {
       const int c = c0 + j;
       const PointDirection& dr = dir_[c];
-      for (int k = 0; k < kSlots; ++k) dJg.row(k) = o.g[k].d[j].v.transpose();
-      const auto& dN = o.axial_load.d[j];
+      for (int k = 0; k < kSlots; ++k) dJg.row(k) = o.g[k].dv.col(j).transpose();
+      const double dNx = o.axial_load.da[j];
       // d(Bᵀ g + Gp N_x) and d(N_x G).
       Jr.noalias() = dr.dBR.transpose() * Jg;
       Jr.noalias() += pb.BR.transpose() * dJg;
       Jr.noalias() += dr.dGpR * JN;
-      Jr.noalias() += pb.GpR * dN.v.transpose();
+      Jr.noalias() += pb.GpR * o.axial_load.dv.col(j).transpose();
       Blocks& d = dblk_[c];
-      d[0] += w * (Jr.template leftCols<kStab>() + dN.a * pb.GRR + Nx * dr.dGRR);
+      d[0] += w * (Jr.template leftCols<kStab>() + dNx * pb.GRR + Nx * dr.dGRR);
       d[1] += w * Jr.template middleCols<kStab>(kStab);
       d[2] += w * Jr.template rightCols<kStab>();
     }
