@@ -334,7 +334,8 @@ void check_against_reference(const StabilityCase& s, const std::vector<double>& 
   double worst = 0.0;
   for (double psi : psis) {
     const auto f = sensitivity::perturbation_matrices_sensitivity(*s.pm, s.bms, s.dbase, psi);
-    const auto r = sensitivity::detail::perturbation_matrices_sensitivity_reference(*s.pm, s.bms, s.dbase, psi);
+    const auto r =
+        sensitivity::detail::perturbation_matrices_sensitivity_reference(*s.pm, s.bms, s.dbase, psi);
     ASSERT_EQ(f.d.size(), r.d.size());
     const double e[3] = {rel_diff(f.value.M, r.value.M), rel_diff(f.value.C, r.value.C),
                          rel_diff(f.value.K, r.value.K)};
@@ -364,8 +365,9 @@ void check_against_reference(const StabilityCase& s, const std::vector<double>& 
     }
   }
   using ms = std::chrono::duration<double, std::milli>;
-  std::printf("  optimized vs reference: dM, dC, dK %.2e, roots %.2e; %d variables %.1f ms (reference %.1f ms)\n",
-              worst, worst_root, nv, ms(t1 - t0).count(), ms(t2 - t1).count());
+  std::printf(
+      "  optimized vs reference: dM, dC, dK %.2e, roots %.2e; %d variables %.1f ms (reference %.1f ms)\n",
+      worst, worst_root, nv, ms(t1 - t0).count(), ms(t2 - t1).count());
 }
 
 }  // namespace

@@ -131,8 +131,8 @@ namespace rotoropt {
 // arithmetic per direction as Dual<T>; comparisons act on the value.
 template <class T, int K>
 struct MultiDual {
-  T a{};                  // value
-  std::array<T, K> d{};   // directional derivatives
+  T a{};                 // value
+  std::array<T, K> d{};  // directional derivatives
 
   MultiDual() = default;
   MultiDual(double value) : a(value) {}  // NOLINT: implicit from double, like a constant
@@ -236,7 +236,6 @@ struct MultiDual {
   friend bool operator!=(const MultiDual& x, const MultiDual& y) { return value_of(x.a) != value_of(y.a); }
 };
 
-
 // MultiDual over a Jet, laid out flat: the K directions' values (1 × K) and derivative vectors (N × K),
 // so that each operation is one Eigen expression over all directions (per direction the arithmetic of
 // Dual<Jet<N>>, to round-off).
@@ -252,7 +251,7 @@ struct MultiDual<Jet<N>, K> {
   struct Uninit {};
   explicit MultiDual(Uninit) : da(), dv() {}
   MultiDual() = default;
-  MultiDual(double value) : a(value) {}  // NOLINT: implicit from double, like a constant
+  MultiDual(double value) : a(value) {}    // NOLINT: implicit from double, like a constant
   MultiDual(const J& value) : a(value) {}  // NOLINT: implicit from Jet
 
   void set_direction(int k, const J& x) {
@@ -366,7 +365,6 @@ MultiDual<Jet<N>, K> atan2(const MultiDual<Jet<N>, K>& y, const MultiDual<Jet<N>
   u.dv = (u.dv - r2.v.lazyProduct(u.da)) * inv;
   return u;
 }
-
 
 template <class T, int K>
 double value_of(const MultiDual<T, K>& x) {

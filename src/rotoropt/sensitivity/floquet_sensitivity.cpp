@@ -449,7 +449,8 @@ class TangentSensitivity {
     for (int j = 0; j < count; ++j) {
       const int c = c0 + j;
       const PointDirection& dr = dir_[c];
-      for (int k = 0; k < kSlots; ++k) st.s[k].set_direction(j, seeded(dr.ds[k], dr.dBR.row(k).transpose(), z, z));
+      for (int k = 0; k < kSlots; ++k)
+        st.s[k].set_direction(j, seeded(dr.ds[k], dr.dBR.row(k).transpose(), z, z));
       for (int k = 0; k < 6; ++k) {
         const int r = kRateSlot[k];
         rates[k]->set_direction(j, seeded(dr.dsd[r], z, dr.dBR.row(r).transpose(), z));
@@ -540,7 +541,8 @@ class TangentSensitivity {
   PointBase pb_;
 };
 
-PerturbationMatricesSensitivity matrices(const stability::PerturbationModel& pm, const BladeModelSensitivity& s,
+PerturbationMatricesSensitivity matrices(const stability::PerturbationModel& pm,
+                                         const BladeModelSensitivity& s,
                                          const std::vector<BaseStateDerivative>& dbase, double psi,
                                          bool reference) {
   TangentSensitivity ts(pm, s, dbase);
@@ -644,10 +646,9 @@ PerturbationMatricesSensitivity perturbation_matrices_sensitivity_reference(
   return matrices(pm, s, dbase, psi, true);
 }
 
-std::vector<RootSensitivity> floquet_root_sensitivity_reference(const stability::PerturbationModel& pm,
-                                                                const stability::FloquetResult& floquet,
-                                                                const BladeModelSensitivity& s,
-                                                                const std::vector<BaseStateDerivative>& dbase) {
+std::vector<RootSensitivity> floquet_root_sensitivity_reference(
+    const stability::PerturbationModel& pm, const stability::FloquetResult& floquet,
+    const BladeModelSensitivity& s, const std::vector<BaseStateDerivative>& dbase) {
   return roots(pm, floquet, s, dbase, true);
 }
 

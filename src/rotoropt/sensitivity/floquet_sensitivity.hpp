@@ -60,10 +60,9 @@ namespace detail {
 PerturbationMatricesSensitivity perturbation_matrices_sensitivity_reference(
     const stability::PerturbationModel& pm, const BladeModelSensitivity& s,
     const std::vector<BaseStateDerivative>& dbase, double psi);
-std::vector<RootSensitivity> floquet_root_sensitivity_reference(const stability::PerturbationModel& pm,
-                                                                const stability::FloquetResult& floquet,
-                                                                const BladeModelSensitivity& s,
-                                                                const std::vector<BaseStateDerivative>& dbase);
+std::vector<RootSensitivity> floquet_root_sensitivity_reference(
+    const stability::PerturbationModel& pm, const stability::FloquetResult& floquet,
+    const BladeModelSensitivity& s, const std::vector<BaseStateDerivative>& dbase);
 }  // namespace detail
 
 }  // namespace rotoropt::sensitivity
