@@ -42,7 +42,7 @@ using SlotRows = Eigen::Matrix<double, kSlots, Eigen::Dynamic>;
 using RateRows = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 // The fast path: the Jet seeded with the stability coordinates (δp, δṗ, δp̈ of up to kStab modes,
 // fewer padded with zeros), so M, C, K come from the Jet parts with no chain product; the design
-// directions of a batch of variables share one value part (MultiDual, batches of 4, 8, 16 or 32).
+// directions of a batch of variables share one value part (MultiDual, batches of 4, 8, 16 or 30).
 constexpr int kStab = 6;
 constexpr int kJs = 3 * kStab;
 using JetS = Jet<kJs>;
@@ -108,6 +108,16 @@ class TangentSensitivity {
     GRR_.resize(n_, n_), dGRR_.resize(n_, n_);
     Jm_.resize(kOut, 3 * n_), dJm_.resize(kOut, 3 * n_);
     Jr_.resize(n_, 3 * n_), dJr_.resize(n_, 3 * n_);
+    // The fast path's stacked basis derivatives: rows [dB_1; …; dB_nv] and [dG_1; …; dG_nv] per point.
+    dBv_.resize(b.points.size()), dGv_.resize(b.points.size());
+    for (std::size_t q = 0; q < b.points.size(); ++q) {
+      dBv_[q].resize(kSlots * nv_, m_), dGv_[q].resize(m_ * nv_, m_);
+      for (int c = 0; c < nv_; ++c) {
+        dBv_[q].middleRows(kSlots * c, kSlots) = s.basis[c].dB[q];
+        dGv_[q].middleRows(m_ * c, m_) = s.basis[c].dG[q];
+      }
+    }
+    Q_.resize(m_, 3), dQ_.resize(m_, 3 * nv_);
   }
 
   int variables() const { return nv_; }
@@ -330,6 +340,9 @@ class TangentSensitivity {
     for (auto& d : dblk_)
       for (auto& x : d) x.setZero();
     dir_.resize(nv_);
+    Q_.col(0) = P_, Q_.col(1) = Pd_, Q_.col(2) = Pdd_;
+    for (int c = 0; c < nv_; ++c)
+      dQ_.col(c) = dP_[c], dQ_.col(nv_ + c) = dPd_[c], dQ_.col(2 * nv_ + c) = dPdd_[c];
     PointBase& pb = pb_;
     pb.BR.setZero(), pb.GpR.setZero(), pb.GpdR.setZero(), pb.GpddR.setZero(), pb.GRR.setZero();
     for (std::size_t q = 0; q < b.points.size(); ++q) {
@@ -350,24 +363,24 @@ class TangentSensitivity {
         pb.GpR[i] = Gp_[R_[i]], pb.GpdR[i] = Gpd_[R_[i]], pb.GpddR[i] = Gpdd_[R_[i]];
         for (int j = 0; j < n; ++j) pb.GRR(i, j) = G(R_[i], R_[j]);
       }
+      // dB p, B dp, dG p, G dp of all variables in four products (rows of dB_c, dG_c stacked).
+      DBQ_.noalias() = dBv_[q] * Q_;
+      BdQ_.noalias() = B * dQ_;
+      DGQ_.noalias() = dGv_[q] * Q_;
+      GdQ_.noalias() = G * dQ_;
+      const int m = m_, nv = nv_;
       for (int c = 0; c < nv_; ++c) {
         // s = B p → dB p + B dp, u_f = −½ pᵀGp → −½ (dpᵀGp + pᵀ(dG p + G dp)), ... (Eq. 8).
         PointDirection& dr = dir_[c];
         const auto& dB = s_.basis[c].dB[q];
         const auto& dG = s_.basis[c].dG[q];
-        const Eigen::VectorXd &dp = dP_[c], &dpd = dPd_[c], &dpdd = dPdd_[c];
-        dr.ds.noalias() = dB * P_;
-        dr.ds.noalias() += B * dp;
-        dr.dsd.noalias() = dB * Pd_;
-        dr.dsd.noalias() += B * dpd;
-        dr.dsdd.noalias() = dB * Pdd_;
-        dr.dsdd.noalias() += B * dpdd;
-        dGp_.noalias() = dG * P_;
-        dGp_.noalias() += G * dp;
-        dGpd_.noalias() = dG * Pd_;
-        dGpd_.noalias() += G * dpd;
-        dGpdd_.noalias() = dG * Pdd_;
-        dGpdd_.noalias() += G * dpdd;
+        const Eigen::VectorXd &dp = dP_[c], &dpd = dPd_[c];
+        dr.ds = DBQ_.block<kSlots, 1>(kSlots * c, 0) + BdQ_.col(c);
+        dr.dsd = DBQ_.block<kSlots, 1>(kSlots * c, 1) + BdQ_.col(nv + c);
+        dr.dsdd = DBQ_.block<kSlots, 1>(kSlots * c, 2) + BdQ_.col(2 * nv + c);
+        dGp_ = DGQ_.block(m * c, 0, m, 1) + GdQ_.col(c);
+        dGpd_ = DGQ_.block(m * c, 1, m, 1) + GdQ_.col(nv + c);
+        dGpdd_ = DGQ_.block(m * c, 2, m, 1) + GdQ_.col(2 * nv + c);
         dr.duf = -0.5 * (dp.dot(Gp_) + P_.dot(dGp_));
         dr.duf_t = -(dp.dot(Gpd_) + P_.dot(dGpd_));
         dr.duf_tt = -(dpd.dot(Gpd_) + Pd_.dot(dGpd_) + dp.dot(Gpdd_) + P_.dot(dGpdd_));
@@ -384,14 +397,15 @@ class TangentSensitivity {
                       : e > pe ? dm * tension_per_mass(model_.rotor, xe[e], xe[e + 1])
                                : 0.0;
       }
-      // Batches of up to 32 variables, the last rounded up to 4, 8, 16 or 32 directions (a pass costs
-      // about two directions more than its directions); a pass with none for the value alone.
+      // Batches of up to 30 variables (five elements' six), the last rounded up to 4, 8, 16 or 30
+      // directions (a pass costs about two directions more than its directions); a pass with none
+      // for the value alone.
       if (nv_ == 0) pass<1>(pt, psi, 0, 0);
       for (int c0 = 0; c0 < nv_;) {
         const int r = nv_ - c0;
-        const int k = r > 16 ? 32 : r > 8 ? 16 : r > 4 ? 8 : 4;
+        const int k = r > 16 ? 30 : r > 8 ? 16 : r > 4 ? 8 : 4;
         const int count = std::min(k, r);
-        if (k == 32) pass<32>(pt, psi, c0, count);
+        if (k == 30) pass<30>(pt, psi, c0, count);
         if (k == 16) pass<16>(pt, psi, c0, count);
         if (k == 8) pass<8>(pt, psi, c0, count);
         if (k == 4) pass<4>(pt, psi, c0, count);
@@ -538,6 +552,8 @@ class TangentSensitivity {
   Blocks val_;
   std::vector<Blocks> dblk_;
   std::vector<PointDirection> dir_;
+  std::vector<Eigen::MatrixXd> dBv_, dGv_;
+  Eigen::MatrixXd Q_, dQ_, DBQ_, BdQ_, DGQ_, GdQ_;
   PointBase pb_;
 };
 
