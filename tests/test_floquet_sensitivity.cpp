@@ -366,8 +366,8 @@ void check_against_reference(const StabilityCase& s, const std::vector<double>& 
   }
   using ms = std::chrono::duration<double, std::milli>;
   std::printf(
-      "  optimized vs reference: dM, dC, dK %.2e, roots %.2e; %d variables %.1f ms (reference %.1f ms)\n",
-      worst, worst_root, nv, ms(t1 - t0).count(), ms(t2 - t1).count());
+      "  optimized vs reference: dM, dC, dK %.2e, %zu roots %.2e; %d variables %.1f ms (reference %.1f ms)\n",
+      worst, fr.size(), worst_root, nv, ms(t1 - t0).count(), ms(t2 - t1).count());
 }
 
 }  // namespace
@@ -380,6 +380,15 @@ TEST(FloquetSensitivity, OptimizedMatchesReferenceBoxBeam) {
   for (int j = 0; j < 13; ++j) vars.push_back(j);
   check_against_reference(make_setup(c, vars, &*a.response, 1e-3, false), {0.3, 2.9, 5.6}, 1e-12);
   check_against_reference(make_setup(c, {1, 7, 20}, &*a.response, 1e-3, false, 4), {1.1, 4.4}, 1e-12);
+}
+
+// All 30 variables of the box beam (one batch of 30, the adjoint Fréchet derivatives).
+TEST(FloquetSensitivity, OptimizedMatchesReferenceBoxBeamAllVariables) {
+  const auto c = input::read_case(test::source_path("cases/boxbeam.toml"));
+  const auto a = pipeline::run(c, {true, false});
+  std::vector<int> vars;
+  for (int j = 0; j < 30; ++j) vars.push_back(j);
+  check_against_reference(make_setup(c, vars, &*a.response, 1e-3, false), {2.2}, 1e-12);
 }
 
 // The articulated, damped blade with extra stability modes beyond the response basis.

@@ -605,6 +605,8 @@ std::vector<RootSensitivity> roots(const stability::PerturbationModel& pm,
   PerturbationMatricesSensitivity pms;
   std::vector<std::array<Eigen::MatrixXd, 2>> dA(nv);
   Eigen::VectorXcd dEb;
+  std::array<Eigen::MatrixXd, 2> Z;
+  std::vector<Eigen::MatrixXcd> Zk(nroots);
   for (std::size_t j = 0; j < prop.steps.size(); ++j) {
     const stability::MagnusStep& step = prop.steps[j];
     for (int g = 0; g < 2; ++g) {
@@ -618,8 +620,33 @@ std::vector<RootSensitivity> roots(const stability::PerturbationModel& pm,
       for (int c = 0; c < nv; ++c)
         dA[c][g] = state_matrix_derivative(pms.value.M, A, pms.d[c].M, pms.d[c].C, pms.d[c].K);
     }
-    // dλ_k += a_jᵀ L_exp(Ω_j, dΩ_j) b_j (Eq. 10): one Fréchet derivative per step and variable,
-    // shared by the roots (multiplier_derivative, with the exponential's derivative not repeated).
+    // dλ_k += a_jᵀ L_exp(Ω_j, dΩ_j) b_j (Eq. 10). With more variables than twice the roots, by the
+    // adjoint ⟨a bᵀ, L(Ω, E)⟩ = ⟨L(Ωᵀ, a bᵀ), E⟩: two Fréchet derivatives per step and root (real
+    // and imaginary parts of a bᵀ), then one inner product per variable.
+    if (!reference && 2 * nroots < nv) {
+      const double scale = std::max(step.Omega.cwiseAbs().colwise().sum().maxCoeff(), 1e-300);
+      for (int k = 0; k < nroots; ++k) {
+        const Eigen::MatrixXcd W = sweep[k].backward[j] * sweep[k].forward[j].transpose();
+        for (int part = 0; part < 2; ++part) {
+          // W's part scaled to Ω's 1-norm, so that the exponential's scaling follows Ω.
+          const Eigen::MatrixXd Wp = part == 0 ? Eigen::MatrixXd(W.real()) : Eigen::MatrixXd(W.imag());
+          const double wn = Wp.cwiseAbs().colwise().sum().maxCoeff();
+          if (wn == 0.0)
+            Z[part].setZero(Wp.rows(), Wp.cols());
+          else
+            Z[part] = exp_frechet(step.Omega.transpose(), (scale / wn) * Wp).frechet * (wn / scale);
+        }
+        Zk[k] = Z[0].cast<std::complex<double>>() + std::complex<double>(0.0, 1.0) * Z[1];
+      }
+      for (int c = 0; c < nv; ++c) {
+        const Eigen::MatrixXd dOmega =
+            magnus_exponent_derivative(step.A1, step.A2, dA[c][0], dA[c][1], prop.h);
+        for (int k = 0; k < nroots; ++k) dlambda(k, c) += Zk[k].cwiseProduct(dOmega).sum();
+      }
+      continue;
+    }
+    // Else one Fréchet derivative per step and variable, shared by the roots (multiplier_derivative,
+    // with the exponential's derivative not repeated).
     for (int c = 0; c < nv; ++c) {
       const Eigen::MatrixXd dOmega = magnus_exponent_derivative(step.A1, step.A2, dA[c][0], dA[c][1], prop.h);
       const Eigen::MatrixXd dE = exp_frechet(step.Omega, dOmega).frechet;
