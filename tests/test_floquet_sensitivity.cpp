@@ -11,6 +11,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "rotoropt/core/dual.hpp"
 #include "rotoropt/input/case_input.hpp"
 #include "rotoropt/pipeline/analysis.hpp"
 #include "rotoropt/response/modal_residual.hpp"
@@ -372,7 +373,8 @@ void check_against_reference(const StabilityCase& s, const std::vector<double>& 
 
 }  // namespace
 
-// Box beam, 13 variables (a full batch and a partial one), and a 4-mode stability model (padded).
+// Box beam, 13 variables (a batch of 16, three unused), a 4-mode stability model (padded) and an
+// 8-mode one.
 TEST(FloquetSensitivity, OptimizedMatchesReferenceBoxBeam) {
   const auto c = input::read_case(test::source_path("cases/boxbeam.toml"));
   const auto a = pipeline::run(c, {true, false});
@@ -380,6 +382,8 @@ TEST(FloquetSensitivity, OptimizedMatchesReferenceBoxBeam) {
   for (int j = 0; j < 13; ++j) vars.push_back(j);
   check_against_reference(make_setup(c, vars, &*a.response, 1e-3, false), {0.3, 2.9, 5.6}, 1e-12);
   check_against_reference(make_setup(c, {1, 7, 20}, &*a.response, 1e-3, false, 4), {1.1, 4.4}, 1e-12);
+  // More stability modes than the fixed-size Jet holds: the reference tangent (fallback).
+  check_against_reference(make_setup(c, {3, 9}, &*a.response, 1e-3, false, 8), {0.6}, 1e-12);
 }
 
 // All 30 variables of the box beam (one batch of 30, the adjoint Fréchet derivatives).
@@ -409,4 +413,57 @@ TEST(FloquetSensitivity, OptimizedMatchesReferenceArticulated) {
   std::vector<int> vars = element_variables(0, {0, 1, 3, 4, 5});
   for (int j : element_variables(4, {0, 2})) vars.push_back(j);
   check_against_reference(make_setup(c, vars, nullptr, 1e-3, false), {0.7, 3.9}, 1e-12);
+}
+
+namespace {
+
+// A function of two inputs using every operation of the section loads and a few more.
+template <class T>
+T multi_dual_probe(const T& x, const T& y) {
+  using std::abs;
+  using std::atan2;
+  using std::cos;
+  using std::exp;
+  using std::log;
+  using std::pow;
+  using std::sin;
+  using std::sqrt;
+  using std::tan;
+  T z = sin(x) * cos(y) + tan(0.3 * x) - exp(0.2 * y) / (1.5 + x * x) + log(2.0 + y * y);
+  z += sqrt(1.0 + x * x + y * y) * abs(x - y) + atan2(y, 2.0 + x) + pow(1.2 + x * x, 1.7);
+  z -= 2.0 / (3.0 + y) - (x - 0.5) * (1.0 - y) / 2.0;
+  z *= 1.0 + 0.1 * x;
+  z /= 2.0 - 0.1 * y;
+  return -z + 0.5 - (x < y ? x : y);
+}
+
+}  // namespace
+
+// MultiDual<Jet<N>, K> (flat) and MultiDual<double, K> (generic) against Dual per direction.
+TEST(FloquetSensitivity, MultiDualMatchesDualPerDirection) {
+  using J = Jet<2>;
+  constexpr int K = 3;
+  const double x0 = 0.4, y0 = -0.7;
+  const double dx[K] = {1.0, -0.3, 0.0}, dy[K] = {0.2, 0.8, 0.0};
+  MultiDual<J, K> x(J(x0, 0)), y(J(y0, 1));
+  MultiDual<double, K> xs(x0), ys(y0);
+  for (int k = 0; k < K; ++k) {
+    x.set_direction(k, J(dx[k], J::Vec(0.5 * dx[k], -dy[k])));
+    y.set_direction(k, J(dy[k], J::Vec(dy[k], 0.25)));
+    xs.set_direction(k, dx[k]);
+    ys.set_direction(k, dy[k]);
+  }
+  const auto m = multi_dual_probe(x, y);
+  const auto ms = multi_dual_probe(xs, ys);
+  for (int k = 0; k < K; ++k) {
+    const Dual<J> xd(J(x0, 0), x.direction(k)), yd(J(y0, 1), y.direction(k));
+    const Dual<J> d = multi_dual_probe(xd, yd);
+    EXPECT_NEAR(m.a.a, d.a.a, 1e-14);
+    EXPECT_NEAR((m.a.v - d.a.v).cwiseAbs().maxCoeff(), 0.0, 1e-13);
+    EXPECT_NEAR(m.direction(k).a, d.d.a, 1e-13) << k;
+    EXPECT_NEAR((m.direction(k).v - d.d.v).cwiseAbs().maxCoeff(), 0.0, 1e-13) << k;
+    const Dual<double> ds = multi_dual_probe(Dual<double>(x0, dx[k]), Dual<double>(y0, dy[k]));
+    EXPECT_NEAR(ms.a, ds.a, 1e-14);
+    EXPECT_NEAR(ms.direction(k), ds.d, 1e-13) << k;
+  }
 }
