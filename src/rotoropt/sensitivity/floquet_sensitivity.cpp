@@ -486,8 +486,8 @@ class TangentSensitivity {
     const double Nx = o.axial_load.a.a, w = pb.w;
     Eigen::Matrix<double, kStab, kJs> Jr;
     if (c0 == 0) {
-      Jr.noalias() = pb.BR.transpose() * Jg;
-      Jr.noalias() += pb.GpR * JN;
+      Jr.noalias() = pb.BR.transpose().lazyProduct(Jg);
+      Jr.noalias() += pb.GpR.lazyProduct(JN);
       val_[0] += w * (Jr.template leftCols<kStab>() + Nx * pb.GRR);
       val_[1] += w * Jr.template middleCols<kStab>(kStab);
       val_[2] += w * Jr.template rightCols<kStab>();
@@ -498,10 +498,10 @@ class TangentSensitivity {
       for (int k = 0; k < kSlots; ++k) dJg.row(k) = o.g[k].dv.col(j).transpose();
       const double dNx = o.axial_load.da[j];
       // d(Bᵀ g + Gp N_x) and d(N_x G).
-      Jr.noalias() = dr.dBR.transpose() * Jg;
-      Jr.noalias() += pb.BR.transpose() * dJg;
-      Jr.noalias() += dr.dGpR * JN;
-      Jr.noalias() += pb.GpR * o.axial_load.dv.col(j).transpose();
+      Jr.noalias() = dr.dBR.transpose().lazyProduct(Jg);
+      Jr.noalias() += pb.BR.transpose().lazyProduct(dJg);
+      Jr.noalias() += dr.dGpR.lazyProduct(JN);
+      Jr.noalias() += pb.GpR.lazyProduct(o.axial_load.dv.col(j).transpose());
       Blocks& d = dblk_[c];
       d[0] += w * (Jr.template leftCols<kStab>() + dNx * pb.GRR + Nx * dr.dGRR);
       d[1] += w * Jr.template middleCols<kStab>(kStab);
