@@ -329,14 +329,16 @@ struct MultiDual<Jet<N>, K> {
     r.a.a += s;
     return r;
   }
-  friend MultiDual operator*(MultiDual x, double s) {
-    x.a = x.a * s, x.da *= s, x.dv *= s;
-    return x;
+  friend MultiDual operator*(const MultiDual& x, double s) {
+    MultiDual r{Uninit{}};
+    r.a = x.a * s, r.da = x.da * s, r.dv = x.dv * s;
+    return r;
   }
-  friend MultiDual operator*(double s, MultiDual x) { return x * s; }
-  friend MultiDual operator/(MultiDual x, double s) {
-    x.a = x.a / s, x.da /= s, x.dv /= s;
-    return x;
+  friend MultiDual operator*(double s, const MultiDual& x) { return x * s; }
+  friend MultiDual operator/(const MultiDual& x, double s) {
+    MultiDual r{Uninit{}};
+    r.a = x.a / s, r.da = x.da / s, r.dv = x.dv / s;
+    return r;
   }
   friend MultiDual operator/(double s, const MultiDual& x) {
     const J q = s / x.a;
