@@ -5,11 +5,14 @@
 //   - the modal basis of the perturbation model (response modes and extra stability modes; the modes
 //     move with D).
 // dM, dC, dK at each Magnus Gauss point are the directional derivatives of the exact tangent of the
-// modal residual (second derivatives of the section loads, by a dual number over the Jet that gives
-// the tangent); dA by state_matrix_derivative, dλ as multiplier_derivative through the same Magnus
-// steps and exponentials (magnus_sensitivity.hpp; each step's L_exp(Ω_j, dΩ_j) computed once per
-// variable and shared by the roots), dα by Eq. (12) corrected, dω = ±Im(dλ/λ) / T with the sign of
-// the branch ω = ±|arg λ| / T + k the root took (k is locally constant).
+// modal residual (second derivatives of the section loads: a Jet seeded with the stability coordinates
+// δp, δṗ, δp̈ gives M, C, K directly, a MultiDual over it the derivatives along a batch of design
+// variables with one value part); dA by state_matrix_derivative, dλ as multiplier_derivative through
+// the same Magnus steps and exponentials (magnus_sensitivity.hpp; per step either L_exp(Ω_j, dΩ_j)
+// once per variable, shared by the roots, or, with more variables than twice the roots, the adjoint
+// L_exp(Ω_jᵀ, a_j b_jᵀ) once per root), dα by Eq. (12) corrected, dω = ±Im(dλ/λ) / T with the sign of
+// the branch ω = ±|arg λ| / T + k the root took (k is locally constant). More than six stability
+// modes take the previous path (detail::*_reference).
 #pragma once
 
 #include <Eigen/Core>
