@@ -398,8 +398,8 @@ class TangentSensitivity {
                                : 0.0;
       }
       // Batches of up to 30 variables (five elements' six), the last rounded up to 4, 8, 16 or 30
-      // directions (a pass costs about two directions more than its directions); a pass with none
-      // for the value alone.
+      // directions (a pass costs about two directions more than its directions; 30 takes ~0.9 MB of
+      // stack through section_loads, 15 half, ~7 % slower); a pass with none for the value alone.
       if (nv_ == 0) pass<1>(pt, psi, 0, 0);
       for (int c0 = 0; c0 < nv_;) {
         const int r = nv_ - c0;
