@@ -5,11 +5,14 @@
 //   - the modal basis of the perturbation model (response modes and extra stability modes; the modes
 //     move with D).
 // dM, dC, dK at each Magnus Gauss point are the directional derivatives of the exact tangent of the
-// modal residual (second derivatives of the section loads, by a dual number over the Jet that gives
-// the tangent); dA by state_matrix_derivative, dλ as multiplier_derivative through the same Magnus
-// steps and exponentials (magnus_sensitivity.hpp; each step's L_exp(Ω_j, dΩ_j) computed once per
-// variable and shared by the roots), dα by Eq. (12) corrected, dω = ±Im(dλ/λ) / T with the sign of
-// the branch ω = ±|arg λ| / T + k the root took (k is locally constant).
+// modal residual (second derivatives of the section loads: a Jet seeded with the stability coordinates
+// δp, δṗ, δp̈ gives M, C, K directly, a MultiDual over it the derivatives along a batch of design
+// variables with one value part); dA by state_matrix_derivative, dλ as multiplier_derivative through
+// the same Magnus steps and exponentials (magnus_sensitivity.hpp; per step either L_exp(Ω_j, dΩ_j)
+// once per variable, shared by the roots, or, with more variables than twice the roots, the adjoint
+// L_exp(Ω_jᵀ, a_j b_jᵀ) once per root), dα by Eq. (12) corrected, dω = ±Im(dλ/λ) / T with the sign of
+// the branch ω = ±|arg λ| / T + k the root took (k is locally constant). More than six stability
+// modes take the previous path (detail::*_reference).
 #pragma once
 
 #include <Eigen/Core>
@@ -53,5 +56,16 @@ std::vector<RootSensitivity> floquet_root_sensitivity(const stability::Perturbat
                                                       const stability::FloquetResult& floquet,
                                                       const BladeModelSensitivity& s,
                                                       const std::vector<BaseStateDerivative>& dbase);
+
+namespace detail {
+// The previous implementation (one Dual<Jet<25>> pass on the local inputs per variable, chained to the
+// stability coordinates), kept as the reference of the tests.
+PerturbationMatricesSensitivity perturbation_matrices_sensitivity_reference(
+    const stability::PerturbationModel& pm, const BladeModelSensitivity& s,
+    const std::vector<BaseStateDerivative>& dbase, double psi);
+std::vector<RootSensitivity> floquet_root_sensitivity_reference(
+    const stability::PerturbationModel& pm, const stability::FloquetResult& floquet,
+    const BladeModelSensitivity& s, const std::vector<BaseStateDerivative>& dbase);
+}  // namespace detail
 
 }  // namespace rotoropt::sensitivity
