@@ -1,6 +1,7 @@
 // Structure-stage design sensitivities (Eq. 6, Eq. 7 and the mode shapes) against central finite
 // differences of the structure analysis itself, for every design variable of both blades.
 #include <gtest/gtest.h>
+#include <algorithm>
 
 #include <cmath>
 
@@ -97,4 +98,32 @@ TEST(StructureSensitivity, GenericBladeMatchesCentralDifferences) {
 
 TEST(StructureSensitivity, BoxBeamBladeMatchesCentralDifferences) {
   check_case("boxbeam.toml");
+}
+
+// A subset of variables gives the same columns as all of them and leaves the others empty; asking the
+// blade-model sensitivity for a variable that was not computed is an error.
+TEST(StructureSensitivity, SubsetOfVariables) {
+  const auto c = input::read_case(test::source_path("cases/boxbeam.toml"));
+  const auto mesh = structure::make_blade_mesh(c);
+  const auto model = section::make_section_model(c);
+  const Eigen::VectorXd D = section::initial_design(c);
+  const auto st = structure::analyze_structure(mesh, section::element_sections<double>(model, D));
+  const std::vector<int> shapes = {0, 1, 2};
+  const auto all = sensitivity::structure_sensitivity(mesh, model, D, st, 1.0, shapes);
+  const std::vector<int> subset = {4, 17, 29};
+  const auto sub = sensitivity::structure_sensitivity(mesh, model, D, st, 1.0, shapes, subset);
+  for (int j = 0; j < D.size(); ++j) {
+    const bool in = std::find(subset.begin(), subset.end(), j) != subset.end();
+    if (!in) {
+      EXPECT_EQ(sub.dshapes[j].size(), 0) << j;
+      EXPECT_EQ(sub.dfrequency.col(j).cwiseAbs().maxCoeff(), 0.0) << j;
+      continue;
+    }
+    EXPECT_LT((sub.dshapes[j] - all.dshapes[j]).cwiseAbs().maxCoeff(),
+              1e-13 * all.dshapes[j].cwiseAbs().maxCoeff());
+    EXPECT_LT((sub.dfrequency.col(j) - all.dfrequency.col(j)).cwiseAbs().maxCoeff(), 1e-13);
+    EXPECT_EQ(sub.dautorotation_ratio[j], all.dautorotation_ratio[j]);
+  }
+  EXPECT_THROW(sensitivity::structure_sensitivity(mesh, model, D, st, 1.0, shapes, {30}),
+               std::invalid_argument);
 }

@@ -178,8 +178,9 @@ Eigen::MatrixXd direct_gradient(const pipeline::Problem& problem, const pipeline
       pm_blade->basis = response::make_modal_basis(a.mesh, a.structure.modes, index);
   }
   const std::vector<int>& shape_modes = pm_blade ? pm_blade->basis.index : a.blade->basis.index;
-  const StructureSensitivity ss = structure_sensitivity(a.mesh, a.section_model, a.design, a.structure,
-                                                        problem.baseline_autorotation_inertia, shape_modes);
+  const StructureSensitivity ss =
+      structure_sensitivity(a.mesh, a.section_model, a.design, a.structure,
+                            problem.baseline_autorotation_inertia, shape_modes, variables);
   const BladeModelSensitivity bs =
       blade_model_sensitivity(a.mesh, a.section_model, a.design, a.structure, ss, *a.blade, variables);
   timing_s.emplace_back("sensitivity.structure", seconds_since(t0));

@@ -109,6 +109,9 @@ BladeModelSensitivity blade_model_sensitivity(const structure::BladeMesh& mesh,
     // The basis moves with the mode shapes (exact modal expansion) and the frequencies (Eq. 7).
     Eigen::VectorXd domega(model.basis.modes);
     for (int c = 0; c < model.basis.modes; ++c) domega[c] = ss.dfrequency(model.basis.index[c], j);
+    if (ss.dshapes[j].cols() == 0)
+      throw std::invalid_argument(fmt::format(
+          "residual sensitivity: the structure sensitivities were computed without variable {}", j));
     Eigen::MatrixXd dphi(phi.rows(), model.basis.modes);
     for (int c = 0; c < model.basis.modes; ++c) dphi.col(c) = ss.dshapes[j].col(column[c]);
     s.basis.push_back(response::modal_basis_derivative(mesh, phi, dphi, domega, gp));

@@ -12,15 +12,23 @@ namespace rotoropt::sensitivity {
 StructureSensitivity structure_sensitivity(const structure::BladeMesh& mesh,
                                            const section::SectionModel& model, const Eigen::VectorXd& design,
                                            const structure::StructureResult& structure,
-                                           double baseline_inertia, const std::vector<int>& shape_modes) {
+                                           double baseline_inertia, const std::vector<int>& shape_modes,
+                                           const std::vector<int>& variables) {
   const int nd = static_cast<int>(design.size()), n = mesh.free_dofs;
   const structure::RotatingModes& md = structure.modes;
   const Eigen::MatrixXd& Phi = md.shapes;
   const int nm = static_cast<int>(md.omega2.size());
   StructureSensitivity s;
-  s.domega2.resize(nm, nd);
-  s.dfrequency.resize(nm, nd);
-  s.dautorotation_ratio.resize(nd);
+  s.domega2 = Eigen::MatrixXd::Zero(nm, nd);
+  s.dfrequency = Eigen::MatrixXd::Zero(nm, nd);
+  s.dautorotation_ratio = Eigen::RowVectorXd::Zero(nd);
+  std::vector<bool> wanted(nd, variables.empty());
+  for (int j : variables) {
+    if (j < 0 || j >= nd)
+      throw std::invalid_argument(
+          fmt::format("structure sensitivity: variable {} out of range [0, {})", j, nd));
+    wanted[j] = true;
+  }
   s.shape_modes = shape_modes;
   for (int i : shape_modes)
     for (int k = 0; k < nm; ++k)
@@ -34,6 +42,10 @@ StructureSensitivity structure_sensitivity(const structure::BladeMesh& mesh,
   std::vector<Eigen::MatrixXd> dKs(nd), dMs(nd);
   Eigen::VectorXd dI(nd);
   for (int e = 0; e * section::kDesignPerElement < nd; ++e) {
+    bool any = false;
+    for (int k = 0; k < section::kDesignPerElement; ++k)
+      any = any || wanted[section::kDesignPerElement * e + k];
+    if (!any) continue;
     Eigen::Matrix<J6, Eigen::Dynamic, 1> De = design.cast<J6>();
     for (int k = 0; k < section::kDesignPerElement; ++k) {
       const int j = section::kDesignPerElement * e + k;
@@ -50,7 +62,9 @@ StructureSensitivity structure_sensitivity(const structure::BladeMesh& mesh,
       dI[j] = I.v[k];
     }
   }
+  s.dK.resize(nd), s.dM.resize(nd), s.dshapes.resize(nd);
   for (int j = 0; j < nd; ++j) {
+    if (!wanted[j]) continue;
     Eigen::MatrixXd dK = std::move(dKs[j]), dM = std::move(dMs[j]);
     dK = 0.5 * (dK + dK.transpose()).eval();  // rotating_modes solves with the symmetric parts
     dM = 0.5 * (dM + dM.transpose()).eval();
@@ -69,9 +83,9 @@ StructureSensitivity structure_sensitivity(const structure::BladeMesh& mesh,
             k == i ? -0.5 * Mp(i, i) : (Kp(k, i) - md.omega2[i] * Mp(k, i)) / (md.omega2[i] - md.omega2[k]);
       dshape.col(c) = Phi * coef;
     }
-    s.dK.push_back(std::move(dK));
-    s.dM.push_back(std::move(dM));
-    s.dshapes.push_back(std::move(dshape));
+    s.dK[j] = std::move(dK);
+    s.dM[j] = std::move(dM);
+    s.dshapes[j] = std::move(dshape);
     s.dautorotation_ratio[j] = dI[j] / baseline_inertia;
   }
   return s;

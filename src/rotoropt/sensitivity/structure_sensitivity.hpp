@@ -28,11 +28,13 @@ struct StructureSensitivity {
 };
 
 // Sensitivities of `structure` (the analysis of `design`), shape derivatives for `shape_modes`
-// (indices into structure.modes). `baseline_inertia` is I_b of Eq. (6). Throws std::runtime_error if a
-// requested shape's frequency is repeated (its derivative is then not unique).
+// (indices into structure.modes). `baseline_inertia` is I_b of Eq. (6). `variables` (indices into D;
+// empty: all) limits the work to those columns: the others are left zero (dK, dM, dshapes empty). Throws
+// std::runtime_error if a requested shape's frequency is repeated (its derivative is then not unique).
 StructureSensitivity structure_sensitivity(const structure::BladeMesh& mesh,
                                            const section::SectionModel& model, const Eigen::VectorXd& design,
                                            const structure::StructureResult& structure,
-                                           double baseline_inertia, const std::vector<int>& shape_modes);
+                                           double baseline_inertia, const std::vector<int>& shape_modes,
+                                           const std::vector<int>& variables = {});
 
 }  // namespace rotoropt::sensitivity
