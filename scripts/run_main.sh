@@ -6,3 +6,4 @@ bash scripts/setup.sh
 bash scripts/build.sh
 ./build/rotoropt modes cases/generic.toml
 ./build/rotoropt analyze cases/generic.toml
+./build/rotoropt sensitivity cases/boxbeam.toml --method direct
