@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <Eigen/Eigenvalues>
+#include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -86,8 +87,14 @@ RotatingModes rotating_modes(const BladeMesh& mesh, const StructuralMatrices<dou
         out.omega2[0]));
   out.shapes = es.eigenvectors();  // M-normalised by the solver
 
-  // Uncoupled families: the eigenvectors of the diagonal blocks of each motion type.
-  Eigen::MatrixXd parents = Eigen::MatrixXd::Zero(n, n);
+  // M is banded (element couplings only), so products with it go sparse: O(nnz n), not O(n³).
+  const Eigen::SparseMatrix<double> Ms = M.sparseView();
+  const Eigen::MatrixXd MPhi = Ms * out.shapes;  // (Φᵀ M)ᵀ, M symmetric
+
+  // Uncoupled families: the eigenvectors of the diagonal blocks of each motion type. The mass-weighted
+  // overlap of each coupled mode with each uncoupled parent, Φᵀ M Ψ, is formed block by block, since
+  // each parent ψ lives on its own family's DOFs only.
+  Eigen::MatrixXd overlap(n, n);
   std::vector<Motion> parent_motion;
   int col = 0;
   for (int t = 0; t < 4; ++t) {
@@ -96,18 +103,29 @@ RotatingModes rotating_modes(const BladeMesh& mesh, const StructuralMatrices<dou
       if (static_cast<int>(mesh.free_motion[d]) == t) idx.push_back(d);
     if (idx.empty()) continue;
     const int k = static_cast<int>(idx.size());
-    Eigen::MatrixXd Kb(k, k), Mb(k, k);
-    for (int i = 0; i < k; ++i)
+    Eigen::MatrixXd Kb(k, k), Mb(k, k), MPhi_b(k, n);
+    for (int i = 0; i < k; ++i) {
       for (int j = 0; j < k; ++j) Kb(i, j) = K(idx[i], idx[j]), Mb(i, j) = M(idx[i], idx[j]);
-    const auto eb = solve_generalized(Kb, Mb, "uncoupled");
-    for (int j = 0; j < k; ++j, ++col) {
-      for (int i = 0; i < k; ++i) parents(idx[i], col) = eb.eigenvectors()(i, j);
-      parent_motion.push_back(static_cast<Motion>(t));
+      MPhi_b.row(i) = MPhi.row(idx[i]);
     }
+    const auto eb = solve_generalized(Kb, Mb, "uncoupled");
+    overlap.middleCols(col, k) = (MPhi_b.transpose() * eb.eigenvectors()).array().square();
+    col += k;
+    parent_motion.insert(parent_motion.end(), k, static_cast<Motion>(t));
   }
-  // Mass-weighted overlap of each coupled mode with each uncoupled parent; maximise the total.
-  const Eigen::MatrixXd overlap = (out.shapes.transpose() * M * parents).array().square();
+  // Maximise the total overlap.
   const std::vector<int> match = solve_assignment(-overlap);
+
+  // Kinetic energy by family: Σ_{d,e in family} φ_d M_de φ_e, from M's same-family entries.
+  std::vector<Eigen::Triplet<double>> same;
+  same.reserve(Ms.nonZeros());
+  for (int j = 0; j < Ms.outerSize(); ++j)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(Ms, j); it; ++it)
+      if (mesh.free_motion[it.row()] == mesh.free_motion[it.col()])
+        same.emplace_back(static_cast<int>(it.row()), static_cast<int>(it.col()), it.value());
+  Eigen::SparseMatrix<double> Mfam(n, n);
+  Mfam.setFromTriplets(same.begin(), same.end());
+  const Eigen::MatrixXd energy = out.shapes.cwiseProduct(Mfam * out.shapes);  // DOF × mode
 
   out.info.resize(n);
   std::array<int, 4> count{};
@@ -118,12 +136,8 @@ RotatingModes rotating_modes(const BladeMesh& mesh, const StructuralMatrices<dou
     mi.label = fmt::format("{}{}", mi.order, motion_letter(mi.motion));
     const double w2 = out.omega2[i];
     mi.per_rev = std::sqrt(std::max(w2, 0.0));  // |ω²| < noise here: a rigid-body mode, 0
-    const Eigen::VectorXd& phi = out.shapes.col(i);
     double total = 0.0;
-    for (int d = 0; d < n; ++d)
-      for (int e = 0; e < n; ++e)
-        if (mesh.free_motion[d] == mesh.free_motion[e])
-          mi.energy_fraction[static_cast<int>(mesh.free_motion[d])] += phi[d] * M(d, e) * phi[e];
+    for (int d = 0; d < n; ++d) mi.energy_fraction[static_cast<int>(mesh.free_motion[d])] += energy(d, i);
     for (double f : mi.energy_fraction) total += f;
     if (!(total > 0.0) || !std::isfinite(total))
       throw ConvergenceError(fmt::format("rotating modes: non-finite kinetic energy of mode {}", mi.label));
