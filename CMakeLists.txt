@@ -40,6 +40,19 @@ endif()
 if(ROTOROPT_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+  # The eigen-solution candidates of issue 11, item 5 (bench_structure.cpp, docs/performance.md), for the
+  # record only: LAPACKE over the single-threaded OpenBLAS (no threads to pin), and Spectra (header-only).
+  # The library itself does not link them; without the packages those rows are left out.
+  find_package(PkgConfig)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(LAPACKE IMPORTED_TARGET lapacke)
+    pkg_check_modules(OPENBLAS IMPORTED_TARGET openblas)
+  endif()
+  if(LAPACKE_FOUND AND OPENBLAS_FOUND)
+    # OpenBLAS after LAPACKE, so that OpenBLAS' LAPACK, not the reference liblapack.so.3, serves dsygv*.
+    target_link_libraries(rotoropt_bench PRIVATE PkgConfig::LAPACKE PkgConfig::OPENBLAS)
+    target_compile_definitions(rotoropt_bench PRIVATE ROTOROPT_BENCH_LAPACKE=1)
+  endif()
 endif()
 if(ROTOROPT_FUZZ)
   add_subdirectory(fuzz)
