@@ -94,7 +94,7 @@ RotatingModes rotating_modes(const BladeMesh& mesh, const StructuralMatrices<dou
   // Uncoupled families: the eigenvectors of the diagonal blocks of each motion type. The mass-weighted
   // overlap of each coupled mode with each uncoupled parent, Φᵀ M Ψ, is formed block by block, since
   // each parent ψ lives on its own family's DOFs only.
-  Eigen::MatrixXd overlap(n, n);
+  Eigen::MatrixXd cost(n, n);  // −overlap, formed in place (a fresh n² buffer costs page faults)
   std::vector<Motion> parent_motion;
   int col = 0;
   for (int t = 0; t < 4; ++t) {
@@ -109,12 +109,12 @@ RotatingModes rotating_modes(const BladeMesh& mesh, const StructuralMatrices<dou
       MPhi_b.row(i) = MPhi.row(idx[i]);
     }
     const auto eb = solve_generalized(Kb, Mb, "uncoupled");
-    overlap.middleCols(col, k) = (MPhi_b.transpose() * eb.eigenvectors()).array().square();
+    cost.middleCols(col, k) = -(MPhi_b.transpose() * eb.eigenvectors()).array().square();
     col += k;
     parent_motion.insert(parent_motion.end(), k, static_cast<Motion>(t));
   }
   // Maximise the total overlap.
-  const std::vector<int> match = solve_assignment(-overlap);
+  const std::vector<int> match = solve_assignment(cost);
 
   // Kinetic energy by family: Σ_{d,e in family} φ_d M_de φ_e, from M's same-family entries.
   std::vector<Eigen::Triplet<double>> same;
@@ -125,10 +125,10 @@ RotatingModes rotating_modes(const BladeMesh& mesh, const StructuralMatrices<dou
         same.emplace_back(static_cast<int>(it.row()), static_cast<int>(it.col()), it.value());
   Eigen::SparseMatrix<double> Mfam(n, n);
   Mfam.setFromTriplets(same.begin(), same.end());
-  const Eigen::MatrixXd energy = out.shapes.cwiseProduct(Mfam * out.shapes);  // DOF × mode
 
   out.info.resize(n);
   std::array<int, 4> count{};
+  Eigen::VectorXd Mphi(n);
   for (int i = 0; i < n; ++i) {
     ModeInfo& mi = out.info[i];
     mi.motion = parent_motion[match[i]];
@@ -136,8 +136,10 @@ RotatingModes rotating_modes(const BladeMesh& mesh, const StructuralMatrices<dou
     mi.label = fmt::format("{}{}", mi.order, motion_letter(mi.motion));
     const double w2 = out.omega2[i];
     mi.per_rev = std::sqrt(std::max(w2, 0.0));  // |ω²| < noise here: a rigid-body mode, 0
+    Mphi.noalias() = Mfam * out.shapes.col(i);
     double total = 0.0;
-    for (int d = 0; d < n; ++d) mi.energy_fraction[static_cast<int>(mesh.free_motion[d])] += energy(d, i);
+    for (int d = 0; d < n; ++d)
+      mi.energy_fraction[static_cast<int>(mesh.free_motion[d])] += out.shapes(d, i) * Mphi[d];
     for (double f : mi.energy_fraction) total += f;
     if (!(total > 0.0) || !std::isfinite(total))
       throw ConvergenceError(fmt::format("rotating modes: non-finite kinetic energy of mode {}", mi.label));
