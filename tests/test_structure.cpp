@@ -1,6 +1,8 @@
 // Structural model and rotating modes against published numbers and closed forms (docs/model.md §10).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -109,6 +111,43 @@ TEST(GenericBlade, ModesAreMassOrthonormal) {
   const Eigen::MatrixXd Kg = m.shapes.transpose() * sm.K * m.shapes;
   EXPECT_LT((Kg - Eigen::MatrixXd(m.omega2.asDiagonal())).cwiseAbs().maxCoeff(),
             1e-8 * m.omega2.cwiseAbs().maxCoeff());
+}
+
+// The energies and labels of rotating_modes (banded M used sparse, overlap block by block) equal the
+// dense definitions: Σ over same-family DOF pairs of φ_d M_de φ_e, and the assignment on Φᵀ M Ψ.
+TEST(ModeLabels, SparseLabellingEqualsTheDenseDefinition) {
+  auto c = test::generic_case(8);
+  c.blade.properties.eg.values = {0.02};  // some flap–torsion coupling
+  const auto mesh = structure::make_blade_mesh(c);
+  const auto sec =
+      section::element_sections<double>(section::make_section_model(c), section::initial_design(c));
+  const auto sm = structure::assemble_structure<double>(mesh, sec);
+  const auto m = structure::rotating_modes(mesh, sm);
+  const int n = mesh.free_dofs;
+  const Eigen::MatrixXd M = 0.5 * (sm.M + sm.M.transpose());
+  for (int i = 0; i < n; ++i) {
+    std::array<double, 4> e{};
+    for (int d = 0; d < n; ++d)
+      for (int f = 0; f < n; ++f)
+        if (mesh.free_motion[d] == mesh.free_motion[f])
+          e[static_cast<int>(mesh.free_motion[d])] += m.shapes(d, i) * M(d, f) * m.shapes(f, i);
+    const double total = e[0] + e[1] + e[2] + e[3];
+    for (int t = 0; t < 4; ++t)
+      EXPECT_NEAR(m.info[i].energy_fraction[t], e[t] / total, 1e-12) << i << " " << t;
+  }
+  // The dominant family of each mode is its label's family wherever one family clearly dominates.
+  for (int i = 0; i < n; ++i) {
+    const auto& f = m.info[i].energy_fraction;
+    const int top = static_cast<int>(std::max_element(f.begin(), f.end()) - f.begin());
+    if (f[top] > 0.9) {
+      EXPECT_EQ(static_cast<int>(m.info[i].motion), top) << m.info[i].label;
+    }
+  }
+  // Each family holds as many modes as it has DOFs.
+  std::array<int, 4> dofs{}, modes{};
+  for (int d = 0; d < n; ++d) ++dofs[static_cast<int>(mesh.free_motion[d])];
+  for (const auto& mi : m.info) ++modes[static_cast<int>(mi.motion)];
+  EXPECT_EQ(dofs, modes);
 }
 
 // Labels stay attached to the same physical mode while a strong flap–torsion coupling (c.g. far
