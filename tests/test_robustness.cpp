@@ -192,7 +192,8 @@ TEST(Robustness, HostileTrimAndFlightEndInANamedConvergenceError) {
     auto c = shipped("generic.toml");
     r.edit(c);
     const std::string msg = convergence_error(c);
-    EXPECT_TRUE(has(msg, "trim") || has(msg, "periodic response") || has(msg, "Floquet"))
+    EXPECT_TRUE(has(msg, "trim") || has(msg, "periodic response") || has(msg, "Floquet") ||
+                has(msg, "rotating modes"))
         << r.what << ": " << msg;
   }
 }
@@ -290,5 +291,20 @@ TEST(Robustness, PathLengthDoesNotChangeTheOutcome) {
       if (first.empty()) first = msg;
       EXPECT_EQ(msg, first) << "mu " << mu << ", path length " << len;
     }
+  }
+}
+
+// A section whose inertia about its c.g. is negative (e_g = 0.5 R with k_m of 0.02 R) makes M indefinite:
+// the mode stage says so instead of solving with a failed Cholesky factorisation.
+TEST(Robustness, IndefiniteMassMatrixIsNamed) {
+  auto c = shipped("generic.toml");
+  c.blade.properties.eg.values = {0.5};
+  const auto mesh = structure::make_blade_mesh(c);
+  const auto sm = section::make_section_model(c);
+  try {
+    structure::analyze_structure(mesh, section::element_sections<double>(sm, section::initial_design(c)));
+    FAIL() << "expected ConvergenceError";
+  } catch (const ConvergenceError& e) {
+    EXPECT_TRUE(has(e.what(), "mass matrix is not positive definite")) << e.what();
   }
 }

@@ -1,6 +1,7 @@
 #include "rotoropt/structure/modes.hpp"
 
 #include <fmt/format.h>
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SparseCore>
 #include <algorithm>
@@ -38,6 +39,13 @@ namespace {
 Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> solve_generalized(const Eigen::MatrixXd& K,
                                                                             const Eigen::MatrixXd& M,
                                                                             const char* what) {
+  // Eigen's solver does not report a failed Cholesky factorisation of M; an indefinite M (a section
+  // whose inertia about its c.g. is negative) would otherwise give meaningless modes.
+  if (Eigen::LLT<Eigen::MatrixXd>(M).info() != Eigen::Success)
+    throw ConvergenceError(fmt::format(
+        "rotating modes: {} eigen-solution failed: the mass matrix is not positive definite to working "
+        "precision (largest |M| {:.3e}, largest |K| {:.3e})",
+        what, M.cwiseAbs().maxCoeff(), K.cwiseAbs().maxCoeff()));
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(K, M,
                                                                Eigen::ComputeEigenvectors | Eigen::Ax_lBx);
   if (es.info() != Eigen::Success)
