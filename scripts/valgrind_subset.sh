@@ -25,6 +25,9 @@ echo "== valgrind: rotoropt_tests --gtest_filter=$FILTER"
 ROTOROPT_TIME_SCALE=100 "${VG[@]}" "$BUILD_DIR/tests/rotoropt_tests" --gtest_filter="$FILTER" --gtest_brief=1
 echo "== valgrind: rotoropt analyze cases/boxbeam.toml (structure, trim, hub loads, Floquet)"
 "${VG[@]}" "$BUILD_DIR/rotoropt" analyze cases/boxbeam.toml >/dev/null
+echo "== valgrind: rotoropt sensitivity cases/boxbeam.toml --method direct (Eq. 8-12, dual numbers)"
+"${VG[@]}" "$BUILD_DIR/rotoropt" sensitivity cases/boxbeam.toml --method direct \
+  --functions objective,Fz4,theta0,omega_1F,autorotation,alpha_1L,omega_stab_1T >/dev/null
 # Hostile input through the CLI: exit 3 (or 2 once input ranges refuse it), never 1 (1 is also
 # memcheck's error code).
 tmp=$(mktemp -d)
