@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -24,6 +25,14 @@ using namespace rotoropt;
 namespace {
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
+
+// Under AddressSanitizer (the CI's second pass, which looks for memory errors, not for numbers) every
+// fifth variable is differenced: the same code paths at a fifth of the cost. The Release pass checks all.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
 
 // The functions, read straight from the analysis (not through sensitivity::function_values).
 std::vector<double> read_functions(const pipeline::Analysis& a, const std::vector<std::string>& names) {
@@ -74,7 +83,7 @@ Check check_direct(input::CaseInput c, const Eigen::VectorXd& D, std::vector<std
   if (functions.empty()) functions = sensitivity::function_names(base, stability);
   std::vector<int> vars;  // indices into the free variables
   if (which.empty())
-    for (int i = 0; i < space.size(); ++i) vars.push_back(i);
+    for (int i = 0; i < space.size(); i += kSanitized ? 5 : 1) vars.push_back(i);
   else
     vars = which;
   std::vector<int> full;
@@ -82,6 +91,17 @@ Check check_direct(input::CaseInput c, const Eigen::VectorXd& D, std::vector<std
   std::vector<std::pair<std::string, double>> timing;
   const Eigen::MatrixXd g = sensitivity::direct_gradient(problem, base, full, functions, timing);
   const int nf = static_cast<int>(functions.size()), nv = static_cast<int>(vars.size());
+  // Each function's largest entry over all the variables (the errors are relative to it): from the
+  // differences themselves, except on the sanitizer's subset, where the direct gradient of all of them
+  // stands in for the entries not differenced.
+  Eigen::VectorXd largest = Eigen::VectorXd::Zero(nf);
+  if (which.empty() && kSanitized) {
+    std::vector<int> every;
+    for (const auto& v : space.variables()) every.push_back(v.index);
+    largest = sensitivity::direct_gradient(problem, base, every, functions, timing)
+                  .rowwise()
+                  .lpNorm<Eigen::Infinity>();
+  }
   Eigen::MatrixXd fd(nf, nv);
   pipeline::Options popt = opt;
   popt.keep_tangent = false;
@@ -126,7 +146,8 @@ Check check_direct(input::CaseInput c, const Eigen::VectorXd& D, std::vector<std
   for (int i = 0; i < nf; ++i) {
     // A function the variables do not move (the wind-tunnel shaft tilt, an input) has a zero
     // gradient: its differences are round-off (about 1e-13 of its size), so the floor is 1e-7 of its size.
-    const double ref = std::max(fd.row(i).cwiseAbs().maxCoeff(), 1e-7 * std::max(1.0, std::abs(f0[i])));
+    const double ref =
+        std::max({fd.row(i).cwiseAbs().maxCoeff(), largest[i], 1e-7 * std::max(1.0, std::abs(f0[i]))});
     double fw = 0.0;
     int fk = 0;
     for (int k = 0; k < nv; ++k)
