@@ -147,6 +147,17 @@ ModalBasisDerivative modal_basis_derivative(const structure::BladeMesh& mesh, co
   return d;
 }
 
+Eigen::Matrix<double, 6, 6> hub_rotation(double psi) {
+  const double c = std::cos(psi), s = std::sin(psi);
+  Eigen::Matrix<double, 6, 6> T = Eigen::Matrix<double, 6, 6>::Zero();
+  for (int k : {0, 3}) {
+    T(k, k) = c, T(k, k + 1) = -s;
+    T(k + 1, k) = s, T(k + 1, k + 1) = c;
+    T(k + 2, k + 2) = 1.0;
+  }
+  return T;
+}
+
 Vector6 to_hub_frame(const Vector6& root, double psi) {
   const double c = std::cos(psi), s = std::sin(psi);
   Vector6 h;

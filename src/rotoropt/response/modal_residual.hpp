@@ -91,6 +91,8 @@ BladeEvaluation evaluate_blade(const BladeModel& model, const Eigen::VectorXd& p
 
 // Rotating-frame root loads of the blade at azimuth ψ to the hub-fixed frame H (Eq. 9).
 Vector6 to_hub_frame(const Vector6& root, double psi);
+// The same rotation as a 6 × 6 matrix (forces and moments each about z by ψ), for Jacobians.
+Eigen::Matrix<double, 6, 6> hub_rotation(double psi);
 
 }  // namespace rotoropt::response
 

@@ -157,18 +157,6 @@ std::vector<std::string> trim_unknown_names(input::TrimType type) {
 
 namespace {
 
-// 6×6 rotation of rotating-frame root loads to the hub-fixed frame at ψ.
-Eigen::Matrix<double, 6, 6> hub_rotation(double psi) {
-  const double c = std::cos(psi), s = std::sin(psi);
-  Eigen::Matrix<double, 6, 6> T = Eigen::Matrix<double, 6, 6>::Zero();
-  for (int k : {0, 3}) {
-    T(k, k) = c, T(k, k + 1) = -s;
-    T(k + 1, k) = s, T(k + 1, k + 1) = c;
-    T(k + 2, k + 2) = 1.0;
-  }
-  return T;
-}
-
 TrimVariables unpack_trim(const Eigen::VectorXd& z, int offset, const std::vector<int>& idx,
                           TrimVariables t) {
   for (std::size_t k = 0; k < idx.size(); ++k) trim_component(t, idx[k]) = z[offset + k];

@@ -35,18 +35,6 @@ int control_of(const std::string& unknown) {
   return m.at(unknown);
 }
 
-// 6 × 6 rotation of rotating-frame root loads to the hub-fixed frame at ψ (Eq. 9, as to_hub_frame).
-Eigen::Matrix<double, 6, 6> hub_rotation(double psi) {
-  const double c = std::cos(psi), s = std::sin(psi);
-  Eigen::Matrix<double, 6, 6> T = Eigen::Matrix<double, 6, 6>::Zero();
-  for (int k : {0, 3}) {
-    T(k, k) = c, T(k, k + 1) = -s;
-    T(k + 1, k) = s, T(k + 1, k + 1) = c;
-    T(k + 2, k + 2) = 1.0;
-  }
-  return T;
-}
-
 // The response's derivative: modal nodes (modes × nodes per variable) and controls, with the trim
 // unknowns in radians.
 struct ResponseDerivative {
@@ -86,7 +74,7 @@ ResponseDerivative response_derivative(const pipeline::Problem& problem, const p
       const ResidualSensitivity rs = residual_sensitivity(model, bs, p, pd, pdd, ctl, psi);
       // Weak form rows: Σ w H_a (r − p̈); the −ṗ δṗ term does not depend on D.
       for (int k = 0; k <= time.order; ++k) rhs.middleRows(m * time.node(j, k), m) += (w * S.H[k]) * rs.dr;
-      dy8.topRows(6) += (model.blades * w / (2.0 * kPi)) * hub_rotation(psi) * rs.droot;
+      dy8.topRows(6) += (model.blades * w / (2.0 * kPi)) * response::hub_rotation(psi) * rs.droot;
       const Eigen::RowVectorXd dtip_p = p.transpose() * dtip / L;
       dy8.row(6) += (w / kPi * std::cos(psi)) * dtip_p;
       dy8.row(7) += (w / kPi * std::sin(psi)) * dtip_p;
@@ -141,7 +129,7 @@ void hub_load_derivative(const response::BladeModel& model, const response::Peri
     }
     const Eigen::MatrixXd droot =
         root_load_derivative(model, bs, p, pd, pdd, dP, dPd, dPdd, ctl, dcontrols, psi);
-    const Eigen::MatrixXd dF = hub_rotation(psi) * droot;
+    const Eigen::MatrixXd dF = response::hub_rotation(psi) * droot;
     dcos += (2.0 * Nb / n * std::cos(Nb * psi)) * dF;
     dsin += (2.0 * Nb / n * std::sin(Nb * psi)) * dF;
   }

@@ -45,6 +45,33 @@ void check_design_size(const section::SectionModel& sections, const Eigen::Vecto
         fmt::format("residual sensitivity: design has {} entries, expected {}", design.size(), expected));
 }
 
+// The section loads at one point as a Jet seeded with the local inputs of residual_sensitivity: the
+// field values, rates and accelerations (0-21), u_f and its rates (22-24), the section properties
+// (kLocal…) and the tension (kTension); any further directions (the controls) are seeded by `ctl`.
+template <class J>
+response::LocalOutput<J> seeded_section_loads(
+    const response::BladeModel& model, const response::SectionPoint& pt,
+    const Eigen::Matrix<double, kSlots, 1>& sv, const Eigen::Matrix<double, kSlots, 1>& sd,
+    const Eigen::Matrix<double, kSlots, 1>& sdd, const Eigen::VectorXd& p, const Eigen::VectorXd& pd,
+    const Eigen::VectorXd& Gp, const Eigen::VectorXd& Gpd, const Eigen::VectorXd& Gpdd, double tension,
+    const response::Controls<J>& ctl, double psi) {
+  response::LocalState<J> st;
+  for (int k = 0; k < kSlots; ++k) st.s[k] = J(sv[k], k);
+  J* rates[6] = {&st.u_t, &st.v_t, &st.dv_t, &st.w_t, &st.dw_t, &st.phi_t};
+  J* accs[6] = {&st.u_tt, &st.v_tt, &st.dv_tt, &st.w_tt, &st.dw_tt, &st.phi_tt};
+  for (int k = 0; k < 6; ++k) {
+    *rates[k] = J(sd[kRateSlot[k]], kSlots + k);
+    *accs[k] = J(sdd[kRateSlot[k]], kSlots + 6 + k);
+  }
+  st.uf = J(-0.5 * p.dot(Gp), 22);
+  st.uf_t = J(-p.dot(Gpd), 23);
+  st.uf_tt = J(-(pd.dot(Gpd) + p.dot(Gpdd)), 24);
+  section::SectionProperties<J> sec;
+  for (int i = 0; i < kSec; ++i) sec[i] = J(model.sections[pt.element][i], kLocal + i);
+  return response::section_loads_at_tension<J, J>(pt, sec, model.rotor, model.aero, st, ctl, psi,
+                                                  J(tension, kTension));
+}
+
 }  // namespace
 
 BladeModelSensitivity blade_model_sensitivity(const structure::BladeMesh& mesh,
@@ -176,21 +203,8 @@ ResidualSensitivity residual_sensitivity(const response::BladeModel& model, cons
     Gpd.noalias() = G * pd;
     Gpdd.noalias() = G * pdd;
     // The local Jacobian on states, section and tension: one Jet pass, whatever the number of variables.
-    response::LocalState<JetT> st;
-    for (int k = 0; k < kSlots; ++k) st.s[k] = JetT(sv[k], k);
-    JetT* rates[6] = {&st.u_t, &st.v_t, &st.dv_t, &st.w_t, &st.dw_t, &st.phi_t};
-    JetT* accs[6] = {&st.u_tt, &st.v_tt, &st.dv_tt, &st.w_tt, &st.dw_tt, &st.phi_tt};
-    for (int k = 0; k < 6; ++k) {
-      *rates[k] = JetT(sd[kRateSlot[k]], kSlots + k);
-      *accs[k] = JetT(sdd[kRateSlot[k]], kSlots + 6 + k);
-    }
-    st.uf = JetT(-0.5 * p.dot(Gp), 22);
-    st.uf_t = JetT(-p.dot(Gpd), 23);
-    st.uf_tt = JetT(-(pd.dot(Gpd) + p.dot(Gpdd)), 24);
-    section::SectionProperties<JetT> sec;
-    for (int i = 0; i < kSec; ++i) sec[i] = JetT(model.sections[pe][i], kLocal + i);
-    const response::LocalOutput<JetT> o = response::section_loads_at_tension<JetT, JetT>(
-        pt, sec, model.rotor, model.aero, st, ctl, psi, JetT(tension, kTension));
+    const response::LocalOutput<JetT> o =
+        seeded_section_loads<JetT>(model, pt, sv, sd, sdd, p, pd, Gp, Gpd, Gpdd, tension, ctl, psi);
     Eigen::Matrix<double, kOut, kIn> Jl;
     Eigen::Matrix<double, kSlots, 1> g;
     for (int k = 0; k < kSlots; ++k) g[k] = o.g[k].a, Jl.row(k) = o.g[k].v.transpose();
@@ -293,21 +307,8 @@ Eigen::MatrixXd root_load_derivative(const response::BladeModel& model, const Bl
     Gp.noalias() = G * p;
     Gpd.noalias() = G * pd;
     Gpdd.noalias() = G * pdd;
-    response::LocalState<JetR> st;
-    for (int k = 0; k < kSlots; ++k) st.s[k] = JetR(sv[k], k);
-    JetR* rates[6] = {&st.u_t, &st.v_t, &st.dv_t, &st.w_t, &st.dw_t, &st.phi_t};
-    JetR* accs[6] = {&st.u_tt, &st.v_tt, &st.dv_tt, &st.w_tt, &st.dw_tt, &st.phi_tt};
-    for (int k = 0; k < 6; ++k) {
-      *rates[k] = JetR(sd[kRateSlot[k]], kSlots + k);
-      *accs[k] = JetR(sdd[kRateSlot[k]], kSlots + 6 + k);
-    }
-    st.uf = JetR(-0.5 * p.dot(Gp), 22);
-    st.uf_t = JetR(-p.dot(Gpd), 23);
-    st.uf_tt = JetR(-(pd.dot(Gpd) + p.dot(Gpdd)), 24);
-    section::SectionProperties<JetR> sec;
-    for (int i = 0; i < kSec; ++i) sec[i] = JetR(model.sections[pe][i], kLocal + i);
-    const response::LocalOutput<JetR> o = response::section_loads_at_tension<JetR, JetR>(
-        pt, sec, model.rotor, model.aero, st, ctl, psi, JetR(tension, kTension));
+    const response::LocalOutput<JetR> o =
+        seeded_section_loads<JetR>(model, pt, sv, sd, sdd, p, pd, Gp, Gpd, Gpdd, tension, ctl, psi);
     Eigen::Matrix<double, 6, kAll> Jl;
     for (int k = 0; k < 6; ++k) Jl.row(k) = o.root[k].v.transpose();
     // The total change of the local inputs along each variable: the state change through B and G,
