@@ -218,35 +218,11 @@ TEST(DirectSensitivity, BoxBeamFunctionsAtARandomInteriorDesign) {
   EXPECT_LT(r.worst, 1e-5) << r.worst_function << " / " << r.worst_variable << "\n" << r.table;
 }
 
-// An articulated root with flap and lag springs and a lag damper, hub offset, precone, linear pretwist,
-// c.g. and tension-axis offsets, modal damping, Drees inflow and a wind-tunnel trim: the terms that the
-// shipped cases leave at zero, on 8 variables spread over the kinds and elements.
-input::CaseInput articulated_case() {
-  auto c = read("cases/generic.toml");
-  c.rotor.root = input::RootType::articulated;
-  c.rotor.hub_offset = 0.05;
-  c.rotor.flap_spring = 0.05;
-  c.rotor.lag_spring = 0.08;
-  c.rotor.lag_damper = 0.02;
-  c.rotor.precone_deg = 2.5;
-  auto& pr = c.blade.properties;
-  pr.station = {0.0, 1.0};
-  pr.twist_deg.values = {0.0, -8.0};
-  pr.eg.values = {0.002};
-  pr.eA.values = {0.001};
-  c.analysis.structural_damping = 0.02;
-  c.analysis.modes = 8;
-  c.aero->inflow = input::InflowModel::drees;
-  c.trim->type = input::TrimType::wind_tunnel;
-  c.trim->CT_over_sigma = 0.07;
-  c.trim->shaft_tilt_deg = -3.0;
-  return c;
-}
 // Free-variable indices (all six per element free: 6 e + which).
 const std::vector<int> kEightVariables = {0, 7, 14, 21, 28, 11, 24, 29};
 
 TEST(DirectSensitivity, ArticulatedPreconedTwistedDreesWindTunnelCase) {
-  const input::CaseInput c = articulated_case();
+  const input::CaseInput c = test::articulated_case();
   // The articulated rotor's 1L root is a small function of these variables (largest entry 0.008): the
   // eigen-solution's round-off then limits the differences (1.5e-5 at 1e-4, 1.0e-5 at 3e-4, 5e-6 at
   // 5e-4 of the range), so the step is 5e-4 here; at 2e-3 the truncation error is 1e-4.

@@ -77,4 +77,28 @@ inline input::CaseInput boxbeam_case(int elements = 5) {
   return c;
 }
 
+// An articulated root with flap and lag springs and a lag damper, hub offset, precone, linear pretwist,
+// c.g. and tension-axis offsets, modal damping, Drees inflow and a wind-tunnel trim: the terms that the
+// shipped cases leave at zero, on 8 variables spread over the kinds and elements.
+inline input::CaseInput articulated_case() {
+  auto c = input::read_case(source_path("cases/generic.toml"));
+  c.rotor.root = input::RootType::articulated;
+  c.rotor.hub_offset = 0.05;
+  c.rotor.flap_spring = 0.05;
+  c.rotor.lag_spring = 0.08;
+  c.rotor.lag_damper = 0.02;
+  c.rotor.precone_deg = 2.5;
+  auto& pr = c.blade.properties;
+  pr.station = {0.0, 1.0};
+  pr.twist_deg.values = {0.0, -8.0};
+  pr.eg.values = {0.002};
+  pr.eA.values = {0.001};
+  c.analysis.structural_damping = 0.02;
+  c.analysis.modes = 8;
+  c.aero->inflow = input::InflowModel::drees;
+  c.trim->type = input::TrimType::wind_tunnel;
+  c.trim->CT_over_sigma = 0.07;
+  c.trim->shaft_tilt_deg = -3.0;
+  return c;
+}
 }  // namespace rotoropt::test

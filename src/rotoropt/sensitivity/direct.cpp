@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <map>
 #include <numbers>
 #include <optional>
 #include <stdexcept>
@@ -15,6 +14,7 @@
 #include "rotoropt/sensitivity/functions.hpp"
 #include "rotoropt/sensitivity/residual_sensitivity.hpp"
 #include "rotoropt/sensitivity/structure_sensitivity.hpp"
+#include "rotoropt/sensitivity/trim_rows.hpp"
 
 namespace rotoropt::sensitivity {
 
@@ -26,13 +26,6 @@ constexpr double kDeg = 180.0 / kPi;
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-// Which blade control (θ0, θ1c, θ1s, λ, α_s) a trim unknown drives (−1: the lateral tilt drives none).
-int control_of(const std::string& unknown) {
-  static const std::map<std::string, int> m = {{"theta0", 0},     {"theta1c", 1},       {"theta1s", 2},
-                                               {"shaft_tilt", 4}, {"lateral_tilt", -1}, {"inflow_ratio", 3}};
-  return m.at(unknown);
 }
 
 // The response's derivative: modal nodes (modes × nodes per variable) and controls, with the trim
@@ -79,21 +72,7 @@ ResponseDerivative response_derivative(const pipeline::Problem& problem, const p
       dy8.row(6) += (w / kPi * std::cos(psi)) * dtip_p;
       dy8.row(7) += (w / kPi * std::sin(psi)) * dtip_p;
     }
-  if (nt > 0) {
-    // ∂(trim equations)/∂(hub mean, flapping) at the solution (the equations hold D only through them).
-    Eigen::VectorXd z(nx + nt);
-    z.head(nx) = Eigen::Map<const Eigen::VectorXd>(r.nodes.data(), nx);
-    const response::TrimVariables t = r.trim;
-    const double* tv[6] = {&t.theta0, &t.theta1c, &t.theta1s, &t.alpha_s, &t.phi_s, &t.lambda};
-    static const char* names[6] = {"theta0",     "theta1c",      "theta1s",
-                                   "shaft_tilt", "lateral_tilt", "inflow_ratio"};
-    for (int k = 0; k < nt; ++k)
-      for (int i = 0; i < 6; ++i)
-        if (r.trim_unknowns[k] == names[i]) z[nx + k] = *tv[i];
-    const response::CoupledSystem sys =
-        response::coupled_system(model, *problem.vehicle, time, z, r.trim, false);
-    rhs.bottomRows(nt) = sys.trim_dy * dy8;
-  }
+  if (nt > 0) rhs.bottomRows(nt) = trim_equation_rows(problem, a) * dy8;
   const Eigen::MatrixXd dz = -r.lu.solve(rhs);
   ResponseDerivative out;
   out.dnodes.reserve(nv);

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "rotoropt/core/jet.hpp"
+#include "rotoropt/sensitivity/model_adjoint.hpp"
 
 namespace rotoropt::sensitivity {
 
@@ -338,6 +339,120 @@ Eigen::MatrixXd root_load_derivative(const response::BladeModel& model, const Bl
         Din(kTension, c) = s.dsection[c].mass * tension_per_mass(model.rotor, pt.x, xe[pe + 1]);
     Din.bottomRows(response::kControls) = dcontrols;
     out.noalias() += pt.weight * (Jl * Din);
+  }
+  return out;
+}
+
+StateAdjoint residual_adjoint(const response::BladeModel& model, const Eigen::VectorXd& p,
+                              const Eigen::VectorXd& pd, const Eigen::VectorXd& pdd,
+                              const Eigen::Matrix<double, response::kControls, 1>& controls, double psi,
+                              const Eigen::MatrixXd& mu, const Eigen::MatrixXd& rho,
+                              std::vector<BladeModelAdjoint>& adjoints) {
+  constexpr int kCtl = kIn, kAll = kIn + response::kControls;
+  using JetR = Jet<kAll>;
+  const response::ModalBasis& b = model.basis;
+  const int m = b.modes, nf = static_cast<int>(mu.cols());
+  if (mu.rows() != m || rho.rows() != 6 || rho.cols() != nf || static_cast<int>(adjoints.size()) != nf ||
+      p.size() != m || pd.size() != m || pdd.size() != m)
+    throw std::invalid_argument("residual adjoint: weights, states or adjoints of the wrong size");
+  for (BladeModelAdjoint& a : adjoints)
+    if (a.B.size() != b.points.size() || a.sections.size() != model.sections.size() || a.omega.size() != m ||
+        a.root_dw.size() != m)
+      a = zero_model_adjoint(model);
+  StateAdjoint out;
+  out.p = out.pd = out.pdd = Eigen::MatrixXd::Zero(m, nf);
+  out.controls = Eigen::MatrixXd::Zero(response::kControls, nf);
+  const int ne = static_cast<int>(model.sections.size());
+  const std::vector<double>& xe = model.element_ends;
+  std::vector<double> T_outer(ne, 0.0);
+  for (int k = ne - 2; k >= 0; --k)
+    T_outer[k] =
+        T_outer[k + 1] + model.sections[k + 1].mass * tension_per_mass(model.rotor, xe[k + 1], xe[k + 2]);
+  Eigen::MatrixXd T_outer_bar = Eigen::MatrixXd::Zero(ne, nf);
+  const response::Controls<JetR> ctl{JetR(controls[0], kCtl + 0), JetR(controls[1], kCtl + 1),
+                                     JetR(controls[2], kCtl + 2), JetR(controls[3], kCtl + 3),
+                                     JetR(controls[4], kCtl + 4)};
+  Eigen::Matrix<double, kOut, Eigen::Dynamic> obar(kOut, nf);
+  Eigen::Matrix<double, kAll, Eigen::Dynamic> ibar(kAll, nf);
+  Eigen::Matrix<double, kOut, kAll> Jl;
+  Eigen::Matrix<double, kSlots, 1> g, is, isd, isdd;
+  Eigen::VectorXd Gp(m), Gpd(m), Gpdd(m), Gmu(m);
+  for (std::size_t q = 0; q < b.points.size(); ++q) {
+    const response::SectionPoint& pt = b.points[q];
+    const int pe = pt.element;
+    const auto& B = b.B[q];
+    const auto& G = b.G[q];
+    const double tpm_own = tension_per_mass(model.rotor, pt.x, xe[pe + 1]);
+    const double tension = T_outer[pe] + model.sections[pe].mass * tpm_own;
+    const Eigen::Matrix<double, kSlots, 1> sv = B * p, sd = B * pd, sdd = B * pdd;
+    Gp.noalias() = G * p;
+    Gpd.noalias() = G * pd;
+    Gpdd.noalias() = G * pdd;
+    const response::LocalOutput<JetR> o =
+        seeded_section_loads<JetR>(model, pt, sv, sd, sdd, p, pd, Gp, Gpd, Gpdd, tension, ctl, psi);
+    for (int k = 0; k < kSlots; ++k) g[k] = o.g[k].a, Jl.row(k) = o.g[k].v.transpose();
+    const double Nx = o.axial_load.a;
+    Jl.row(kSlots) = o.axial_load.v.transpose();
+    for (int k = 0; k < 6; ++k) Jl.row(kSlots + 1 + k) = o.root[k].v.transpose();
+    // r = Σ w [Bᵀ g + (G p) N_x]: the outputs' adjoints, then the local inputs' (one product).
+    const double w = pt.weight;
+    obar.topRows(kSlots).noalias() = w * B * mu;
+    obar.row(kSlots).noalias() = w * Gp.transpose() * mu;
+    obar.bottomRows(6) = w * rho;
+    ibar.noalias() = Jl.transpose() * obar;
+    for (int f = 0; f < nf; ++f) {
+      BladeModelAdjoint& a = adjoints[f];
+      const auto muf = mu.col(f);
+      const auto in = ibar.col(f);
+      // The explicit B and G of r, then the local inputs s = B p, rates, accelerations, u_f.
+      is = in.head(kSlots);
+      isd.setZero(), isdd.setZero();
+      for (int k = 0; k < 6; ++k) isd[kRateSlot[k]] = in[kSlots + k], isdd[kRateSlot[k]] = in[kSlots + 6 + k];
+      a.B[q].noalias() += (w * g) * muf.transpose();
+      a.B[q].noalias() += is * p.transpose();
+      a.B[q].noalias() += isd * pd.transpose();
+      a.B[q].noalias() += isdd * pdd.transpose();
+      const double u = in[22], ut = in[23], utt = in[24];
+      a.G[q].noalias() += (w * Nx) * muf * p.transpose();
+      a.G[q].noalias() -= (0.5 * u) * p * p.transpose();
+      a.G[q].noalias() -= ut * p * pd.transpose();
+      a.G[q].noalias() -= utt * (pd * pd.transpose() + p * pdd.transpose());
+      Gmu.noalias() = G.transpose() * muf;
+      out.p.col(f).noalias() += (w * Nx) * Gmu + B.transpose() * is - u * Gp - ut * Gpd - utt * Gpdd;
+      out.pd.col(f).noalias() += B.transpose() * isd - ut * Gp - (2.0 * utt) * Gpd;
+      out.pdd.col(f).noalias() += B.transpose() * isdd - utt * Gp;
+      for (int i = 0; i < kSec; ++i) a.sections[pe][i] += in[kLocal + i];
+      a.sections[pe].mass += in[kTension] * tpm_own;
+      T_outer_bar(pe, f) += in[kTension];
+      out.controls.col(f) += in.tail(response::kControls);
+    }
+  }
+  // T_outer[k] = Σ_{l>k} m_l ∫ over element l: each mass carries the adjoints of the elements inboard.
+  for (int f = 0; f < nf; ++f) {
+    double carried = 0.0;
+    for (int l = 1; l < ne; ++l) {
+      carried += T_outer_bar(l - 1, f);
+      adjoints[f].sections[l].mass += carried * tension_per_mass(model.rotor, xe[l], xe[l + 1]);
+    }
+  }
+  // Root springs and lag damper (articulated) through the root rows, and 2 ζ ω ṗ.
+  for (int f = 0; f < nf; ++f) {
+    BladeModelAdjoint& a = adjoints[f];
+    const Eigen::VectorXd muf = mu.col(f);
+    if (model.articulated) {
+      const double wp = b.root_dw.dot(p), wm = b.root_dw.dot(muf);
+      const double vp = b.root_dv.dot(p), vd = b.root_dv.dot(pd), vm = b.root_dv.dot(muf);
+      a.root_dw += model.flap_spring * (wp * muf.transpose() + wm * p.transpose());
+      a.root_dv += model.lag_spring * (vp * muf.transpose() + vm * p.transpose()) +
+                   model.lag_damper * (vd * muf.transpose() + vm * pd.transpose());
+      out.p.col(f) +=
+          (model.flap_spring * wm) * b.root_dw.transpose() + (model.lag_spring * vm) * b.root_dv.transpose();
+      out.pd.col(f) += (model.lag_damper * vm) * b.root_dv.transpose();
+    }
+    if (model.structural_damping > 0.0) {
+      a.omega += (2.0 * model.structural_damping) * muf.cwiseProduct(pd);
+      out.pd.col(f) += (2.0 * model.structural_damping) * b.omega.cwiseProduct(muf);
+    }
   }
   return out;
 }

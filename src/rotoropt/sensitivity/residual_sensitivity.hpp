@@ -78,6 +78,24 @@ Eigen::MatrixXd root_load_derivative(const response::BladeModel& model, const Bl
                                      const Eigen::Matrix<double, response::kControls, 1>& controls,
                                      const Eigen::MatrixXd& dcontrols, double psi);
 
+// The adjoint of (r, root loads) at one point (p, ṗ, p̈, controls, ψ), for several functions at once:
+// given weights μ (modes × functions) on the modal residual r and ρ (6 × functions) on the root loads,
+// adds ∂(μ_fᵀ r + ρ_fᵀ root)/∂(blade model) to adjoints[f] (BladeModelAdjoint, model_adjoint.hpp: the
+// sections with the tension folded into the masses, B, G, the root rows, ω), and returns the same
+// scalars' derivatives with respect to the states and controls. One Jet pass per spanwise point, as
+// residual_sensitivity, and no work per design variable: the reverse of residual_sensitivity and
+// root_load_derivative.
+struct StateAdjoint {
+  Eigen::MatrixXd p, pd, pdd;  // modes × functions
+  Eigen::MatrixXd controls;    // kControls × functions
+};
+struct BladeModelAdjoint;
+StateAdjoint residual_adjoint(const response::BladeModel& model, const Eigen::VectorXd& p,
+                              const Eigen::VectorXd& pd, const Eigen::VectorXd& pdd,
+                              const Eigen::Matrix<double, response::kControls, 1>& controls, double psi,
+                              const Eigen::MatrixXd& mu, const Eigen::MatrixXd& rho,
+                              std::vector<BladeModelAdjoint>& adjoints);
+
 // d(tip row)/dD_j of the tip flap deflection w(L) = tip_w p, as modes × variables (column j is
 // d(tip_w)ᵀ/dD_j); the wind-tunnel trim's flapping equations use it.
 Eigen::MatrixXd tip_w_sensitivity(const BladeModelSensitivity& s);

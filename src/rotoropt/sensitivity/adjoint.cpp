@@ -1,0 +1,200 @@
+#include "rotoropt/sensitivity/adjoint.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "rotoropt/core/quadrature.hpp"
+#include "rotoropt/sensitivity/functions.hpp"
+#include "rotoropt/sensitivity/residual_sensitivity.hpp"
+#include "rotoropt/sensitivity/trim_rows.hpp"
+
+namespace rotoropt::sensitivity {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kDeg = 180.0 / kPi;
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+const std::vector<std::string>& load_names() {
+  static const std::vector<std::string> loads = {"Fx4", "Fy4", "Fz4", "Mx4", "My4", "Mz4"};
+  return loads;
+}
+
+bool is_hub_function(const std::string& name) {
+  const auto& loads = load_names();
+  return name == "objective" || std::find(loads.begin(), loads.end(), name) != loads.end();
+}
+
+bool is_trim_function(const std::string& name) {
+  return name == "theta0" || name == "theta1c" || name == "theta1s" || name == "shaft_tilt";
+}
+
+// b(ψ) = [1, cos ψ, sin ψ, …, cos Nψ, sin Nψ] and its two derivatives: p(ψ) = H b(ψ) for the harmonic
+// content H of PeriodicResponse::harmonics.
+void harmonic_basis(int N, double psi, Eigen::VectorXd& b, Eigen::VectorXd& bd, Eigen::VectorXd& bdd) {
+  b.setZero(1 + 2 * N), bd.setZero(1 + 2 * N), bdd.setZero(1 + 2 * N);
+  b[0] = 1.0;
+  for (int n = 1; n <= N; ++n) {
+    const double c = std::cos(n * psi), s = std::sin(n * psi);
+    b[2 * n - 1] = c, b[2 * n] = s;
+    bd[2 * n - 1] = -n * s, bd[2 * n] = n * c;
+    bdd[2 * n - 1] = -n * n * c, bdd[2 * n] = -n * n * s;
+  }
+}
+
+// The force summation's adjoint (Eq. 9 reversed) for hub-load functions given as linear functionals
+// of the N_b/rev cosine and sine parts: f = ĉ_fᵀ d(cos) + ŝ_fᵀ d(sin) (columns of C, S, 6 × functions).
+// Adds the explicit model part to `model_adj` and returns ∂f/∂(harmonic content) (per function,
+// modes × harmonic columns) and ∂f/∂controls (kControls × functions).
+void hub_load_adjoint(const response::BladeModel& model, const response::PeriodicResponse& r,
+                      const Eigen::MatrixXd& C, const Eigen::MatrixXd& S,
+                      std::vector<BladeModelAdjoint>& model_adj, std::vector<Eigen::MatrixXd>& harmonics_adj,
+                      Eigen::MatrixXd& controls_adj) {
+  const int Nb = model.blades, m = model.basis.modes, nf = static_cast<int>(C.cols());
+  const int ncols = static_cast<int>(r.harmonics.cols());
+  const Eigen::Matrix<double, response::kControls, 1> ctl = r.trim.controls();
+  harmonics_adj.assign(nf, Eigen::MatrixXd::Zero(m, ncols));
+  controls_adj = Eigen::MatrixXd::Zero(response::kControls, nf);
+  const int n = hubloads::hub_load_samples(r.max_harmonic, Nb);  // as hubloads::hub_loads
+  const Eigen::MatrixXd mu = Eigen::MatrixXd::Zero(m, nf);
+  Eigen::VectorXd p, pd, pdd, b, bd, bdd;
+  for (int k = 0; k < n; ++k) {
+    const double psi = 2 * kPi * k / n;
+    r.harmonic_state_at(psi, p, pd, pdd);
+    // dcos += (2 N_b / n) cos(N_b ψ) R(ψ) droot: the root loads' adjoint at this azimuth.
+    const Eigen::MatrixXd rho = (2.0 * Nb / n) * response::hub_rotation(psi).transpose() *
+                                (std::cos(Nb * psi) * C + std::sin(Nb * psi) * S);
+    const StateAdjoint st = residual_adjoint(model, p, pd, pdd, ctl, psi, mu, rho, model_adj);
+    harmonic_basis(r.max_harmonic, psi, b, bd, bdd);
+    for (int f = 0; f < nf; ++f)
+      harmonics_adj[f].noalias() +=
+          st.p.col(f) * b.transpose() + st.pd.col(f) * bd.transpose() + st.pdd.col(f) * bdd.transpose();
+    controls_adj += st.controls;
+  }
+}
+
+}  // namespace
+
+namespace detail {
+
+std::vector<BladeModelAdjoint> response_model_adjoints(const pipeline::Problem& problem,
+                                                       const pipeline::Analysis& a,
+                                                       const std::vector<std::string>& functions) {
+  if (!a.blade || !a.response || !a.hub)
+    throw std::invalid_argument("adjoint sensitivities: the analysis has no periodic response");
+  const response::BladeModel& model = *a.blade;
+  const response::PeriodicResponse& r = *a.response;
+  const response::TimeMesh& time = r.time;
+  const int nf = static_cast<int>(functions.size());
+  const int m = model.basis.modes, nn = time.nodes(), nx = m * nn;
+  const int nt = static_cast<int>(r.trim_unknowns.size());
+  if (r.lu.rows() != nx + nt)
+    throw std::invalid_argument(
+        "adjoint sensitivities: the analysis kept no tangent (Options::keep_tangent)");
+  std::vector<BladeModelAdjoint> out(nf, zero_model_adjoint(model));
+
+  // Explicit parts: the hub-load functions as functionals of d(cos), d(sin) of the N_b/rev loads.
+  std::vector<int> hub;
+  for (int f = 0; f < nf; ++f)
+    if (is_hub_function(functions[f])) hub.push_back(f);
+  const hubloads::HubLoads& h = *a.hub;
+  const double Fn = h.amplitude_Nb.head(3).norm(), Mn = h.amplitude_Nb.tail(3).norm();
+  const int nh = static_cast<int>(hub.size());
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(6, nh), S = C;
+  for (int c = 0; c < nh; ++c) {
+    const std::string& name = functions[hub[c]];
+    if (name == "objective") {  // Eq. (22): J = |F| + |M| of the amplitudes
+      for (int i = 0; i < 6; ++i) {
+        const double norm = i < 3 ? Fn : Mn;
+        if (norm > 0.0) C(i, c) = h.cos_Nb[i] / norm, S(i, c) = h.sin_Nb[i] / norm;
+      }
+    } else {
+      const int i =
+          static_cast<int>(std::find(load_names().begin(), load_names().end(), name) - load_names().begin());
+      const double A = h.amplitude_Nb[i];
+      if (A > 0.0) C(i, c) = h.cos_Nb[i] / A, S(i, c) = h.sin_Nb[i] / A;
+    }
+  }
+  // ∂f/∂z: the nodes through the harmonic projection (harmonics = nodes P), the trim unknowns through
+  // the controls they drive; the trim functions read their unknown (degrees).
+  Eigen::MatrixXd gz = Eigen::MatrixXd::Zero(nx + nt, nf);
+  std::vector<int> solved;  // functions with a state dependence
+  if (nh > 0) {
+    std::vector<BladeModelAdjoint> hub_adj(nh, zero_model_adjoint(model));
+    std::vector<Eigen::MatrixXd> Hbar;
+    Eigen::MatrixXd cbar;
+    hub_load_adjoint(model, r, C, S, hub_adj, Hbar, cbar);
+    const Eigen::MatrixXd P = response::harmonic_projection(time, r.max_harmonic);
+    for (int c = 0; c < nh; ++c) {
+      const int f = hub[c];
+      out[f] = std::move(hub_adj[c]);
+      const Eigen::MatrixXd nodes_bar = Hbar[c] * P.transpose();  // m × nn
+      gz.col(f).head(nx) = Eigen::Map<const Eigen::VectorXd>(nodes_bar.data(), nx);
+      for (int k = 0; k < nt; ++k)
+        if (const int ci = control_of(r.trim_unknowns[k]); ci >= 0) gz(nx + k, f) = cbar(ci, c);
+      solved.push_back(f);
+    }
+  }
+  for (int f = 0; f < nf; ++f)
+    if (is_trim_function(functions[f])) {
+      const auto it = std::find(r.trim_unknowns.begin(), r.trim_unknowns.end(), functions[f]);
+      if (it == r.trim_unknowns.end()) continue;  // a trim input held fixed does not move
+      gz(nx + (it - r.trim_unknowns.begin()), f) = kDeg;
+      solved.push_back(f);
+    }
+  if (solved.empty()) return out;
+
+  // Kₜᵀ λ = ∂f/∂z with the kept factorization (Eq. 8 transposed), all functions at once.
+  std::sort(solved.begin(), solved.end());
+  const int ns = static_cast<int>(solved.size());
+  Eigen::MatrixXd rhs(nx + nt, ns);
+  for (int c = 0; c < ns; ++c) rhs.col(c) = gz.col(solved[c]);
+  const Eigen::MatrixXd lambda = r.lu.transpose().solve(rhs);
+
+  // −λᵀ ∂R/∂model: the weak form's rows at each time Gauss point (Σ w H_a r), the trim rows through
+  // the hub mean loads and the flapping (as direct.cpp's right-hand side).
+  const Eigen::MatrixXd trim_rows = nt > 0 ? trim_equation_rows(problem, a) : Eigen::MatrixXd::Zero(0, 8);
+  const Eigen::MatrixXd tau =
+      nt > 0 ? Eigen::MatrixXd(trim_rows.transpose() * lambda.bottomRows(nt)) : Eigen::MatrixXd::Zero(8, ns);
+  std::vector<BladeModelAdjoint> acc(ns, zero_model_adjoint(model));
+  const Eigen::Matrix<double, response::kControls, 1> ctl = r.trim.controls();
+  const double span = time.span(), L = model.basis.blade_length;
+  const GaussRule& rule = gauss_legendre_01(time.gauss);
+  Eigen::VectorXd p(m), pd(m), pdd(m);
+  Eigen::MatrixXd mu(m, ns);
+  for (int j = 0; j < time.elements; ++j)
+    for (int g = 0; g < rule.xi.size(); ++g) {
+      const double t = rule.xi[g], w = rule.weight[g] * span, psi = (j + t) * span;
+      const response::LagrangeAt Sh = response::lagrange_at(time.order, t);
+      p.setZero(), pd.setZero(), pdd.setZero(), mu.setZero();
+      for (int k = 0; k <= time.order; ++k) {
+        const int node = time.node(j, k);
+        const auto X = r.nodes.col(node);
+        p += Sh.H[k] * X, pd += Sh.dH[k] / span * X, pdd += Sh.ddH[k] / (span * span) * X;
+        mu -= (w * Sh.H[k]) * lambda.middleRows(m * node, m);
+      }
+      const Eigen::MatrixXd rho =
+          -(model.blades * w / (2.0 * kPi)) * response::hub_rotation(psi).transpose() * tau.topRows(6);
+      residual_adjoint(model, p, pd, pdd, ctl, psi, mu, rho, acc);
+      if (nt > 0)
+        for (int c = 0; c < ns; ++c)
+          acc[c].tip_w -=
+              (w / (kPi * L) * (std::cos(psi) * tau(6, c) + std::sin(psi) * tau(7, c))) * p.transpose();
+    }
+  for (int c = 0; c < ns; ++c) accumulate(out[solved[c]], acc[c]);
+  return out;
+}
+
+}  // namespace detail
+
+}  // namespace rotoropt::sensitivity
