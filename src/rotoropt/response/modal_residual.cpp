@@ -147,6 +147,77 @@ ModalBasisDerivative modal_basis_derivative(const structure::BladeMesh& mesh, co
   return d;
 }
 
+namespace {
+
+// W += Rᵀ B̄ at ξ of element e: the transpose of modal_rows (R: slots × element DOFs).
+void add_modal_rows_adjoint(const structure::BladeMesh& mesh, int e, double xi,
+                            const Eigen::Matrix<double, kSlots, Eigen::Dynamic>& Bbar, Eigen::MatrixXd& W) {
+  const structure::FieldRows f = structure::field_rows(xi, mesh.elements[e].length());
+  const auto dofs = mesh.element_free_dofs(e);
+  const structure::FieldRows::Row* rows[kSlots] = {&f.u, &f.du, &f.v,   &f.dv,  &f.ddv,
+                                                   &f.w, &f.dw, &f.ddw, &f.phi, &f.dphi};
+  for (int k = 0; k < kSlots; ++k)
+    for (int i = 0; i < structure::kElementDofs; ++i)
+      if (dofs[i] >= 0 && (*rows[k])[i] != 0.0) W.row(dofs[i]) += (*rows[k])[i] * Bbar.row(k);
+}
+
+void add_node_row_adjoint(const structure::BladeMesh& mesh, int node, int dof, const Eigen::RowVectorXd& bar,
+                          Eigen::MatrixXd& W) {
+  const int f = mesh.free_index[6 * node + dof];
+  if (f >= 0 && bar.size() > 0) W.row(f) += bar;
+}
+
+}  // namespace
+
+Eigen::MatrixXd modal_basis_adjoint(const structure::BladeMesh& mesh, const Eigen::MatrixXd& phi,
+                                    const std::vector<Eigen::Matrix<double, kSlots, Eigen::Dynamic>>& B_bar,
+                                    const std::vector<Eigen::MatrixXd>& G_bar,
+                                    const Eigen::RowVectorXd& root_dw_bar,
+                                    const Eigen::RowVectorXd& root_dv_bar,
+                                    const Eigen::RowVectorXd& tip_w_bar, const Eigen::RowVectorXd& tip_v_bar,
+                                    const Eigen::RowVectorXd& tip_phi_bar, int gauss_points) {
+  const int m = static_cast<int>(phi.cols()), N = mesh.num_elements();
+  Eigen::MatrixXd W = Eigen::MatrixXd::Zero(phi.rows(), m);
+  const GaussRule& rule = gauss_legendre_01(gauss_points);
+  const GaussRule& sub = gauss_legendre_01(3);
+  const int gp = static_cast<int>(rule.xi.size());
+  auto Gsym = [&](std::size_t q) {  // Ḡ_q + Ḡ_qᵀ, or zero
+    return q < G_bar.size() && G_bar[q].size() > 0 ? Eigen::MatrixXd(G_bar[q] + G_bar[q].transpose())
+                                                   : Eigen::MatrixXd::Zero(m, m);
+  };
+  // Slope-row bar at a sub-point with weight c: ⟨Ĝ, c (P + Pᵀ)⟩ = c Σ_s dB_s Ĝ B_sᵀ, Ĝ = Ḡ + Ḡᵀ.
+  Eigen::Matrix<double, kSlots, Eigen::Dynamic> Sbar = Eigen::MatrixXd::Zero(kSlots, m);
+  auto add_slope = [&](int e, double xi, double c, const Eigen::MatrixXd& Ghat) {
+    const auto B = modal_rows(mesh, phi, e, xi);
+    Sbar.row(kSdv).noalias() = c * B.row(kSdv) * Ghat;
+    Sbar.row(kSdw).noalias() = c * B.row(kSdw) * Ghat;
+    add_modal_rows_adjoint(mesh, e, xi, Sbar, W);
+  };
+  // Outboard of element e: the sum of Ĝ over the points of elements e+1 … N−1 (G_start of e+1 …).
+  Eigen::MatrixXd outboard = Eigen::MatrixXd::Zero(m, m);
+  for (int e = N - 1; e >= 0; --e) {
+    const double l = mesh.elements[e].length();
+    if (outboard.squaredNorm() > 0.0)
+      for (int k = 0; k < sub.xi.size(); ++k) add_slope(e, sub.xi[k], sub.weight[k] * l, outboard);
+    for (int q = 0; q < gp; ++q) {
+      const std::size_t iq = static_cast<std::size_t>(gp * e + q);
+      const double xi = rule.xi[q];
+      if (iq < B_bar.size() && B_bar[iq].size() > 0) add_modal_rows_adjoint(mesh, e, xi, B_bar[iq], W);
+      if (iq < G_bar.size() && G_bar[iq].size() > 0) {
+        const Eigen::MatrixXd Ghat = Gsym(iq);
+        for (int k = 0; k < sub.xi.size(); ++k) add_slope(e, sub.xi[k] * xi, sub.weight[k] * xi * l, Ghat);
+        outboard += Ghat;
+      }
+    }
+  }
+  add_node_row_adjoint(mesh, 0, structure::kNodeDW, root_dw_bar, W);
+  add_node_row_adjoint(mesh, 0, structure::kNodeDV, root_dv_bar, W);
+  add_node_row_adjoint(mesh, N, structure::kNodeW, tip_w_bar, W);
+  add_node_row_adjoint(mesh, N, structure::kNodeV, tip_v_bar, W);
+  add_node_row_adjoint(mesh, N, structure::kNodePhi, tip_phi_bar, W);
+  return W;
+}
+
 Eigen::Matrix<double, 6, 6> hub_rotation(double psi) {
   const double c = std::cos(psi), s = std::sin(psi);
   Eigen::Matrix<double, 6, 6> T = Eigen::Matrix<double, 6, 6>::Zero();

@@ -56,6 +56,17 @@ struct ModalBasisDerivative {
 ModalBasisDerivative modal_basis_derivative(const structure::BladeMesh& mesh, const Eigen::MatrixXd& phi,
                                             const Eigen::MatrixXd& dphi, const Eigen::VectorXd& domega,
                                             int gauss_points = 4);
+// The transpose of modal_basis_derivative's linear map dΦ → (dB_q, dG_q, root and tip rows): W (free
+// DOFs × modes) with ⟨W, dΦ⟩ = Σ_q ⟨B̄_q, dB_q⟩ + ⟨Ḡ_q, dG_q⟩ + the rows' products, for every dΦ. G_q
+// sums the slope products of all inboard sub-points, so Ḡ enters as an outboard-to-inboard cumulative
+// sum; ⟨Ḡ, P + Pᵀ⟩ with P = dB_sᵀB_s gives the slope rows' bar B_s (Ḡ + Ḡᵀ). Empty inputs are zero.
+Eigen::MatrixXd modal_basis_adjoint(const structure::BladeMesh& mesh, const Eigen::MatrixXd& phi,
+                                    const std::vector<Eigen::Matrix<double, kSlots, Eigen::Dynamic>>& B_bar,
+                                    const std::vector<Eigen::MatrixXd>& G_bar,
+                                    const Eigen::RowVectorXd& root_dw_bar,
+                                    const Eigen::RowVectorXd& root_dv_bar,
+                                    const Eigen::RowVectorXd& tip_w_bar, const Eigen::RowVectorXd& tip_v_bar,
+                                    const Eigen::RowVectorXd& tip_phi_bar, int gauss_points = 4);
 // The selected shape columns of a basis (free DOFs × modes).
 Eigen::MatrixXd basis_shapes(const structure::RotatingModes& modes, const ModalBasis& basis);
 
