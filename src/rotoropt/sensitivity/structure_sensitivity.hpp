@@ -7,6 +7,8 @@
 // Mode shapes: the rotating_modes eigen-solution is complete (all free DOFs), so the expansion
 //   ∂φ_i/∂D = Σ_{k≠i} φ_k φ_kᵀ(∂K − ω_i² ∂M)φ_i / (ω_i² − ω_k²) − ½ (φ_iᵀ ∂M φ_i) φ_i
 // is exact (not a truncated modal approximation) for distinct frequencies; it keeps φᵀMφ = 1.
+// Only Φᵀ ∂K Φ and Φᵀ ∂M Φ enter, and they are formed element by element (the element's own matrices
+// and, through its mass, the tension of the elements inboard): no global matrix per variable.
 #pragma once
 
 #include <Eigen/Core>
@@ -19,7 +21,6 @@
 namespace rotoropt::sensitivity {
 
 struct StructureSensitivity {
-  std::vector<Eigen::MatrixXd> dK, dM;     // per design variable, free DOFs (symmetric parts)
   Eigen::MatrixXd domega2;                 // modes × design variables: ∂ω_i²/∂D_j (Eq. 7)
   Eigen::MatrixXd dfrequency;              // ∂ω_i/∂D_j, per rev
   std::vector<int> shape_modes;            // the modes whose shape derivatives are given
@@ -29,7 +30,7 @@ struct StructureSensitivity {
 
 // Sensitivities of `structure` (the analysis of `design`), shape derivatives for `shape_modes`
 // (indices into structure.modes). `baseline_inertia` is I_b of Eq. (6). `variables` (indices into D;
-// empty: all) limits the work to those columns: the others are left zero (dK, dM, dshapes empty). Throws
+// empty: all) limits the work to those columns: the others are left zero (dshapes empty). Throws
 // std::runtime_error if a requested shape's frequency is repeated (its derivative is then not unique).
 StructureSensitivity structure_sensitivity(const structure::BladeMesh& mesh,
                                            const section::SectionModel& model, const Eigen::VectorXd& design,
