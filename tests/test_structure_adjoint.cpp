@@ -227,3 +227,23 @@ TEST(StructureAdjoint, SubsetOfVariables) {
   EXPECT_THROW(sensitivity::structure_adjoint_gradient(s.mesh, s.sm, s.D, s.st, s.Ib, seeds, {30}),
                std::invalid_argument);
 }
+
+// A seeded mode with a repeated frequency has no unique shape derivative: named error, as the direct
+// method. Bars of the wrong size are refused.
+TEST(StructureAdjoint, RepeatedFrequencyAndSizesAreErrors) {
+  Blade s = case_file("generic.toml");
+  std::vector<sensitivity::StructureAdjointSeed> seeds(1);
+  seeds[0].modes = {1};
+  seeds[0].domega = Eigen::VectorXd::Ones(1);
+  structure::StructureResult st = s.st;
+  st.modes.omega2[2] = st.modes.omega2[1];
+  EXPECT_THROW(sensitivity::structure_adjoint_gradient(s.mesh, s.sm, s.D, st, s.Ib, seeds),
+               std::runtime_error);
+  seeds[0].domega = Eigen::VectorXd::Ones(2);
+  EXPECT_THROW(sensitivity::structure_adjoint_gradient(s.mesh, s.sm, s.D, s.st, s.Ib, seeds),
+               std::invalid_argument);
+  const Eigen::MatrixXd phi = response::basis_shapes(s.st.modes, s.model.basis);
+  const Eigen::RowVectorXd short_row = Eigen::RowVectorXd::Ones(phi.cols() - 1);
+  EXPECT_THROW(response::modal_basis_adjoint(s.mesh, phi, {}, {}, short_row, {}, {}, {}, {}),
+               std::invalid_argument);
+}

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <stdexcept>
 #include <type_traits>
 
 #include "rotoropt/core/jet.hpp"
@@ -181,6 +182,13 @@ Eigen::MatrixXd modal_basis_adjoint(const structure::BladeMesh& mesh, const Eige
   const GaussRule& rule = gauss_legendre_01(gauss_points);
   const GaussRule& sub = gauss_legendre_01(3);
   const int gp = static_cast<int>(rule.xi.size());
+  const std::size_t points = static_cast<std::size_t>(gp * N);
+  bool ok = B_bar.size() <= points && G_bar.size() <= points;
+  for (const auto& B : B_bar) ok = ok && (B.size() == 0 || B.cols() == m);
+  for (const auto& G : G_bar) ok = ok && (G.size() == 0 || (G.rows() == m && G.cols() == m));
+  for (const Eigen::RowVectorXd* r : {&root_dw_bar, &root_dv_bar, &tip_w_bar, &tip_v_bar, &tip_phi_bar})
+    ok = ok && (r->size() == 0 || r->size() == m);
+  if (!ok) throw std::invalid_argument("modal basis adjoint: bars do not match the basis points and modes");
   auto Gsym = [&](std::size_t q) {  // Ḡ_q + Ḡ_qᵀ, or zero
     return q < G_bar.size() && G_bar[q].size() > 0 ? Eigen::MatrixXd(G_bar[q] + G_bar[q].transpose())
                                                    : Eigen::MatrixXd::Zero(m, m);

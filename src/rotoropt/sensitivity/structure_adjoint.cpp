@@ -28,7 +28,8 @@ SeedVectors seed_vectors(const structure::RotatingModes& md, const StructureAdjo
       (seed.domega.size() > 0 && seed.domega.size() != s))
     throw std::invalid_argument("structure adjoint: seed shape or frequency bars of the wrong size");
   SeedVectors v;
-  v.A.resize(n, s), v.C.resize(n, s), v.PhiS.resize(n, s);
+  v.PhiS.resize(n, s);
+  Eigen::MatrixXd alpha(nm, s), gamma(nm, s);
   const Eigen::MatrixXd coef0 = seed.dshapes.size() > 0
                                     ? Eigen::MatrixXd(md.shapes.transpose() * seed.dshapes)
                                     : Eigen::MatrixXd::Zero(nm, s);
@@ -42,15 +43,16 @@ SeedVectors seed_vectors(const structure::RotatingModes& md, const StructureAdjo
         throw std::runtime_error(
             fmt::format("structure adjoint: mode {} has a repeated frequency ({:.6g}/rev)", md.info[i].label,
                         std::sqrt(std::max(li, 0.0))));
-    Eigen::VectorXd coef = coef0.col(c);  // φ_kᵀ w_i → (A2)
-    const double wphi = coef[i];
-    for (int k = 0; k < nm; ++k) coef[k] = k == i ? 0.0 : coef[k] / (li - md.omega2[k]);
-    const double wbar = seed.domega.size() > 0 ? seed.domega[c] : 0.0;
-    const auto phi = md.shapes.col(i);
-    v.PhiS.col(c) = phi;
-    v.A.col(c) = md.shapes * coef + (wbar / (2.0 * std::sqrt(std::max(li, 1e-300)))) * phi;
-    v.C.col(c) = -li * v.A.col(c) - 0.5 * wphi * phi;
+    // (A2) in modal coordinates: a_i = Φ α_i, and C's column −λ_i a_i − ½(w_iᵀφ_i)φ_i = Φ γ_i.
+    const double wphi = coef0(i, c);
+    for (int k = 0; k < nm; ++k) alpha(k, c) = k == i ? 0.0 : coef0(k, c) / (li - md.omega2[k]);
+    alpha(i, c) = (seed.domega.size() > 0 ? seed.domega[c] : 0.0) / (2.0 * std::sqrt(std::max(li, 1e-300)));
+    gamma.col(c) = -li * alpha.col(c);
+    gamma(i, c) -= 0.5 * wphi;
+    v.PhiS.col(c) = md.shapes.col(i);
   }
+  v.A.noalias() = md.shapes * alpha;
+  v.C.noalias() = md.shapes * gamma;
   return v;
 }
 
