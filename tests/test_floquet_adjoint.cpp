@@ -1,0 +1,183 @@
+// Adjoint sensitivities of the Floquet roots against the direct method: for every design variable c,
+//   dα_c = contract(model_real, s, c) + ⟨harmonics_real, dH_c⟩ + controls_real · dc_c
+// (and the same for ω) must equal floquet_root_sensitivity's column c (itself tested against
+// central differences of the whole stability stage, test_floquet_sensitivity.cpp).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "rotoropt/input/case_input.hpp"
+#include "rotoropt/pipeline/analysis.hpp"
+#include "rotoropt/response/modal_residual.hpp"
+#include "rotoropt/section/design.hpp"
+#include "rotoropt/sensitivity/floquet_adjoint.hpp"
+#include "rotoropt/sensitivity/floquet_sensitivity.hpp"
+#include "rotoropt/sensitivity/model_adjoint.hpp"
+#include "rotoropt/sensitivity/residual_sensitivity.hpp"
+#include "rotoropt/sensitivity/structure_sensitivity.hpp"
+#include "rotoropt/stability/floquet.hpp"
+#include "test_support.hpp"
+
+using namespace rotoropt;
+
+namespace {
+
+constexpr int kStabilityModes = 6;
+constexpr int kSteps = 64;
+const std::vector<std::string> kRoots = {"1L", "1F", "1T", "2L", "2F", "2T"};
+
+struct AdjointCase {
+  std::unique_ptr<stability::PerturbationModel> pm;
+  stability::FloquetResult floquet;
+  sensitivity::BladeModelSensitivity bms;
+  std::vector<sensitivity::BaseStateDerivative> dbase;
+};
+
+// Which parts of the base state move: harmonics, controls.
+enum class Base { both, harmonics, controls, none };
+
+// An arbitrary change of the harmonic content and controls for variable c, of the base state's size.
+sensitivity::BaseStateDerivative direction(const Eigen::MatrixXd& H, int c, Base which) {
+  sensitivity::BaseStateDerivative d;
+  const double scale = std::max(H.cwiseAbs().maxCoeff(), 1e-3);
+  if (which == Base::both || which == Base::harmonics) {
+    d.dharmonics.resize(H.rows(), H.cols());
+    for (int i = 0; i < H.rows(); ++i)
+      for (int k = 0; k < H.cols(); ++k)
+        d.dharmonics(i, k) = 0.3 * scale * std::sin(1.3 * i + 0.7 * k + 0.4 + c) / (1.0 + 0.5 * k);
+  }
+  if (which == Base::both || which == Base::controls) {
+    d.dcontrols << 0.01, 0.005, -0.004, 0.002, 0.003;
+    d.dcontrols *= 1.0 + 0.3 * std::cos(c);
+  }
+  return d;
+}
+
+// All design variables of the case; base state its trimmed response or, when null, an arbitrary one.
+AdjointCase make_case(const input::CaseInput& c, const response::PeriodicResponse* response, Base which) {
+  AdjointCase s;
+  const auto mesh = structure::make_blade_mesh(c);
+  const auto sm = section::make_section_model(c);
+  const Eigen::VectorXd D = section::initial_design(c);
+  const auto sec = section::element_sections<double>(sm, D);
+  const auto st = structure::analyze_structure(mesh, sec);
+  const auto model = response::make_blade_model(c, mesh, st, sec, c.analysis.modes);
+  response::PeriodicResponse base;
+  if (response) {
+    base = *response;
+  } else {
+    const int m = model.basis.modes, nh = 7;
+    base.harmonics.resize(m, nh);
+    for (int i = 0; i < m; ++i)
+      for (int k = 0; k < nh; ++k)
+        base.harmonics(i, k) =
+            0.02 * std::cos(0.9 * i + 1.7 * k) / (1.0 + k) / std::max(1.0, std::pow(model.basis.omega[i], 2));
+    base.trim.theta0 = 0.15, base.trim.theta1c = 0.03, base.trim.theta1s = -0.06, base.trim.lambda = 0.05,
+    base.trim.alpha_s = 0.04;
+  }
+  s.pm = std::make_unique<stability::PerturbationModel>(model, mesh, st.modes, base, kStabilityModes);
+  s.floquet = stability::floquet_stability(*s.pm, {kStabilityModes, kSteps});
+  const auto& index = s.pm->model().basis.index;
+  const auto ss = sensitivity::structure_sensitivity(mesh, sm, D, st, 1.0, index);
+  std::vector<int> vars;
+  for (int j = 0; j < D.size(); ++j) vars.push_back(j);
+  s.bms = sensitivity::blade_model_sensitivity(mesh, sm, D, st, ss, s.pm->model(), vars);
+  for (std::size_t v = 0; v < vars.size(); ++v)
+    s.dbase.push_back(direction(base.harmonics, static_cast<int>(v), which));
+  return s;
+}
+
+double inner(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return b.size() == 0 ? 0.0 : a.cwiseProduct(b).sum();
+}
+
+// The defining identity for all roots and variables; returns the worst error relative to each row's
+// largest entry.
+double check_identity(const AdjointCase& s, double tol) {
+  const auto direct = sensitivity::floquet_root_sensitivity(*s.pm, s.floquet, s.bms, s.dbase);
+  const auto adj = sensitivity::floquet_root_adjoint(*s.pm, s.floquet, kRoots);
+  EXPECT_EQ(adj.size(), kRoots.size());
+  const int nv = static_cast<int>(s.dbase.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < adj.size(); ++k) {
+    EXPECT_EQ(adj[k].label, kRoots[k]);
+    std::size_t d = 0;
+    while (d < direct.size() && direct[d].label != kRoots[k]) ++d;
+    EXPECT_LT(d, direct.size()) << kRoots[k];
+    if (d == direct.size()) continue;
+    EXPECT_EQ(adj[k].harmonics_real.rows(), s.pm->response_modes());
+    EXPECT_EQ(adj[k].harmonics_real.cols(), s.pm->harmonics().cols());
+    Eigen::RowVectorXd re(nv), im(nv);
+    for (int c = 0; c < nv; ++c) {
+      re[c] = sensitivity::contract(adj[k].model_real, s.bms, c) +
+              inner(adj[k].harmonics_real, s.dbase[c].dharmonics) +
+              adj[k].controls_real.dot(s.dbase[c].dcontrols);
+      im[c] = sensitivity::contract(adj[k].model_imag, s.bms, c) +
+              inner(adj[k].harmonics_imag, s.dbase[c].dharmonics) +
+              adj[k].controls_imag.dot(s.dbase[c].dcontrols);
+    }
+    const double ere = (re - direct[d].dreal).cwiseAbs().maxCoeff() / direct[d].dreal.cwiseAbs().maxCoeff();
+    const double eim = (im - direct[d].dimag).cwiseAbs().maxCoeff() / direct[d].dimag.cwiseAbs().maxCoeff();
+    EXPECT_LT(ere, tol) << kRoots[k] << "\nadjoint " << re << "\ndirect  " << direct[d].dreal;
+    EXPECT_LT(eim, tol) << kRoots[k] << "\nadjoint " << im << "\ndirect  " << direct[d].dimag;
+    worst = std::max({worst, ere, eim});
+  }
+  std::printf("  adjoint vs direct, %zu roots, %d variables: worst relative error %.2e\n", adj.size(), nv,
+              worst);
+  return worst;
+}
+
+input::CaseInput articulated_case() {
+  auto c = input::read_case(test::source_path("cases/generic.toml"));
+  c.rotor.root = input::RootType::articulated;
+  c.rotor.hub_offset = 0.05;
+  c.rotor.flap_spring = 0.05;
+  c.rotor.lag_spring = 0.08;
+  c.rotor.lag_damper = 0.02;
+  c.rotor.precone_deg = 2.5;
+  c.blade.properties.twist_deg.values = {-8.0};
+  c.blade.properties.eg.values = {0.002};
+  c.blade.properties.eA.values = {0.001};
+  c.analysis.structural_damping = 0.02;
+  c.analysis.modes = 5;  // 2F and 2T are extra stability modes (no base state)
+  c.aero->inflow = input::InflowModel::drees;
+  return c;
+}
+
+}  // namespace
+
+TEST(FloquetAdjoint, GenericBladeMatchesDirect) {
+  const auto c = input::read_case(test::source_path("cases/generic.toml"));
+  const auto a = pipeline::run(c, {true, false});
+  check_identity(make_case(c, &*a.response, Base::both), 1e-9);
+}
+
+TEST(FloquetAdjoint, BoxBeamBladeMatchesDirect) {
+  const auto c = input::read_case(test::source_path("cases/boxbeam.toml"));
+  const auto a = pipeline::run(c, {true, false});
+  check_identity(make_case(c, &*a.response, Base::both), 1e-9);
+}
+
+// Root springs, lag damper, modal damping, precone, offsets, extra stability modes, Drees inflow.
+TEST(FloquetAdjoint, ArticulatedDampedBladeMatchesDirect) {
+  check_identity(make_case(articulated_case(), nullptr, Base::both), 1e-9);
+}
+
+// The pieces one at a time: the design alone, then only the harmonics or only the controls moving.
+TEST(FloquetAdjoint, SeparatePiecesMatchDirect) {
+  const auto c = input::read_case(test::source_path("cases/boxbeam.toml"));
+  const auto a = pipeline::run(c, {true, false});
+  for (Base which : {Base::none, Base::harmonics, Base::controls})
+    check_identity(make_case(c, &*a.response, which), 1e-9);
+  for (Base which : {Base::none, Base::harmonics, Base::controls})
+    check_identity(make_case(articulated_case(), nullptr, which), 1e-9);
+}
+
+TEST(FloquetAdjoint, RejectsUnknownLabel) {
+  const auto c = input::read_case(test::source_path("cases/boxbeam.toml"));
+  const AdjointCase s = make_case(c, nullptr, Base::none);
+  EXPECT_THROW(sensitivity::floquet_root_adjoint(*s.pm, s.floquet, {"1L", "9Z"}), std::invalid_argument);
+  EXPECT_TRUE(sensitivity::floquet_root_adjoint(*s.pm, s.floquet, {}).empty());
+}
