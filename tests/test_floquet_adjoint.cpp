@@ -4,6 +4,8 @@
 // central differences of the whole stability stage, test_floquet_sensitivity.cpp).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -94,8 +96,8 @@ double inner(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 }
 
 // The defining identity for all roots and variables; returns the worst error relative to each row's
-// largest entry.
-double check_identity(const AdjointCase& s, double tol) {
+// largest entry. `pieces`: the largest share of the model, harmonic and control terms in a row.
+double check_identity(const AdjointCase& s, double tol, std::array<double, 3>* pieces = nullptr) {
   const auto direct = sensitivity::floquet_root_sensitivity(*s.pm, s.floquet, s.bms, s.dbase);
   const auto adj = sensitivity::floquet_root_adjoint(*s.pm, s.floquet, kRoots);
   EXPECT_EQ(adj.size(), kRoots.size());
@@ -110,14 +112,19 @@ double check_identity(const AdjointCase& s, double tol) {
     EXPECT_EQ(adj[k].harmonics_real.rows(), s.pm->response_modes());
     EXPECT_EQ(adj[k].harmonics_real.cols(), s.pm->harmonics().cols());
     Eigen::RowVectorXd re(nv), im(nv);
+    Eigen::Matrix<double, 3, Eigen::Dynamic> pre(3, nv), pim(3, nv);
     for (int c = 0; c < nv; ++c) {
-      re[c] = sensitivity::contract(adj[k].model_real, s.bms, c) +
-              inner(adj[k].harmonics_real, s.dbase[c].dharmonics) +
-              adj[k].controls_real.dot(s.dbase[c].dcontrols);
-      im[c] = sensitivity::contract(adj[k].model_imag, s.bms, c) +
-              inner(adj[k].harmonics_imag, s.dbase[c].dharmonics) +
-              adj[k].controls_imag.dot(s.dbase[c].dcontrols);
+      pre.col(c) << sensitivity::contract(adj[k].model_real, s.bms, c),
+          inner(adj[k].harmonics_real, s.dbase[c].dharmonics), adj[k].controls_real.dot(s.dbase[c].dcontrols);
+      pim.col(c) << sensitivity::contract(adj[k].model_imag, s.bms, c),
+          inner(adj[k].harmonics_imag, s.dbase[c].dharmonics), adj[k].controls_imag.dot(s.dbase[c].dcontrols);
+      re[c] = pre.col(c).sum(), im[c] = pim.col(c).sum();
     }
+    if (pieces)
+      for (int i = 0; i < 3; ++i)
+        (*pieces)[i] =
+            std::max({(*pieces)[i], pre.row(i).cwiseAbs().maxCoeff() / direct[d].dreal.cwiseAbs().maxCoeff(),
+                      pim.row(i).cwiseAbs().maxCoeff() / direct[d].dimag.cwiseAbs().maxCoeff()});
     const double ere = (re - direct[d].dreal).cwiseAbs().maxCoeff() / direct[d].dreal.cwiseAbs().maxCoeff();
     const double eim = (im - direct[d].dimag).cwiseAbs().maxCoeff() / direct[d].dimag.cwiseAbs().maxCoeff();
     EXPECT_LT(ere, tol) << kRoots[k] << "\nadjoint " << re << "\ndirect  " << direct[d].dreal;
@@ -127,6 +134,15 @@ double check_identity(const AdjointCase& s, double tol) {
   std::printf("  adjoint vs direct, %zu roots, %d variables: worst relative error %.2e\n", adj.size(), nv,
               worst);
   return worst;
+}
+
+// The identity with every piece (design, harmonics, controls) contributing.
+void check_pieces(const AdjointCase& s) {
+  std::array<double, 3> pieces = {0.0, 0.0, 0.0};
+  check_identity(s, 1e-9, &pieces);
+  std::printf("  largest share: model %.2e, harmonics %.2e, controls %.2e\n", pieces[0], pieces[1],
+              pieces[2]);
+  for (double x : pieces) EXPECT_GT(x, 1e-3);
 }
 
 input::CaseInput articulated_case() {
@@ -151,18 +167,26 @@ input::CaseInput articulated_case() {
 TEST(FloquetAdjoint, GenericBladeMatchesDirect) {
   const auto c = input::read_case(test::source_path("cases/generic.toml"));
   const auto a = pipeline::run(c, {true, false});
-  check_identity(make_case(c, &*a.response, Base::both), 1e-9);
+  check_pieces(make_case(c, &*a.response, Base::both));
 }
 
 TEST(FloquetAdjoint, BoxBeamBladeMatchesDirect) {
   const auto c = input::read_case(test::source_path("cases/boxbeam.toml"));
   const auto a = pipeline::run(c, {true, false});
-  check_identity(make_case(c, &*a.response, Base::both), 1e-9);
+  check_pieces(make_case(c, &*a.response, Base::both));
 }
 
 // Root springs, lag damper, modal damping, precone, offsets, extra stability modes, Drees inflow.
 TEST(FloquetAdjoint, ArticulatedDampedBladeMatchesDirect) {
-  check_identity(make_case(articulated_case(), nullptr, Base::both), 1e-9);
+  const AdjointCase s = make_case(articulated_case(), nullptr, Base::both);
+  check_pieces(s);
+  // The root springs, lag damper and modal damping reach the hinge rows and frequencies.
+  const auto adj = sensitivity::floquet_root_adjoint(*s.pm, s.floquet, {"1L", "1F"});
+  for (const auto& r : adj) {
+    EXPECT_GT(r.model_real.root_dv.norm(), 0.0) << r.label;
+    EXPECT_GT(r.model_real.root_dw.norm(), 0.0) << r.label;
+    EXPECT_GT(r.model_real.omega.norm(), 0.0) << r.label;
+  }
 }
 
 // The pieces one at a time: the design alone, then only the harmonics or only the controls moving.
