@@ -51,3 +51,20 @@ static void BM_FloquetRootSensitivity(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FloquetRootSensitivity)->Arg(5)->Arg(30)->Unit(benchmark::kMicrosecond);
+
+// Adjoint sensitivities of the roots 1L, 1F, 1T (α and ω each) with respect to the blade model, the
+// base harmonics and the controls: cost independent of the number of design variables.
+#include "rotoropt/sensitivity/floquet_adjoint.hpp"
+
+static void BM_FloquetRootAdjoint(benchmark::State& state) {
+  const auto c = input::read_case(ROTOROPT_SOURCE_DIR "/cases/boxbeam.toml");
+  const pipeline::Analysis a = pipeline::run(c, {true, false});
+  const stability::PerturbationModel pm(*a.blade, a.mesh, a.structure.modes, *a.response, 6);
+  const auto f = stability::floquet_stability(pm, {6, 64});
+  const std::vector<std::string> labels = {"1L", "1F", "1T"};
+  for (auto _ : state) {
+    auto r = sensitivity::floquet_root_adjoint(pm, f, labels);
+    benchmark::DoNotOptimize(r.data());
+  }
+}
+BENCHMARK(BM_FloquetRootAdjoint)->Unit(benchmark::kMillisecond);

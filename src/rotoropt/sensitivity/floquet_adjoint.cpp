@@ -260,7 +260,8 @@ class TangentAdjoint {
     a.Pdd.noalias() += B.transpose() * sddb;
     Gb.noalias() -= (0.5 * ufb) * P_ * P_.transpose();
     Gb.noalias() -= uftb * P_ * Pd_.transpose();
-    Gb.noalias() -= ufttb * (Pd_ * Pd_.transpose() + P_ * Pdd_.transpose());
+    Gb.noalias() -= ufttb * Pd_ * Pd_.transpose();
+    Gb.noalias() -= ufttb * P_ * Pdd_.transpose();
     a.P -= ufb * Gp_ + uftb * Gpd_ + ufttb * Gpdd_;  // G symmetric
     a.Pd -= uftb * Gp_ + 2.0 * ufttb * Gpd_;
     a.Pdd -= ufttb * Gp_;
