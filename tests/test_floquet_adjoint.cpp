@@ -28,7 +28,6 @@ namespace {
 
 constexpr int kStabilityModes = 6;
 constexpr int kSteps = 64;
-const std::vector<std::string> kRoots = {"1L", "1F", "1T", "2L", "2F", "2T"};
 
 struct AdjointCase {
   std::unique_ptr<stability::PerturbationModel> pm;
@@ -58,7 +57,8 @@ sensitivity::BaseStateDerivative direction(const Eigen::MatrixXd& H, int c, Base
 }
 
 // All design variables of the case; base state its trimmed response or, when null, an arbitrary one.
-AdjointCase make_case(const input::CaseInput& c, const response::PeriodicResponse* response, Base which) {
+AdjointCase make_case(const input::CaseInput& c, const response::PeriodicResponse* response, Base which,
+                      int stability_modes = kStabilityModes) {
   AdjointCase s;
   const auto mesh = structure::make_blade_mesh(c);
   const auto sm = section::make_section_model(c);
@@ -79,8 +79,8 @@ AdjointCase make_case(const input::CaseInput& c, const response::PeriodicRespons
     base.trim.theta0 = 0.15, base.trim.theta1c = 0.03, base.trim.theta1s = -0.06, base.trim.lambda = 0.05,
     base.trim.alpha_s = 0.04;
   }
-  s.pm = std::make_unique<stability::PerturbationModel>(model, mesh, st.modes, base, kStabilityModes);
-  s.floquet = stability::floquet_stability(*s.pm, {kStabilityModes, kSteps});
+  s.pm = std::make_unique<stability::PerturbationModel>(model, mesh, st.modes, base, stability_modes);
+  s.floquet = stability::floquet_stability(*s.pm, {stability_modes, kSteps});
   const auto& index = s.pm->model().basis.index;
   const auto ss = sensitivity::structure_sensitivity(mesh, sm, D, st, 1.0, index);
   std::vector<int> vars;
@@ -99,15 +99,16 @@ double inner(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 // largest entry. `pieces`: the largest share of the model, harmonic and control terms in a row.
 double check_identity(const AdjointCase& s, double tol, std::array<double, 3>* pieces = nullptr) {
   const auto direct = sensitivity::floquet_root_sensitivity(*s.pm, s.floquet, s.bms, s.dbase);
-  const auto adj = sensitivity::floquet_root_adjoint(*s.pm, s.floquet, kRoots);
-  EXPECT_EQ(adj.size(), kRoots.size());
+  const std::vector<std::string> labels(s.pm->labels().begin(), s.pm->labels().end());
+  const auto adj = sensitivity::floquet_root_adjoint(*s.pm, s.floquet, labels);
+  EXPECT_EQ(adj.size(), labels.size());
   const int nv = static_cast<int>(s.dbase.size());
   double worst = 0.0;
   for (std::size_t k = 0; k < adj.size(); ++k) {
-    EXPECT_EQ(adj[k].label, kRoots[k]);
+    EXPECT_EQ(adj[k].label, labels[k]);
     std::size_t d = 0;
-    while (d < direct.size() && direct[d].label != kRoots[k]) ++d;
-    EXPECT_LT(d, direct.size()) << kRoots[k];
+    while (d < direct.size() && direct[d].label != labels[k]) ++d;
+    EXPECT_LT(d, direct.size()) << labels[k];
     if (d == direct.size()) continue;
     EXPECT_EQ(adj[k].harmonics_real.rows(), s.pm->response_modes());
     EXPECT_EQ(adj[k].harmonics_real.cols(), s.pm->harmonics().cols());
@@ -127,8 +128,8 @@ double check_identity(const AdjointCase& s, double tol, std::array<double, 3>* p
                       pim.row(i).cwiseAbs().maxCoeff() / direct[d].dimag.cwiseAbs().maxCoeff()});
     const double ere = (re - direct[d].dreal).cwiseAbs().maxCoeff() / direct[d].dreal.cwiseAbs().maxCoeff();
     const double eim = (im - direct[d].dimag).cwiseAbs().maxCoeff() / direct[d].dimag.cwiseAbs().maxCoeff();
-    EXPECT_LT(ere, tol) << kRoots[k] << "\nadjoint " << re << "\ndirect  " << direct[d].dreal;
-    EXPECT_LT(eim, tol) << kRoots[k] << "\nadjoint " << im << "\ndirect  " << direct[d].dimag;
+    EXPECT_LT(ere, tol) << labels[k] << "\nadjoint " << re << "\ndirect  " << direct[d].dreal;
+    EXPECT_LT(eim, tol) << labels[k] << "\nadjoint " << im << "\ndirect  " << direct[d].dimag;
     worst = std::max({worst, ere, eim});
   }
   std::printf("  adjoint vs direct, %zu roots, %d variables: worst relative error %.2e\n", adj.size(), nv,
@@ -199,9 +200,21 @@ TEST(FloquetAdjoint, SeparatePiecesMatchDirect) {
     check_identity(make_case(articulated_case(), nullptr, which), 1e-9);
 }
 
-TEST(FloquetAdjoint, RejectsUnknownLabel) {
+// A 4-mode stability model (1L, 1F, 1T, 2L): the padded stability-coordinate Jet.
+TEST(FloquetAdjoint, FourStabilityModesMatchDirect) {
+  const auto c = input::read_case(test::source_path("cases/boxbeam.toml"));
+  const auto a = pipeline::run(c, {true, false});
+  const AdjointCase s = make_case(c, &*a.response, Base::both, 4);
+  ASSERT_EQ(s.pm->size(), 4);
+  check_identity(s, 1e-9);
+}
+
+TEST(FloquetAdjoint, RejectsUnknownLabelAndTooManyModes) {
   const auto c = input::read_case(test::source_path("cases/boxbeam.toml"));
   const AdjointCase s = make_case(c, nullptr, Base::none);
   EXPECT_THROW(sensitivity::floquet_root_adjoint(*s.pm, s.floquet, {"1L", "9Z"}), std::invalid_argument);
   EXPECT_TRUE(sensitivity::floquet_root_adjoint(*s.pm, s.floquet, {}).empty());
+  // More stability modes than the fixed-size Jet holds.
+  const AdjointCase big = make_case(c, nullptr, Base::none, 8);
+  EXPECT_THROW(sensitivity::floquet_root_adjoint(*big.pm, big.floquet, {"1L"}), std::invalid_argument);
 }
