@@ -1,7 +1,8 @@
 // rotoropt: thin command-line front end to the library.
 //   rotoropt modes CASE.toml [--elements N] [--json PATH|-] [--count N]
 //   rotoropt analyze CASE.toml [--elements N] [--json PATH|-] [--no-stability]
-//   rotoropt sensitivity CASE.toml [--method direct|fd|fd-central] [--functions a,b,...] [--json PATH|-]
+//   rotoropt sensitivity CASE.toml [--method direct|adjoint|auto|fd|fd-central] [--functions a,b,...] [--json
+//   PATH|-]
 //                        [--elements N] [--check] [--tolerance T] [--step S]
 // Exit status: 0 success, 2 bad input (case file or command line), 3 analysis did not converge,
 // 1 anything else (a bug) or a failed `sensitivity --check`. Every error is one line on standard error.
@@ -128,7 +129,8 @@ int main(int argc, char** argv) {
   sens->add_option("--elements", elements, "re-mesh with N equal elements");
   sens->add_option("--json", json_path, "write JSON results to PATH, or '-' for standard output");
   std::optional<std::string> method, functions, tolerance, step;
-  sens->add_option("--method", method, "direct (default), fd or fd-central");
+  sens->add_option("--method", method,
+                   "direct (default), adjoint, auto (the cheaper of the two), fd or fd-central");
   sens->add_option("--functions", functions, "comma-separated function names (default: all)");
   bool check = false;
   sens->add_flag("--check", check,
@@ -169,7 +171,9 @@ int main(int argc, char** argv) {
           "--check: compares --method with fd-central; --method fd-central would check itself");
     // A value that would be ignored is refused.
     if (tolerance && !check) throw rotoropt::InputError("--tolerance: used only with --check");
-    if (step && !check && so.method == rotoropt::sensitivity::Method::direct)
+    using rotoropt::sensitivity::Method;
+    if (step && !check &&
+        (so.method == Method::direct || so.method == Method::adjoint || so.method == Method::automatic))
       throw rotoropt::InputError(
           "--step: used only by finite differences (--method fd or fd-central, or --check)");
     check_json_path(json_path);

@@ -364,7 +364,7 @@ TEST(CliSensitivity, BadFlagsExitTwoWithOneLineNamingTheFlag) {
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << args << ": " << err;
     EXPECT_TRUE(r.out.empty()) << args << ": " << r.out;
   };
-  expect_bad("--method adjoint", "error: --method: ", "'adjoint'");
+  expect_bad("--method adjoints", "error: --method: ", "'adjoints'");
   expect_bad("--method fd --functions objective,xyz",
              "error: sensitivity: --functions: ", "unknown function 'xyz'");
   expect_bad("--method fd --functions objective,,Fx4", "error: --functions: ");
@@ -377,4 +377,34 @@ TEST(CliSensitivity, BadFlagsExitTwoWithOneLineNamingTheFlag) {
   // Values that would be ignored.
   expect_bad("--method fd --tolerance 1e-3", "error: --tolerance: ", "only with --check");
   expect_bad("--step 1e-3", "error: --step: ", "only by finite differences");
+  expect_bad("--method adjoint --step 1e-3", "error: --step: ", "only by finite differences");
+  expect_bad("--method auto --step 1e-3", "error: --step: ", "only by finite differences");
+}
+
+// The adjoint method through the CLI: --check against central differences passes, and its JSON equals
+// the direct method's to round-off; auto names the method it chose.
+TEST(CliSensitivity, AdjointAndAutoMethods) {
+  const std::string path = few_variables_case();
+  const CliRun adj = run("sensitivity " + path + " --method adjoint --check --json -");
+  ASSERT_EQ(adj.status, 0) << stderr_text();
+  const auto ja = nlohmann::json::parse(adj.out);
+  EXPECT_EQ(ja["method"], "adjoint");
+  EXPECT_TRUE(ja["check"]["passed"].get<bool>());
+  const CliRun dir = run("sensitivity " + path + " --json -");
+  ASSERT_EQ(dir.status, 0) << stderr_text();
+  const auto jd = nlohmann::json::parse(dir.out);
+  for (const auto& [name, f] : jd["functions"].items()) {
+    const auto gd = f["gradient"].get<std::vector<double>>();
+    const auto ga = ja["functions"][name]["gradient"].get<std::vector<double>>();
+    ASSERT_EQ(ga.size(), gd.size()) << name;
+    double largest = 0.0;
+    for (double v : gd) largest = std::max(largest, std::abs(v));
+    for (std::size_t k = 0; k < gd.size(); ++k) EXPECT_LE(std::abs(ga[k] - gd[k]), 1e-8 * largest) << name;
+  }
+  const CliRun aut = run("sensitivity " + path + " --method auto --functions objective --json -");
+  ASSERT_EQ(aut.status, 0) << stderr_text();
+  const auto ju = nlohmann::json::parse(aut.out);
+  const std::string used = ju["method"];
+  EXPECT_TRUE(used == "adjoint" || used == "direct") << used;
+  EXPECT_EQ(ju["method_reason"].get<std::string>().rfind("auto: " + used, 0), 0u) << ju["method_reason"];
 }

@@ -16,6 +16,7 @@
 #include "rotoropt/pipeline/analysis.hpp"
 #include "rotoropt/section/design.hpp"
 #include "rotoropt/section/design_space.hpp"
+#include "rotoropt/sensitivity/adjoint.hpp"
 #include "rotoropt/sensitivity/direct.hpp"
 #include "rotoropt/sensitivity/functions.hpp"
 #include "test_support.hpp"
@@ -63,7 +64,10 @@ std::vector<double> read_functions(const pipeline::Analysis& a, const std::vecto
 struct Check {
   std::string worst_function, worst_variable;
   double worst = 0.0;  // |direct − fd| / max_j |fd_j|
-  std::string table;   // per function: worst error, variable, largest entry
+  // The adjoint method (issue 11) on the same differences, and against the direct method.
+  double worst_adjoint = 0.0, adjoint_vs_direct = 0.0;
+  std::string worst_adjoint_function, adjoint_vs_direct_function;
+  std::string table;  // per function: worst error, variable, largest entry
 };
 
 // Direct gradient against a 4th-order central difference of the whole analysis for the given free
@@ -90,6 +94,7 @@ Check check_direct(input::CaseInput c, const Eigen::VectorXd& D, std::vector<std
   for (int i : vars) full.push_back(space.variables()[i].index);
   std::vector<std::pair<std::string, double>> timing;
   const Eigen::MatrixXd g = sensitivity::direct_gradient(problem, base, full, functions, timing);
+  const Eigen::MatrixXd ga = sensitivity::adjoint_gradient(problem, base, full, functions, timing);
   const int nf = static_cast<int>(functions.size()), nv = static_cast<int>(vars.size());
   // Each function's largest entry over all the variables (the errors are relative to it): from the
   // differences themselves, except on the sanitizer's subset, where the direct gradient of all of them
@@ -157,6 +162,12 @@ Check check_direct(input::CaseInput c, const Eigen::VectorXd& D, std::vector<std
                  std::to_string(fd(i, fk)) + ", largest " + std::to_string(ref) + ")\n";
     for (int k = 0; k < nv; ++k) {
       const double e = std::abs(g(i, k) - fd(i, k)) / std::max(ref, 1e-300);
+      const double ea = std::abs(ga(i, k) - fd(i, k)) / std::max(ref, 1e-300);
+      const double ead = std::abs(ga(i, k) - g(i, k)) / std::max(ref, 1e-300);
+      EXPECT_TRUE(std::isfinite(ga(i, k))) << functions[i];
+      if (ea > out.worst_adjoint) out.worst_adjoint = ea, out.worst_adjoint_function = functions[i];
+      if (ead > out.adjoint_vs_direct)
+        out.adjoint_vs_direct = ead, out.adjoint_vs_direct_function = functions[i];
       EXPECT_TRUE(std::isfinite(g(i, k))) << functions[i];
       if (e > out.worst)
         out.worst = e, out.worst_function = functions[i],
@@ -184,38 +195,42 @@ input::CaseInput read(const std::string& rel) {
   return input::read_case(test::source_path(rel));
 }
 
+// Issue 10's and issue 11's done-when: direct and adjoint within 1e-5 of the differences, the adjoint
+// within 1e-8 of the direct method, each relative to the function's largest entry.
+void expect_agreement(const Check& r) {
+  std::printf("direct: worst relative error %.2e (%s / %s)\n", r.worst, r.worst_function.c_str(),
+              r.worst_variable.c_str());
+  std::printf("adjoint: against the differences %.2e (%s), against direct %.2e (%s)\n", r.worst_adjoint,
+              r.worst_adjoint_function.c_str(), r.adjoint_vs_direct, r.adjoint_vs_direct_function.c_str());
+  EXPECT_LT(r.worst, 1e-5) << r.worst_function << " / " << r.worst_variable << "\n" << r.table;
+  EXPECT_LT(r.worst_adjoint, 1e-5) << r.worst_adjoint_function;
+  EXPECT_LT(r.adjoint_vs_direct, 1e-8) << r.adjoint_vs_direct_function;
+}
+
 }  // namespace
 
 TEST(DirectSensitivity, GenericFunctionsAtTheInitialDesign) {
   const input::CaseInput c = read("cases/generic.toml");
   const Check r = check_direct(c, section::initial_design(c), {}, {}, true);
-  std::printf("worst relative error %.2e (%s / %s)\n", r.worst, r.worst_function.c_str(),
-              r.worst_variable.c_str());
-  EXPECT_LT(r.worst, 1e-5) << r.worst_function << " / " << r.worst_variable << "\n" << r.table;
+  expect_agreement(r);
 }
 
 TEST(DirectSensitivity, BoxBeamFunctionsAtTheInitialDesign) {
   const input::CaseInput c = read("cases/boxbeam.toml");
   const Check r = check_direct(c, section::initial_design(c), {}, {}, true);
-  std::printf("worst relative error %.2e (%s / %s)\n", r.worst, r.worst_function.c_str(),
-              r.worst_variable.c_str());
-  EXPECT_LT(r.worst, 1e-5) << r.worst_function << " / " << r.worst_variable << "\n" << r.table;
+  expect_agreement(r);
 }
 
 TEST(DirectSensitivity, GenericFunctionsAtARandomInteriorDesign) {
   const input::CaseInput c = read("cases/generic.toml");
   const Check r = check_direct(c, random_interior(c, 7), {}, {}, true);
-  std::printf("worst relative error %.2e (%s / %s)\n", r.worst, r.worst_function.c_str(),
-              r.worst_variable.c_str());
-  EXPECT_LT(r.worst, 1e-5) << r.worst_function << " / " << r.worst_variable << "\n" << r.table;
+  expect_agreement(r);
 }
 
 TEST(DirectSensitivity, BoxBeamFunctionsAtARandomInteriorDesign) {
   const input::CaseInput c = read("cases/boxbeam.toml");
   const Check r = check_direct(c, random_interior(c, 11), {}, {}, true);
-  std::printf("worst relative error %.2e (%s / %s)\n", r.worst, r.worst_function.c_str(),
-              r.worst_variable.c_str());
-  EXPECT_LT(r.worst, 1e-5) << r.worst_function << " / " << r.worst_variable << "\n" << r.table;
+  expect_agreement(r);
 }
 
 // Free-variable indices (all six per element free: 6 e + which).
@@ -227,7 +242,22 @@ TEST(DirectSensitivity, ArticulatedPreconedTwistedDreesWindTunnelCase) {
   // eigen-solution's round-off then limits the differences (1.5e-5 at 1e-4, 1.0e-5 at 3e-4, 5e-6 at
   // 5e-4 of the range), so the step is 5e-4 here; at 2e-3 the truncation error is 1e-4.
   const Check r = check_direct(c, section::initial_design(c), {}, kEightVariables, true, 5e-4);
-  std::printf("worst relative error %.2e (%s / %s)\n", r.worst, r.worst_function.c_str(),
-              r.worst_variable.c_str());
-  EXPECT_LT(r.worst, 1e-5) << r.worst_function << " / " << r.worst_variable << "\n" << r.table;
+  expect_agreement(r);
+}
+
+// Issue 11: the 50-element generic blade (300 variables) converges, and both methods' gradients pass
+// the same check on a seeded random subset of 20 of its variables (4 under the sanitizer).
+TEST(DirectSensitivity, FiftyElementGenericBladeOnARandomSubset) {
+  const input::CaseInput c = read("cases/generic-fine.toml");
+  const pipeline::Problem problem = pipeline::make_problem(c);
+  const section::DesignSpace space(c, problem.section_model);
+  ASSERT_EQ(space.size(), 300);
+  std::mt19937 gen(2026);
+  std::vector<int> all(300);
+  for (int i = 0; i < 300; ++i) all[i] = i;
+  std::shuffle(all.begin(), all.end(), gen);
+  std::vector<int> subset(all.begin(), all.begin() + (kSanitized ? 4 : 20));
+  std::sort(subset.begin(), subset.end());
+  const Check r = check_direct(c, section::initial_design(c), {}, subset, true);
+  expect_agreement(r);
 }

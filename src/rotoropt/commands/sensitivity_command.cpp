@@ -124,10 +124,12 @@ Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& o
   j["functions"] = functions;
   j["timing_s"] = timing_json(s.timing_s);
   j["method"] = s.method;
+  if (!s.method_reason.empty()) j["method_reason"] = s.method_reason;
   j["analyses"] = s.analyses;
 
   std::string t = fmt::format("design sensitivities: {} ({}, {} design variables, {} {})\n", c.path, s.method,
                               n, s.analyses, s.analyses == 1 ? "analysis" : "analyses");
+  if (!s.method_reason.empty()) t += "  " + s.method_reason + "\n";
   t += fmt::format("  {:<16} {:>13}   largest gradient entries (d function / d variable)\n", "function",
                    "value");
   std::vector<int> order(static_cast<std::size_t>(n));

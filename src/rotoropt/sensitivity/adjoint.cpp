@@ -6,11 +6,14 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 
 #include "rotoropt/core/quadrature.hpp"
+#include "rotoropt/sensitivity/floquet_adjoint.hpp"
 #include "rotoropt/sensitivity/functions.hpp"
 #include "rotoropt/sensitivity/residual_sensitivity.hpp"
+#include "rotoropt/sensitivity/structure_adjoint.hpp"
 #include "rotoropt/sensitivity/trim_rows.hpp"
 
 namespace rotoropt::sensitivity {
@@ -83,13 +86,21 @@ void hub_load_adjoint(const response::BladeModel& model, const response::Periodi
   }
 }
 
-}  // namespace
+// A function's explicit dependence on the base state of the Floquet stage: its harmonic content and
+// the controls (floquet_adjoint.hpp); empty harmonics: none.
+struct StateSeed {
+  Eigen::MatrixXd harmonics;  // response modes × harmonic columns
+  Eigen::Matrix<double, response::kControls, 1> controls =
+      Eigen::Matrix<double, response::kControls, 1>::Zero();
+};
 
-namespace detail {
-
-std::vector<BladeModelAdjoint> response_model_adjoints(const pipeline::Problem& problem,
-                                                       const pipeline::Analysis& a,
-                                                       const std::vector<std::string>& functions) {
+// The response stage's pull-back: per function, ∂f/∂(response blade model) of the explicit part
+// (hub loads) minus λᵀ ∂R/∂model, λ from Kₜᵀ λ = ∂f/∂z with ∂f/∂z from the hub loads, the trim
+// unknowns and the Floquet roots' base state (`extra`, one per function or empty).
+std::vector<BladeModelAdjoint> response_pullback(const pipeline::Problem& problem,
+                                                 const pipeline::Analysis& a,
+                                                 const std::vector<std::string>& functions,
+                                                 const std::vector<StateSeed>& extra) {
   if (!a.blade || !a.response || !a.hub)
     throw std::invalid_argument("adjoint sensitivities: the analysis has no periodic response");
   const response::BladeModel& model = *a.blade;
@@ -145,6 +156,17 @@ std::vector<BladeModelAdjoint> response_model_adjoints(const pipeline::Problem& 
       solved.push_back(f);
     }
   }
+  if (!extra.empty()) {
+    const Eigen::MatrixXd P = response::harmonic_projection(time, r.max_harmonic);
+    for (int f = 0; f < nf; ++f) {
+      if (extra[f].harmonics.size() == 0) continue;
+      const Eigen::MatrixXd nodes_bar = extra[f].harmonics * P.transpose();
+      gz.col(f).head(nx) += Eigen::Map<const Eigen::VectorXd>(nodes_bar.data(), nx);
+      for (int k = 0; k < nt; ++k)
+        if (const int ci = control_of(r.trim_unknowns[k]); ci >= 0) gz(nx + k, f) += extra[f].controls[ci];
+      if (std::find(solved.begin(), solved.end(), f) == solved.end()) solved.push_back(f);
+    }
+  }
   for (int f = 0; f < nf; ++f)
     if (is_trim_function(functions[f])) {
       const auto it = std::find(r.trim_unknowns.begin(), r.trim_unknowns.end(), functions[f]);
@@ -195,6 +217,107 @@ std::vector<BladeModelAdjoint> response_model_adjoints(const pipeline::Problem& 
   return out;
 }
 
+}  // namespace
+
+namespace detail {
+
+std::vector<BladeModelAdjoint> response_model_adjoints(const pipeline::Problem& problem,
+                                                       const pipeline::Analysis& a,
+                                                       const std::vector<std::string>& functions) {
+  return response_pullback(problem, a, functions, {});
+}
+
 }  // namespace detail
+
+Eigen::MatrixXd adjoint_gradient(const pipeline::Problem& problem, const pipeline::Analysis& a,
+                                 const std::vector<int>& variables, const std::vector<std::string>& functions,
+                                 std::vector<std::pair<std::string, double>>& timing_s) {
+  const int nf = static_cast<int>(functions.size());
+  if (!a.blade || !a.response || !a.hub)
+    throw std::invalid_argument("adjoint sensitivities: the analysis has no periodic response");
+  const bool need_stability = std::any_of(functions.begin(), functions.end(), is_stability_function);
+  if (need_stability && !a.stability)
+    throw std::invalid_argument("adjoint sensitivities: a Floquet root is asked for, the analysis has none");
+  const input::CaseInput& c = problem.input;
+
+  // Floquet roots (Eq. 10-12): one backward sweep per root, its base-state part a right-hand side of
+  // the response adjoint.
+  auto t0 = Clock::now();
+  std::vector<StateSeed> extra;
+  std::vector<BladeModelAdjoint> stability_adj(nf);
+  std::optional<stability::PerturbationModel> pm;
+  if (need_stability) {
+    pm.emplace(*a.blade, a.mesh, a.structure.modes, *a.response, c.analysis.stability_modes);
+    std::vector<std::string> labels;
+    for (const std::string& f : functions)
+      if (is_stability_function(f)) {
+        const std::string label = f.rfind("alpha_", 0) == 0 ? f.substr(6) : f.substr(11);
+        if (std::find(labels.begin(), labels.end(), label) == labels.end()) labels.push_back(label);
+      }
+    const std::vector<RootAdjoint> roots = floquet_root_adjoint(*pm, *a.stability, labels);
+    extra.resize(nf);
+    for (int f = 0; f < nf; ++f) {
+      if (!is_stability_function(functions[f])) continue;
+      const bool real = functions[f].rfind("alpha_", 0) == 0;
+      const std::string label = functions[f].substr(real ? 6 : 11);
+      const RootAdjoint& ra =
+          *std::find_if(roots.begin(), roots.end(), [&](const RootAdjoint& x) { return x.label == label; });
+      stability_adj[f] = real ? ra.model_real : ra.model_imag;
+      extra[f].harmonics = real ? ra.harmonics_real : ra.harmonics_imag;
+      extra[f].controls = real ? ra.controls_real : ra.controls_imag;
+    }
+    timing_s.emplace_back("sensitivity.stability", seconds_since(t0));
+  }
+
+  // Periodic response, trim and hub loads (Eq. 8 transposed, Eq. 9 reversed).
+  t0 = Clock::now();
+  const std::vector<BladeModelAdjoint> response_adj = response_pullback(problem, a, functions, extra);
+  timing_s.emplace_back("sensitivity.response", seconds_since(t0));
+
+  // Structure: the modes' dependence through the eigenproblem's adjoint, then each variable's sections
+  // (Eq. 7, 6/15, 20-21); the frequencies and the autorotation enter here.
+  t0 = Clock::now();
+  const response::ModalBasis& basis = a.blade->basis;
+  std::vector<StructureAdjointSeed> seeds(nf);
+  for (int f = 0; f < nf; ++f) {
+    const std::string& name = functions[f];
+    StructureAdjointSeed& seed = seeds[f];
+    if (name == "autorotation") {
+      seed.dautorotation = 1.0;
+      continue;
+    }
+    if (name.rfind("omega_", 0) == 0 && !is_stability_function(name)) {
+      const auto it = std::find(basis.labels.begin(), basis.labels.end(), name.substr(6));
+      if (it == basis.labels.end())
+        throw std::invalid_argument(fmt::format("adjoint sensitivities: unknown function '{}'", name));
+      seed.modes = {basis.index[it - basis.labels.begin()]};
+      seed.dshapes = Eigen::MatrixXd::Zero(a.mesh.free_dofs, 1);
+      seed.domega = Eigen::VectorXd::Ones(1);
+      continue;
+    }
+    if (!is_hub_function(name) && !is_trim_function(name) && !is_stability_function(name))
+      throw std::invalid_argument(fmt::format("adjoint sensitivities: unknown function '{}'", name));
+    seed = structure_seed(a.mesh, a.structure, *a.blade, response_adj[f]);
+    if (is_stability_function(name)) {
+      // The perturbation model's own basis (response modes, then extra stability modes): its
+      // modes join the seed's list (the eigenproblem adjoint is linear in each mode's weights).
+      const StructureAdjointSeed sp = structure_seed(a.mesh, a.structure, pm->model(), stability_adj[f]);
+      for (std::size_t e = 0; e < seed.sections.size() && e < sp.sections.size(); ++e)
+        for (int i = 0; i < section::SectionProperties<double>::size; ++i)
+          seed.sections[e][i] += sp.sections[e][i];
+      seed.modes.insert(seed.modes.end(), sp.modes.begin(), sp.modes.end());
+      Eigen::MatrixXd shapes(seed.dshapes.rows(), seed.dshapes.cols() + sp.dshapes.cols());
+      shapes << seed.dshapes, sp.dshapes;
+      seed.dshapes = std::move(shapes);
+      Eigen::VectorXd omega(seed.domega.size() + sp.domega.size());
+      omega << seed.domega, sp.domega;
+      seed.domega = std::move(omega);
+    }
+  }
+  Eigen::MatrixXd out = structure_adjoint_gradient(a.mesh, a.section_model, a.design, a.structure,
+                                                   problem.baseline_autorotation_inertia, seeds, variables);
+  timing_s.emplace_back("sensitivity.structure", seconds_since(t0));
+  return out;
+}
 
 }  // namespace rotoropt::sensitivity

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "rotoropt/core/errors.hpp"
+#include "rotoropt/sensitivity/adjoint.hpp"
 #include "rotoropt/sensitivity/direct.hpp"
 #include "rotoropt/sensitivity/finite_difference.hpp"
 #include "rotoropt/sensitivity/functions.hpp"
@@ -23,15 +24,22 @@ double seconds_since(Clock::time_point t) {
 
 Method parse_method(const std::string& name) {
   if (name == "direct") return Method::direct;
+  if (name == "adjoint") return Method::adjoint;
+  if (name == "auto") return Method::automatic;
   if (name == "fd") return Method::fd;
   if (name == "fd-central") return Method::fd_central;
-  throw std::invalid_argument(fmt::format("unknown method '{}' (known: direct, fd, fd-central)", name));
+  throw std::invalid_argument(
+      fmt::format("unknown method '{}' (known: direct, adjoint, auto, fd, fd-central)", name));
 }
 
 std::string method_name(Method m) {
   switch (m) {
     case Method::direct:
       return "direct";
+    case Method::adjoint:
+      return "adjoint";
+    case Method::automatic:
+      return "auto";
     case Method::fd:
       return "fd";
     case Method::fd_central:
@@ -44,6 +52,33 @@ int Sensitivity::index_of(const std::string& name) const {
   const auto it = std::find(functions.begin(), functions.end(), name);
   if (it == functions.end()) throw std::out_of_range(fmt::format("sensitivity: no function '{}'", name));
   return static_cast<int>(it - functions.begin());
+}
+
+Method choose_method(const std::vector<std::string>& functions, int variables, std::string& reason) {
+  // Measured costs (docs/performance.md, box beam), in units of one analysis with its tangent: the
+  // direct method's per-variable response solve and its Floquet derivative per variable; the
+  // adjoint's one pull-back of the response (all functions at once) and its sweep per Floquet root.
+  constexpr double kDirectPerVariable = 0.04, kDirectFloquetPerVariable = 0.45;
+  constexpr double kAdjointResponse = 0.5, kAdjointPerRoot = 1.0, kAdjointPerVariable = 0.002;
+  int roots = 0;
+  bool response = false;
+  std::vector<std::string> labels;
+  for (const std::string& f : functions) {
+    if (is_stability_function(f)) {
+      const std::string label = f.rfind("alpha_", 0) == 0 ? f.substr(6) : f.substr(11);
+      if (std::find(labels.begin(), labels.end(), label) == labels.end()) labels.push_back(label), ++roots;
+    }
+    if (f.rfind("omega_", 0) != 0 && f.rfind("alpha_", 0) != 0 && f != "autorotation") response = true;
+  }
+  const double direct = variables * ((response || roots > 0 ? kDirectPerVariable : 0.0) +
+                                     (roots > 0 ? kDirectFloquetPerVariable : 0.0));
+  const double adjoint = (response || roots > 0 ? kAdjointResponse : 0.0) + roots * kAdjointPerRoot +
+                         variables * kAdjointPerVariable;
+  const Method m = adjoint < direct ? Method::adjoint : Method::direct;
+  reason = fmt::format(
+      "auto: {} ({} variables, {} Floquet roots; estimated direct {:.2f}, adjoint {:.2f} analyses)",
+      method_name(m), variables, roots, direct, adjoint);
+  return m;
 }
 
 Sensitivity evaluate(const pipeline::Problem& problem, const section::DesignSpace& space,
@@ -86,10 +121,17 @@ Sensitivity evaluate(const pipeline::Problem& problem, const section::DesignSpac
   }
 
   const Clock::time_point gradient_start = Clock::now();
-  if (options.method == Method::direct) {
+  Method method = options.method;
+  if (method == Method::automatic) {
+    method = choose_method(s.functions, space.size(), s.method_reason);
+    s.method = method_name(method);
+  }
+  if (method == Method::direct || method == Method::adjoint) {
     std::vector<int> variables;
     for (const section::FreeVariable& v : space.variables()) variables.push_back(v.index);
-    s.gradient = direct_gradient(problem, s.analysis, variables, s.functions, s.timing_s);
+    s.gradient = method == Method::direct
+                     ? direct_gradient(problem, s.analysis, variables, s.functions, s.timing_s)
+                     : adjoint_gradient(problem, s.analysis, variables, s.functions, s.timing_s);
   } else {
     // Finite differences converge their analyses more tightly than the case asks (noise / step).
     FiniteDifferenceResult r = finite_difference_gradient(

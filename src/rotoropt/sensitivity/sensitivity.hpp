@@ -20,8 +20,10 @@
 
 namespace rotoropt::sensitivity {
 
-enum class Method { direct, fd, fd_central };
-// "direct", "fd", "fd-central"; std::invalid_argument otherwise.
+// direct: one back-substitution per variable (Eq. 8); adjoint: one transposed solve per function
+// (adjoint.hpp); automatic: whichever of the two the cost model (choose_method) expects to be cheaper.
+enum class Method { direct, adjoint, automatic, fd, fd_central };
+// "direct", "adjoint", "auto", "fd", "fd-central"; std::invalid_argument otherwise.
 Method parse_method(const std::string& name);
 std::string method_name(Method m);
 
@@ -39,7 +41,8 @@ struct SensitivityOptions {
 };
 
 struct Sensitivity {
-  std::string method;                         // "direct", "fd", "fd-central"
+  std::string method;                         // the method used: "direct", "adjoint", "fd", "fd-central"
+  std::string method_reason;                  // --method auto: why (the cost model's estimates)
   std::vector<std::string> design_variables;  // free variable names, e.g. "m_ns[3]"
   std::vector<std::string> functions;         // in the order of `values` and the rows of `gradient`
   Eigen::VectorXd values;
@@ -51,6 +54,10 @@ struct Sensitivity {
   // Row of function `name`; std::out_of_range if it was not computed.
   int index_of(const std::string& name) const;
 };
+
+// The cheaper of direct and adjoint for these functions and `variables` free variables, by the cost
+// model of docs/performance.md (in units of one analysis); `reason` says what it estimated.
+Method choose_method(const std::vector<std::string>& functions, int variables, std::string& reason);
 
 // Values and gradients at free values x (space.full_design(x)). Throws as pipeline::run (InputError,
 // ConvergenceError) and std::invalid_argument for an x of the wrong size.
