@@ -23,12 +23,15 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
+find_package(NLopt 2.7 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
 file(GLOB_RECURSE ROTOROPT_SOURCES CONFIGURE_DEPENDS src/rotoropt/*.cpp)
 add_library(rotoropt_lib STATIC ${ROTOROPT_SOURCES})
 target_include_directories(rotoropt_lib PUBLIC src)
 target_link_libraries(rotoropt_lib PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
-                                         PRIVATE tomlplusplus::tomlplusplus)
+                                         PRIVATE tomlplusplus::tomlplusplus NLopt::nlopt PkgConfig::IPOPT)
 
 add_executable(rotoropt app/main.cpp)
 target_link_libraries(rotoropt PRIVATE rotoropt_lib CLI11::CLI11)
@@ -43,11 +46,8 @@ if(ROTOROPT_BENCHMARKS)
   # The eigen-solution candidates of issue 11, item 5 (bench_structure.cpp, docs/performance.md), for the
   # record only: LAPACKE over the single-threaded OpenBLAS (no threads to pin), and Spectra (header-only).
   # The library itself does not link them; without the packages those rows are left out.
-  find_package(PkgConfig)
-  if(PkgConfig_FOUND)
-    pkg_check_modules(LAPACKE IMPORTED_TARGET lapacke)
-    pkg_check_modules(OPENBLAS IMPORTED_TARGET openblas)
-  endif()
+  pkg_check_modules(LAPACKE IMPORTED_TARGET lapacke)
+  pkg_check_modules(OPENBLAS IMPORTED_TARGET openblas)
   if(LAPACKE_FOUND AND OPENBLAS_FOUND)
     # OpenBLAS after LAPACKE, so that OpenBLAS' LAPACK, not the reference liblapack.so.3, serves dsygv*.
     target_link_libraries(rotoropt_bench PRIVATE PkgConfig::LAPACKE PkgConfig::OPENBLAS)

@@ -1,0 +1,81 @@
+// The optimizer stage's small interface to well-kept nonlinear-programming libraries (issue 12):
+//   minimize f(x) subject to g(x) ≤ 0 and lower ≤ x ≤ upper,
+// by NLopt's SLSQP (Kraft's sequential least squares QP, the default) or CCSAQ (Svanberg's conservative
+// convex separable approximations, the MMA family), or by IPOPT (interior point, limited-memory
+// Hessian). No optimizer is written here: this layer only adapts the problem, keeps a cache of the
+// evaluations by design vector (objective, constraints and gradients at one point cost one
+// evaluation), tracks the best feasible point itself (NLopt 2.7 can report success at an infeasible
+// point, and its round-off stops lose the best point), and reports each iteration.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace rotoropt::optimize {
+
+enum class Algorithm { slsqp, ccsaq, ipopt };
+// "slsqp", "ccsaq", "ipopt"; std::invalid_argument otherwise.
+Algorithm parse_algorithm(const std::string& name);
+std::string algorithm_name(Algorithm a);
+
+// f, g (and, when asked, their gradients) at one point. ok = false: the point could not be evaluated
+// (for the rotor, an analysis without trim); `failure` says why. The optimizer then backs off.
+struct Evaluation {
+  bool ok = true;
+  std::string failure;
+  double f = 0.0;
+  Eigen::VectorXd g;   // constraints
+  Eigen::VectorXd df;  // ∂f/∂x
+  Eigen::MatrixXd dg;  // ∂g/∂x, constraints × variables
+  bool has_gradients = false;
+};
+
+struct Problem {
+  Eigen::VectorXd x0, lower, upper;  // bounds may be ±infinity
+  int constraints = 0;
+  std::function<Evaluation(const Eigen::VectorXd& x, bool gradients)> evaluate;
+};
+
+// One line of the iteration log.
+struct Iteration {
+  int iteration = 0;
+  double f = 0.0;
+  double max_constraint = 0.0;  // max_i g_i (≤ 0: feasible)
+  std::vector<int> active;      // constraints with g_i > −active_tolerance
+  double step = 0.0;            // ‖x − x_previous‖∞
+  int evaluations = 0;          // distinct points evaluated so far
+  Eigen::VectorXd x;
+};
+
+struct Settings {
+  Algorithm algorithm = Algorithm::slsqp;
+  int max_iterations = 50;
+  double ftol_rel = 1e-3;          // stop when J changes by less than 0.1 % ...
+  double ftol_abs = 1e-6;          // ... or by less than 1e-6
+  double feasibility = 1e-6;       // g_i ≤ feasibility counts as satisfied
+  double active_tolerance = 1e-3;  // g_i > −active_tolerance counts as active
+  std::function<void(const Iteration&)> on_iteration;
+  std::function<void(const std::string&)> on_message;  // back-off and failure notes
+};
+
+enum class Status { converged, iteration_limit, infeasible, failed };
+std::string status_name(Status s);
+
+struct Result {
+  Status status = Status::failed;
+  std::string message;  // the library's own termination reason
+  Eigen::VectorXd x;    // the best feasible point (or the least infeasible one)
+  double f = 0.0;
+  Eigen::VectorXd g;
+  int iterations = 0;
+  int evaluations = 0;  // distinct points
+  int gradient_evaluations = 0;
+  int failed_evaluations = 0;
+};
+
+// std::invalid_argument for inconsistent sizes, x0 outside the bounds or lower > upper.
+Result minimize(const Problem& problem, const Settings& settings);
+
+}  // namespace rotoropt::optimize
