@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -61,6 +62,25 @@ std::vector<double> read_functions(const pipeline::Analysis& a, const std::vecto
   return out;
 }
 
+// ω_i of a perturbed analysis refined by two steps of inverse iteration, its Rayleigh quotient formed
+// from products with M only (σ + xᵀM x₀ / xᵀM x for (K − σM) x = M x₀): the dense eigen-solution's
+// absolute error, about ε λ_max (1e-7 in ω² at 50 elements), and a product with K (error ε ‖K‖) would
+// otherwise be the differences' noise.
+double refined_frequency(const pipeline::Analysis& a, int mode) {
+  const Eigen::MatrixXd K = 0.5 * (a.structure.matrices.K + a.structure.matrices.K.transpose());
+  const Eigen::MatrixXd M = 0.5 * (a.structure.matrices.M + a.structure.matrices.M.transpose());
+  Eigen::VectorXd x = a.structure.modes.shapes.col(mode);
+  double lambda = a.structure.modes.omega2[mode];
+  for (int it = 0; it < 2; ++it) {
+    const double sigma = lambda * (1.0 - 1e-9);
+    const Eigen::VectorXd Mx0 = M * x;
+    const Eigen::VectorXd y = Eigen::PartialPivLU<Eigen::MatrixXd>(K - sigma * M).solve(Mx0);
+    lambda = sigma + y.dot(Mx0) / y.dot(M * y);
+    x = y / std::sqrt(y.dot(M * y));
+  }
+  return std::sqrt(lambda);
+}
+
 struct Check {
   std::string worst_function, worst_variable;
   double worst = 0.0;  // |direct − fd| / max_j |fd_j|
@@ -74,7 +94,8 @@ struct Check {
 // variables (all of the design space if empty). Tight Newton tolerance so that the differences carry
 // the discretization's function, not the iteration's error.
 Check check_direct(input::CaseInput c, const Eigen::VectorXd& D, std::vector<std::string> functions,
-                   const std::vector<int>& which, bool stability, double fine_step = 1e-4) {
+                   const std::vector<int>& which, bool stability, double fine_step = 1e-4,
+                   double structure_step = 2e-3) {
   c.analysis.tolerance = 1e-12;
   c.analysis.max_iterations = 80;
   const pipeline::Problem problem = pipeline::make_problem(c);
@@ -135,7 +156,7 @@ Check check_direct(input::CaseInput c, const Eigen::VectorXd& D, std::vector<std
             if (n == "autorotation") val = a.autorotation_ratio;
             for (int i = 0; i < base.blade->basis.modes; ++i)
               if (n == "omega_" + base.blade->basis.labels[i])
-                val = std::sqrt(a.structure.modes.omega2[base.blade->basis.index[i]]);
+                val = refined_frequency(a, base.blade->basis.index[i]);
             f[s].push_back(val);
           }
       }
@@ -144,7 +165,7 @@ Check check_direct(input::CaseInput c, const Eigen::VectorXd& D, std::vector<std
       return d;
     };
     const Eigen::VectorXd fine = difference(fine_step * range, popt, &warm);
-    const Eigen::VectorXd coarse = difference(2e-3 * range, sopt, nullptr);
+    const Eigen::VectorXd coarse = difference(structure_step * range, sopt, nullptr);
     for (int i = 0; i < nf; ++i) fd(i, k) = std::isfinite(coarse[i]) ? coarse[i] : fine[i];
   }
   Check out;
@@ -258,6 +279,9 @@ TEST(DirectSensitivity, FiftyElementGenericBladeOnARandomSubset) {
   std::shuffle(all.begin(), all.end(), gen);
   std::vector<int> subset(all.begin(), all.begin() + (kSanitized ? 4 : 20));
   std::sort(subset.begin(), subset.end());
-  const Check r = check_direct(c, section::initial_design(c), {}, subset, true);
+  // The frequencies of the 50-element blade carry the assembly's round-off, about ε ‖K‖ ≈ 2e-11 in ω²
+  // (the axial stiffness), so they are differenced at 1e-2 of the range (4th-order truncation below
+  // 1e-7 there); the rest as on the 5-element blades.
+  const Check r = check_direct(c, section::initial_design(c), {}, subset, true, 1e-4, 1e-2);
   expect_agreement(r);
 }

@@ -79,10 +79,26 @@ TEST(SensitivityFunctions, TableHasTheStableNamesInTheDocumentedOrder) {
 
 TEST(SensitivityApi, MethodNamesRoundTrip) {
   using sensitivity::Method;
-  for (Method m : {Method::direct, Method::fd, Method::fd_central})
+  for (Method m : {Method::direct, Method::adjoint, Method::automatic, Method::fd, Method::fd_central})
     EXPECT_EQ(sensitivity::parse_method(sensitivity::method_name(m)), m);
   EXPECT_EQ(sensitivity::method_name(Method::fd_central), "fd-central");
-  EXPECT_THROW(sensitivity::parse_method("adjoint"), std::invalid_argument);
+  EXPECT_EQ(sensitivity::method_name(Method::automatic), "auto");
+  EXPECT_THROW(sensitivity::parse_method("adjoints"), std::invalid_argument);
+}
+
+// --method auto: the cost model's choice at the two ends (docs/performance.md): few functions over
+// many variables go adjoint, many roots over few variables direct; the reason names the estimates.
+TEST(SensitivityApi, AutoPicksTheCheaperMethod) {
+  using sensitivity::Method;
+  std::string why;
+  EXPECT_EQ(
+      sensitivity::choose_method({"objective", "alpha_1L", "alpha_1F", "alpha_1T", "omega_1L"}, 300, why),
+      Method::adjoint);
+  EXPECT_NE(why.find("300 variables"), std::string::npos) << why;
+  std::vector<std::string> all = {"objective", "theta0"};
+  for (const char* r : {"1L", "2L", "1F", "2F", "1T", "2T"})
+    all.push_back(std::string("alpha_") + r), all.push_back(std::string("omega_stab_") + r);
+  EXPECT_EQ(sensitivity::choose_method(all, 2, why), Method::direct) << why;
 }
 
 TEST(SensitivityApi, ContractsAndTimings) {

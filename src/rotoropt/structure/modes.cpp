@@ -60,6 +60,57 @@ Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> solve_generalized(cons
   return es;
 }
 
+// The dense solver's eigenvectors carry an absolute error of about ε λ_max / gap: on fine meshes, where
+// the axial and torsion modes reach ω² ~ 1e9 (50 elements), 1e-7 in the low modes, which then are a
+// noisy function of the design (docs/model.md §2, "Eigen-solution"). One step of subspace iteration,
+// X = (K + M)⁻¹ M Φ_s on the lowest s modes, and the Rayleigh–Ritz solution in span X remove the error
+// components along the stiff modes (each reduced by (ω_i² + 1)/(ω_j² + 1)); the lowest s/2 modes are
+// replaced, the upper half of the subspace only serves their convergence. Signs follow the dense solver.
+// Measured on the 50-element blade: dφ_1F/dm_ns by central differences at steps 1e-6, 1e-7, 1e-8 gives
+// 0.313, 0.493, 6.82 with the dense modes (noise 1.4e-7), 0.2958, 0.2957, 0.2968 refined.
+constexpr int kRefinedModes = 24;
+void refine_lowest_modes(const Eigen::MatrixXd& K, const Eigen::MatrixXd& M, RotatingModes& m) {
+  // Only where the dense solve's error matters: a mesh with many more DOFs than the subspace (λ_max
+  // grows as the fourth power of the element count); on coarse meshes the subspace would be the whole
+  // space and the Ritz problem as noisy as the dense one.
+  if (K.rows() < 4 * kRefinedModes) return;
+  const int n = static_cast<int>(K.rows());
+  const int sub = std::min(n, 2 * kRefinedModes), keep = std::min(n, kRefinedModes);
+  const Eigen::LLT<Eigen::MatrixXd> llt(K + M);
+  if (llt.info() != Eigen::Success) return;  // K + M indefinite: the divergence test reports it
+  // K X from (K + M) X = M Φ_s, not by a product with K: XᵀKX formed directly would carry an absolute
+  // error of ε ‖K‖ (the stiff modes' scale), the very error this removes.
+  const Eigen::MatrixXd MPhi = M * m.shapes.leftCols(sub);
+  Eigen::MatrixXd X = llt.solve(MPhi);
+  Eigen::MatrixXd MX = M * X;
+  Eigen::MatrixXd KX = MPhi - MX;
+  // Each column M-normalised (the solve shrinks mode j by 1/(ω_j² + 1)): a well-conditioned Ritz problem.
+  for (int j = 0; j < sub; ++j) {
+    const double s = 1.0 / std::sqrt(X.col(j).dot(MX.col(j)));
+    X.col(j) *= s, MX.col(j) *= s, KX.col(j) *= s;
+  }
+  const Eigen::MatrixXd Kr = X.transpose() * KX, Mr = X.transpose() * MX;
+  const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> rr(
+      0.5 * (Kr + Kr.transpose()), 0.5 * (Mr + Mr.transpose()), Eigen::ComputeEigenvectors | Eigen::Ax_lBx);
+  if (rr.info() != Eigen::Success || !rr.eigenvectors().allFinite()) return;
+  const Eigen::MatrixXd Y = X * rr.eigenvectors().leftCols(keep);
+  const Eigen::MatrixXd overlap = m.shapes.leftCols(keep).transpose() * M * Y;
+  for (int i = 0; i < keep; ++i) {
+    m.shapes.col(i) = overlap(i, i) < 0.0 ? Eigen::VectorXd(-Y.col(i)) : Eigen::VectorXd(Y.col(i));
+    m.omega2[i] = rr.eigenvalues()[i];
+  }
+  // The other modes M-orthogonal to the refined ones again (the sensitivities' modal expansion uses the
+  // complete set: structure_sensitivity.hpp), and M-normalised.
+  if (keep < n) {
+    auto low = m.shapes.leftCols(keep);
+    auto high = m.shapes.rightCols(n - keep);
+    const Eigen::MatrixXd C = low.transpose() * (M * high);
+    high.noalias() -= low * C;
+    const Eigen::MatrixXd Mh = M * high;
+    for (int k = 0; k < n - keep; ++k) high.col(k) /= std::sqrt(high.col(k).dot(Mh.col(k)));
+  }
+}
+
 // The first element (1-based) that carries a non-finite entry of A, or 0.
 int nonfinite_element(const BladeMesh& mesh, const Eigen::MatrixXd& A) {
   for (int e = 0; e < mesh.num_elements(); ++e) {
@@ -94,6 +145,7 @@ RotatingModes rotating_modes(const BladeMesh& mesh, const StructuralMatrices<dou
         "rotating modes: the rotating blade is statically divergent (lowest omega^2 = {:.4e} /rev^2 < 0)",
         out.omega2[0]));
   out.shapes = es.eigenvectors();  // M-normalised by the solver
+  refine_lowest_modes(K, M, out);
 
   // M is banded (element couplings only), so products with it go sparse: O(nnz n), not O(n³).
   const Eigen::SparseMatrix<double> Ms = M.sparseView();
