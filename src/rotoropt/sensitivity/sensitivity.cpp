@@ -55,28 +55,35 @@ int Sensitivity::index_of(const std::string& name) const {
 }
 
 Method choose_method(const std::vector<std::string>& functions, int variables, std::string& reason) {
-  // Measured costs (docs/performance.md, box beam), in units of one analysis with its tangent: the
-  // direct method's per-variable response solve and its Floquet derivative per variable; the
-  // adjoint's one pull-back of the response (all functions at once) and its sweep per Floquet root.
-  constexpr double kDirectPerVariable = 0.04, kDirectFloquetPerVariable = 0.45;
-  constexpr double kAdjointResponse = 0.5, kAdjointPerRoot = 1.0, kAdjointPerVariable = 0.002;
-  int roots = 0;
-  bool response = false;
+  // Measured costs in units of one analysis with stability (docs/performance.md, "Adjoint", box beam):
+  // direct: per variable a back-substitution and force-summation column, and with Floquet roots a
+  // fixed part and a directional second derivative of the tangent at every Magnus point; adjoint: one
+  // pull-back of the response (a little more per function), and with roots one forward-over-forward
+  // pass at every Magnus point shared by the roots (plus a sweep per root).
+  constexpr double kDirectResponse = 0.1, kDirectResponsePerVariable = 0.015;
+  constexpr double kDirectFloquet = 1.25, kDirectFloquetPerVariable = 0.21;
+  constexpr double kAdjointResponse = 0.4, kAdjointResponsePerFunction = 0.03;
+  constexpr double kAdjointFloquet = 7.6, kAdjointPerRoot = 0.55, kAdjointPerVariable = 0.001;
   std::vector<std::string> labels;
+  int state_functions = 0;
   for (const std::string& f : functions) {
     if (is_stability_function(f)) {
       const std::string label = f.rfind("alpha_", 0) == 0 ? f.substr(6) : f.substr(11);
-      if (std::find(labels.begin(), labels.end(), label) == labels.end()) labels.push_back(label), ++roots;
+      if (std::find(labels.begin(), labels.end(), label) == labels.end()) labels.push_back(label);
     }
-    if (f.rfind("omega_", 0) != 0 && f.rfind("alpha_", 0) != 0 && f != "autorotation") response = true;
+    // Frequencies and autorotation are structure-only: element-local in both methods.
+    if (!(f.rfind("omega_", 0) == 0 && !is_stability_function(f)) && f != "autorotation") ++state_functions;
   }
-  const double direct = variables * ((response || roots > 0 ? kDirectPerVariable : 0.0) +
-                                     (roots > 0 ? kDirectFloquetPerVariable : 0.0));
-  const double adjoint = (response || roots > 0 ? kAdjointResponse : 0.0) + roots * kAdjointPerRoot +
-                         variables * kAdjointPerVariable;
+  const int roots = static_cast<int>(labels.size());
+  const bool response = state_functions > 0;
+  const double direct = (response ? kDirectResponse + kDirectResponsePerVariable * variables : 0.0) +
+                        (roots > 0 ? kDirectFloquet + kDirectFloquetPerVariable * variables : 0.0);
+  const double adjoint = (response ? kAdjointResponse + kAdjointResponsePerFunction * state_functions : 0.0) +
+                         (roots > 0 ? kAdjointFloquet + kAdjointPerRoot * roots : 0.0) +
+                         kAdjointPerVariable * variables;
   const Method m = adjoint < direct ? Method::adjoint : Method::direct;
   reason = fmt::format(
-      "auto: {} ({} variables, {} Floquet roots; estimated direct {:.2f}, adjoint {:.2f} analyses)",
+      "auto: {} ({} variables, {} Floquet roots; estimated cost in analyses: direct {:.2f}, adjoint {:.2f})",
       method_name(m), variables, roots, direct, adjoint);
   return m;
 }
