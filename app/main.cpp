@@ -139,6 +139,19 @@ int main(int argc, char** argv) {
   sens->add_option("--step", step,
                    "finite-difference step, times each variable's scale factor (default 1e-4)");
 
+  auto* opt = app.add_subcommand(
+      "optimize",
+      "minimise the 4/rev hub loads under the case's [optimization] constraints (docs/optimization.md)");
+  opt->add_option("case", case_path, "case file (TOML) with an [optimization] table")->required();
+  std::string out_dir;
+  opt->add_option("--out", out_dir, "directory for optimum.toml, history.json and the recorder")->required();
+  std::optional<std::string> optimizer, opt_sensitivity;
+  opt->add_option("--optimizer", optimizer, "slsqp, ccsaq or ipopt (default: optimization.optimizer)");
+  opt->add_option("--sensitivity", opt_sensitivity,
+                  "direct, adjoint, auto or fd (default: optimization.sensitivity)");
+  bool resume = false;
+  opt->add_flag("--resume", resume, "continue the run recorded in --out, replaying its analyses");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -182,6 +195,28 @@ int main(int argc, char** argv) {
     if (analyze->parsed())
       rotoropt::commands::emit(rotoropt::commands::analyze(load(case_path, n_elements), !no_stability),
                                json_path);
+    if (opt->parsed()) {
+      rotoropt::commands::OptimizeCommandOptions oo;
+      oo.out_dir = out_dir;
+      oo.resume = resume;
+      if (optimizer) {
+        try {
+          oo.optimizer = rotoropt::optimize::parse_algorithm(*optimizer);
+        } catch (const std::invalid_argument& e) {
+          throw rotoropt::InputError(fmt::format("--optimizer: {}", one_line(e.what())));
+        }
+      }
+      if (opt_sensitivity) {
+        try {
+          oo.method = rotoropt::sensitivity::parse_method(*opt_sensitivity);
+        } catch (const std::invalid_argument& e) {
+          throw rotoropt::InputError(fmt::format("--sensitivity: {}", one_line(e.what())));
+        }
+        if (*oo.method == Method::fd_central)
+          throw rotoropt::InputError("--sensitivity: fd-central is not offered to the optimizer (use fd)");
+      }
+      return rotoropt::commands::optimize(load(case_path, std::nullopt), oo, std::cout);
+    }
     if (sens->parsed()) {
       const rotoropt::commands::Report r = rotoropt::commands::sensitivity(load(case_path, n_elements), so);
       rotoropt::commands::emit(r, json_path);

@@ -55,3 +55,29 @@ struct SensitivityCommandOptions {
 Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& options);
 
 }  // namespace rotoropt::commands
+
+#include <optional>
+#include <ostream>
+
+#include "rotoropt/optimize/nlp.hpp"
+
+namespace rotoropt::commands {
+
+struct OptimizeCommandOptions {
+  std::string out_dir;
+  std::optional<optimize::Algorithm> optimizer;  // overrides optimization.optimizer
+  std::optional<sensitivity::Method> method;     // overrides optimization.sensitivity
+  bool resume = false;
+};
+
+// Exit statuses of `rotoropt optimize` beyond 0 (converged), 2 (bad input) and 3 (an analysis that
+// could not be run, or an optimizer that failed).
+inline constexpr int kExitIterationLimit = 4;
+inline constexpr int kExitInfeasible = 5;
+
+// `rotoropt optimize` (docs/optimization.md): the case's [optimization] problem from its initial
+// design; one log line per iteration on `log`; DIR/optimum.toml (the case with the optimum design),
+// DIR/history.json. Returns the exit status.
+int optimize(const input::CaseInput& c, const OptimizeCommandOptions& o, std::ostream& log);
+
+}  // namespace rotoropt::commands

@@ -454,7 +454,8 @@ constexpr Range kBoxSideRange = closed(0.1, 100.0);
 constexpr Range kBoxWallRange = closed(0.001, 10.0);
 
 BoxBeamInput read_boxbeam(const TableView& t, int elements) {
-  check_unknown_keys(t, {"b_s", "h_s", "t_b", "t_h", "E", "G", "weight_density", "rpm", "radius"});
+  check_unknown_keys(t, {"b_s", "h_s", "t_b", "t_h", "E", "G", "weight_density", "rpm", "radius",
+                         "baseline_b_s", "baseline_h_s", "baseline_t_b", "baseline_t_h"});
   BoxBeamInput bb;
   const Numbers b_s = require_per_element(t, "b_s", kBoxSideRange, elements);
   const Numbers h_s = require_per_element(t, "h_s", kBoxSideRange, elements);
@@ -477,6 +478,22 @@ BoxBeamInput read_boxbeam(const TableView& t, int elements) {
   bb.h_s = h_s.values;
   bb.t_b = t_b.values;
   bb.t_h = t_h.values;
+  // The baseline spar (m0, I_b): all four or none.
+  const std::optional<Numbers> base[4] = {get_per_element(t, "baseline_b_s", kBoxSideRange, elements),
+                                          get_per_element(t, "baseline_h_s", kBoxSideRange, elements),
+                                          get_per_element(t, "baseline_t_b", kBoxWallRange, elements),
+                                          get_per_element(t, "baseline_t_h", kBoxWallRange, elements)};
+  const int given =
+      static_cast<int>(base[0].has_value()) + base[1].has_value() + base[2].has_value() + base[3].has_value();
+  if (given != 0 && given != 4) {
+    const char* names[4] = {"baseline_b_s", "baseline_h_s", "baseline_t_b", "baseline_t_h"};
+    for (int k = 0; k < 4; ++k)
+      if (!base[k]) t.missing(names[k], "the baseline spar is given by all four baseline_ keys or none");
+  }
+  if (given == 4) {
+    bb.baseline_b_s = base[0]->values, bb.baseline_h_s = base[1]->values;
+    bb.baseline_t_b = base[2]->values, bb.baseline_t_h = base[3]->values;
+  }
   bb.youngs_modulus_psi = require_number(t, "E", closed(1e5, 1e8));
   bb.shear_modulus_psi = require_number(t, "G", closed(1e4, 1e8));
   if (bb.shear_modulus_psi > bb.youngs_modulus_psi)
@@ -758,6 +775,95 @@ AnalysisInput read_analysis(const TableView& t) {
   return a;
 }
 
+// "file:line: key" of a node, for problems found after reading (OptimizationInput::at).
+std::string where_of(const TableView& t, const toml::node* n, const std::string& key) {
+  const auto line = n != nullptr ? n->source().begin.line : 0u;
+  return line > 0 ? fmt::format("{}:{}: {}", t.file, line, key) : fmt::format("{}: {}", t.file, key);
+}
+
+OptimizationInput read_optimization(const TableView& t) {
+  check_unknown_keys(t, {"optimizer", "sensitivity", "max_iterations", "ftol_rel", "ftol_abs", "stability",
+                         "frequencies", "autorotation"});
+  OptimizationInput o;
+  o.given = true;
+  const auto one_of = [&](std::string_view key, std::vector<std::string_view> names, std::string& out) {
+    const toml::node* n = t.find(key);
+    if (n == nullptr) return;
+    const auto* s = n->as_string();
+    if (s == nullptr) t.fail(n, t.path(key), fmt::format("expected a string, got {}", type_name(*n)));
+    if (std::find(names.begin(), names.end(), s->get()) == names.end()) {
+      std::string list;
+      for (auto v : names) list += fmt::format("{}\"{}\"", list.empty() ? "" : ", ", v);
+      t.fail(n, t.path(key), fmt::format("unknown value \"{}\" (known: {})", s->get(), list));
+    }
+    out = s->get();
+  };
+  one_of("optimizer", {"slsqp", "ccsaq", "ipopt"}, o.optimizer);
+  one_of("sensitivity", {"direct", "adjoint", "auto", "fd"}, o.sensitivity);
+  o.max_iterations = get_int(t, "max_iterations", {1, 500}, o.max_iterations);
+  o.ftol_rel = get_number(t, "ftol_rel", closed(1e-12, 0.5), o.ftol_rel);
+  o.ftol_abs = get_number(t, "ftol_abs", closed(0.0, 1.0), o.ftol_abs);
+
+  // A label: a rotating mode's name, 1L, 2F, 3T, 1A ... (the analysis checks that it exists).
+  const auto label_of = [&](const TableView& v, const toml::node* n, const std::string& key,
+                            std::string_view text) {
+    const bool ok = text.size() >= 2 && std::all_of(text.begin(), text.end() - 1, ::isdigit) &&
+                    text.front() != '0' &&
+                    std::string_view("LFTA").find(text.back()) != std::string_view::npos;
+    if (!ok) v.fail(n, key, fmt::format("\"{}\" is not a mode label (e.g. 1L, 1F, 2T, 1A)", text));
+    return std::string(text);
+  };
+  if (const std::optional<TableView> st = find_table(t, "stability")) {
+    check_unknown_keys(*st, {"roots", "margin"});
+    const toml::node* rn = st->find("roots");
+    if (rn == nullptr) st->missing("roots");
+    const auto* roots = rn->as_array();
+    if (roots == nullptr || roots->empty())
+      st->fail(rn, st->path("roots"), "expected a non-empty array of root labels");
+    for (std::size_t i = 0; i < roots->size(); ++i) {
+      const toml::node& n = (*roots)[i];
+      const std::string key = fmt::format("{}[{}]", st->path("roots"), i);
+      const auto* s = n.as_string();
+      if (s == nullptr) st->fail(&n, key, fmt::format("expected a string, got {}", type_name(n)));
+      const std::string label = label_of(*st, &n, key, s->get());
+      for (const auto& prev : o.stability)
+        if (prev.label == label) st->fail(&n, key, fmt::format("root {} is listed twice", label));
+      o.stability.push_back({label, 0.0, where_of(*st, &n, key)});
+    }
+    if (const toml::node* mn = st->find("margin")) {
+      const Numbers m = read_numbers(*st, *mn, st->path("margin"), closed(0.0, 0.5), true);
+      if (m.is_array && m.values.size() != o.stability.size())
+        st->fail(
+            mn, st->path("margin"),
+            fmt::format("expected one margin per root ({}), got {}", o.stability.size(), m.values.size()));
+      for (std::size_t i = 0; i < o.stability.size(); ++i)
+        o.stability[i].margin = m.is_array ? m.values[i] : m.values[0];
+    }
+  }
+  if (const std::optional<TableView> fr = find_table(t, "frequencies")) {
+    for (auto&& [k, node] : *fr->table) {
+      const std::string key = fr->path(k.str());
+      const std::string label = label_of(*fr, &node, key, k.str());
+      const Numbers w = read_numbers(*fr, node, key, open_closed(0.0, 100.0), false);
+      if (w.values.size() != 2)
+        fr->fail(&node, key,
+                 fmt::format("expected [lower, upper] per rev, 2 numbers (got {})", w.values.size()));
+      if (!(w.values[0] < w.values[1]))
+        fr->fail(&node, key,
+                 fmt::format("lower bound {} must be below the upper bound {}", w.values[0], w.values[1]));
+      o.frequencies.push_back({label, w.values[0], w.values[1], where_of(*fr, &node, key)});
+    }
+  }
+  if (const std::optional<TableView> ar = find_table(t, "autorotation")) {
+    check_unknown_keys(*ar, {"minimum"});
+    const toml::node* mn = ar->find("minimum");
+    if (mn == nullptr) ar->missing("minimum", "I/I_b >= minimum");
+    o.autorotation_minimum = as_number(*ar, *mn, ar->path("minimum"), open_closed(0.0, 2.0));
+    o.autorotation_at = where_of(*ar, mn, ar->path("minimum"));
+  }
+  return o;
+}
+
 // The node that `dotted_key` ("a.b", "a.b[2]") names, or the nearest enclosing one that exists.
 const toml::node* locate(const toml::table& root, std::string key) {
   while (!key.empty()) {
@@ -821,8 +927,8 @@ CaseInput parse_case(const std::string& toml_text, const std::string& name) {
   }
 
   const TableView top{name, &root, ""};
-  check_unknown_keys(top,
-                     {"rotor", "blade", "design", "design_variables", "aero", "flight", "trim", "analysis"});
+  check_unknown_keys(top, {"rotor", "blade", "design", "design_variables", "aero", "flight", "trim",
+                           "analysis", "optimization"});
   CaseInput c;
   c.path = name;
   c.rotor = read_rotor(require_table(top, "rotor"));
@@ -833,6 +939,7 @@ CaseInput parse_case(const std::string& toml_text, const std::string& name) {
   if (auto t = find_table(top, "flight")) c.flight = read_flight(*t);
   if (auto t = find_table(top, "trim")) c.trim = read_trim(*t);
   if (auto t = find_table(top, "analysis")) c.analysis = read_analysis(*t);
+  if (auto t = find_table(top, "optimization")) c.optimization = read_optimization(*t);
   if (auto p = find_implausible(c)) top.fail(locate(root, p->key), p->key, p->problem);
   return c;
 }

@@ -40,11 +40,14 @@ struct BladeProperties {
 // [blade.boxbeam]: single-cell box spar (Table 2, Eq. 16-18), dimensional (in, psi, lb/in^3, rpm).
 struct BoxBeamInput {
   std::vector<double> b_s, h_s, t_b, t_h;  // per element (broadcast from a number), in
-  double youngs_modulus_psi = 0.0;         // E
-  double shear_modulus_psi = 0.0;          // G
-  double weight_density_lb_in3 = 0.0;      // ρ g
-  double rotor_speed_rpm = 0.0;            // Ω
-  double radius_in = 0.0;                  // R
+  // The baseline spar that defines m0 and I_b (Eq. 6), when it is not b_s, h_s, t_b, t_h themselves:
+  // rotoropt optimize writes it into optimum.toml, so that the optimum keeps the initial blade's units.
+  std::vector<double> baseline_b_s, baseline_h_s, baseline_t_b, baseline_t_h;  // empty: the above
+  double youngs_modulus_psi = 0.0;                                             // E
+  double shear_modulus_psi = 0.0;                                              // G
+  double weight_density_lb_in3 = 0.0;                                          // ρ g
+  double rotor_speed_rpm = 0.0;                                                // Ω
+  double radius_in = 0.0;                                                      // R
 };
 
 // [design]: per-element values of the paper's design variables (docs/model.md §8), the initial design.
@@ -127,6 +130,33 @@ struct AnalysisInput {
   double max_run_seconds = 5.0;
 };
 
+// [optimization] (docs/input.md, docs/optimization.md): the paper's problem (MODEL.md §9), minimise J
+// (Eq. 22) subject to the behaviour constraints that are given (each sub-table switches its kind on)
+// and the side constraints of [design_variables]. Each entry keeps where it was given (`at`:
+// "file:line: key"), so that a problem the analysis finds later (a root label the Floquet stage does
+// not identify, a mode the basis lacks) is bad input naming its key.
+struct StabilityConstraintInput {
+  std::string label;    // Floquet root, e.g. "1L"
+  double margin = 0.0;  // ε_k of α_k + ε_k ≤ 0, per rev
+  std::string at;
+};
+struct FrequencyWindowInput {
+  std::string label;                // rotating mode, e.g. "1F"
+  double lower = 0.0, upper = 0.0;  // per rev, ω_L ≤ ω ≤ ω_U (Eq. 3-4)
+  std::string at;
+};
+struct OptimizationInput {
+  bool given = false;
+  std::string optimizer = "slsqp";     // slsqp | ccsaq | ipopt
+  std::string sensitivity = "direct";  // direct | adjoint | auto | fd
+  int max_iterations = 30;
+  double ftol_rel = 1e-3, ftol_abs = 1e-6;  // MODEL.md §9 termination
+  std::vector<StabilityConstraintInput> stability;
+  std::vector<FrequencyWindowInput> frequencies;
+  std::optional<double> autorotation_minimum;  // I/I_b ≥ R_A (Eq. 6)
+  std::string autorotation_at;
+};
+
 struct CaseInput {
   std::string path;  // for messages
   RotorInput rotor;
@@ -137,6 +167,7 @@ struct CaseInput {
   std::optional<FlightInput> flight;  // required by `analyze`
   std::optional<TrimInput> trim;      // required by `analyze`
   AnalysisInput analysis;
+  OptimizationInput optimization;
 };
 
 // The selection in effect: c.design_variables with `elements` filled in (every element of the blade's

@@ -40,6 +40,12 @@ CaseInput with_elements(const CaseInput& c, int elements) {
     rebroadcast(b.h_s, elements, c, "blade.boxbeam.h_s");
     rebroadcast(b.t_b, elements, c, "blade.boxbeam.t_b");
     rebroadcast(b.t_h, elements, c, "blade.boxbeam.t_h");
+    if (!b.baseline_b_s.empty()) {
+      rebroadcast(b.baseline_b_s, elements, c, "blade.boxbeam.baseline_b_s");
+      rebroadcast(b.baseline_h_s, elements, c, "blade.boxbeam.baseline_h_s");
+      rebroadcast(b.baseline_t_b, elements, c, "blade.boxbeam.baseline_t_b");
+      rebroadcast(b.baseline_t_h, elements, c, "blade.boxbeam.baseline_t_h");
+    }
   }
   check_plausible(out);  // the problem size grows with the elements
   return out;

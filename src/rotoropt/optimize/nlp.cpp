@@ -47,8 +47,9 @@ std::string status_name(Status s) {
 
 namespace {
 
+// max_i g_i; 0 for a problem without constraints (every point feasible, none active).
 double max_constraint(const Eigen::VectorXd& g) {
-  return g.size() > 0 ? g.maxCoeff() : -std::numeric_limits<double>::infinity();
+  return g.size() > 0 ? g.maxCoeff() : 0.0;
 }
 
 // The evaluations by design vector, the best point and the iteration log, shared by the adapters.

@@ -48,10 +48,16 @@ SectionModel make_section_model(const input::CaseInput& c) {
     m.box.omega = bx.rotor_speed_rpm * 2.0 * std::numbers::pi / 60.0;
     m.box.radius = bx.radius_in;
     // m0: the baseline spar mass per unit length, averaged over the span (docs/model.md §2).
+    // The baseline spar is b_s, h_s, t_b, t_h unless the case names another (an optimum's file).
+    const bool own = bx.baseline_b_s.empty();
+    const auto& b_s = own ? bx.b_s : bx.baseline_b_s;
+    const auto& h_s = own ? bx.h_s : bx.baseline_h_s;
+    const auto& t_b = own ? bx.t_b : bx.baseline_t_b;
+    const auto& t_h = own ? bx.t_h : bx.baseline_t_h;
     double m0 = 0.0;
     for (int e = 0; e < m.elements; ++e) {
       const double len = c.blade.element_edges[e + 1] - c.blade.element_edges[e];
-      m0 += len * m.box.rho * 2.0 * (bx.b_s[e] * bx.t_b[e] + bx.h_s[e] * bx.t_h[e]);
+      m0 += len * m.box.rho * 2.0 * (b_s[e] * t_b[e] + h_s[e] * t_h[e]);
     }
     m.box.m0 = m0;
   }
@@ -84,6 +90,14 @@ Eigen::VectorXd initial_design(const input::CaseInput& c) {
 
 Eigen::VectorXd baseline_design(const input::CaseInput& c) {
   Eigen::VectorXd D = initial_design(c);
+  if (c.blade.section == input::SectionKind::boxbeam && !c.blade.boxbeam->baseline_b_s.empty()) {
+    const input::BoxBeamInput& bx = *c.blade.boxbeam;
+    for (int e = 0; e < c.blade.elements; ++e) {
+      const int k = kDesignPerElement * e;
+      D[k + 2] = bx.baseline_b_s[e], D[k + 3] = bx.baseline_h_s[e];
+      D[k + 4] = bx.baseline_t_b[e], D[k + 5] = bx.baseline_t_h[e];
+    }
+  }
   for (int e = 0; e < c.blade.elements; ++e) {
     D[kDesignPerElement * e + 0] = 0.0;  // no added non-structural mass
     D[kDesignPerElement * e + 1] = 0.0;

@@ -88,28 +88,28 @@ Method choose_method(const std::vector<std::string>& functions, int variables, s
   return m;
 }
 
-Sensitivity evaluate(const pipeline::Problem& problem, const section::DesignSpace& space,
-                     const Eigen::VectorXd& x, const SensitivityOptions& options) {
-  const Clock::time_point start = Clock::now();
-  if (x.size() != space.size())
-    throw std::invalid_argument(fmt::format(
-        "sensitivity: x has {} entries, the design space has {} free variables", x.size(), space.size()));
+namespace {
+
+std::vector<std::string> checked_functions(const SensitivityOptions& options) {
   const std::vector<std::string>& asked = options.functions;
   for (std::size_t k = 0; k < asked.size(); ++k)
     if (std::find(asked.begin(), asked.begin() + static_cast<std::ptrdiff_t>(k), asked[k]) !=
         asked.begin() + static_cast<std::ptrdiff_t>(k))
       throw InputError(fmt::format("sensitivity: --functions: '{}' is named twice", asked[k]));
-  const bool stability = asked.empty() || std::any_of(asked.begin(), asked.end(), is_stability_function);
+  return asked;
+}
 
-  Sensitivity s;
+bool needs_stability(const std::vector<std::string>& asked) {
+  return asked.empty() || std::any_of(asked.begin(), asked.end(), is_stability_function);
+}
+
+// Everything after the baseline analysis (s.analysis, s.analyses and the "analysis" timing are set).
+void differentiate(const pipeline::Problem& problem, const section::DesignSpace& space,
+                   const Eigen::VectorXd& x, const SensitivityOptions& options, Sensitivity& s,
+                   Clock::time_point start) {
+  const std::vector<std::string>& asked = options.functions;
   s.method = method_name(options.method);
   s.design_variables = space.names();
-  // The baseline keeps its factorized tangent: the direct method's back-substitutions (Eq. 8) and the
-  // finite differences' warm start both use it.
-  s.analysis = pipeline::run(problem, space.full_design(x), {true, stability, true});
-  s.analyses = 1;
-  s.timing_s.emplace_back("analysis", seconds_since(start));
-
   // The names depend on the modal basis, so they are checked against the baseline analysis.
   FunctionTable table = function_values(s.analysis);
   if (asked.empty()) {
@@ -141,14 +141,52 @@ Sensitivity evaluate(const pipeline::Problem& problem, const section::DesignSpac
                      : adjoint_gradient(problem, s.analysis, variables, s.functions, s.timing_s);
   } else {
     // Finite differences converge their analyses more tightly than the case asks (noise / step).
-    FiniteDifferenceResult r = finite_difference_gradient(
-        finite_difference_problem(problem, options.fd_tolerance), space, x, s.analysis, s.functions,
-        options.method == Method::fd_central, options.fd_step);
+    FiniteDifferenceResult r =
+        finite_difference_gradient(finite_difference_problem(problem, options.fd_tolerance), space, x,
+                                   s.analysis, s.functions, method == Method::fd_central, options.fd_step);
     s.gradient = std::move(r.gradient);
     s.analyses += r.analyses;
   }
   s.timing_s.emplace_back("sensitivity", seconds_since(gradient_start));
   s.timing_s.emplace_back("total", seconds_since(start));
+}
+
+void check_size(const section::DesignSpace& space, const Eigen::VectorXd& x) {
+  if (x.size() != space.size())
+    throw std::invalid_argument(fmt::format(
+        "sensitivity: x has {} entries, the design space has {} free variables", x.size(), space.size()));
+}
+
+}  // namespace
+
+Sensitivity evaluate(const pipeline::Problem& problem, const section::DesignSpace& space,
+                     const Eigen::VectorXd& x, const SensitivityOptions& options) {
+  const Clock::time_point start = Clock::now();
+  check_size(space, x);
+  const std::vector<std::string> asked = checked_functions(options);
+  Sensitivity s;
+  // The baseline keeps its factorized tangent: the direct method's back-substitutions (Eq. 8) and the
+  // finite differences' warm start both use it.
+  s.analysis = pipeline::run(problem, space.full_design(x), {true, needs_stability(asked), true});
+  s.analyses = 1;
+  s.timing_s.emplace_back("analysis", seconds_since(start));
+  differentiate(problem, space, x, options, s, start);
+  return s;
+}
+
+Sensitivity evaluate(const pipeline::Problem& problem, const section::DesignSpace& space,
+                     const Eigen::VectorXd& x, const SensitivityOptions& options,
+                     pipeline::Analysis analysis) {
+  const Clock::time_point start = Clock::now();
+  check_size(space, x);
+  const std::vector<std::string> asked = checked_functions(options);
+  if (!analysis.response || !analysis.response->lu.rows() || (needs_stability(asked) && !analysis.stability))
+    throw std::invalid_argument(
+        "sensitivity: the given analysis lacks the kept tangent or the stability stage the functions need");
+  Sensitivity s;
+  s.analysis = std::move(analysis);
+  s.analyses = 0;
+  differentiate(problem, space, x, options, s, start);
   return s;
 }
 

@@ -63,5 +63,11 @@ Method choose_method(const std::vector<std::string>& functions, int variables, s
 // ConvergenceError) and std::invalid_argument for an x of the wrong size.
 Sensitivity evaluate(const pipeline::Problem& problem, const section::DesignSpace& space,
                      const Eigen::VectorXd& x, const SensitivityOptions& options);
+// The same about an analysis of x already run (Options::keep_tangent, and the stability stage if a
+// Floquet root is asked for; std::invalid_argument otherwise), as the optimizer has it from a point
+// it evaluated first without gradients. `analyses` counts only the finite differences' analyses.
+Sensitivity evaluate(const pipeline::Problem& problem, const section::DesignSpace& space,
+                     const Eigen::VectorXd& x, const SensitivityOptions& options,
+                     pipeline::Analysis analysis);
 
 }  // namespace rotoropt::sensitivity

@@ -1,0 +1,161 @@
+#include <fmt/format.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+
+#include "rotoropt/commands/commands.hpp"
+#include "rotoropt/core/errors.hpp"
+#include "rotoropt/core/output.hpp"
+#include "rotoropt/input/case_writer.hpp"
+#include "rotoropt/optimize/rotor_optimization.hpp"
+#include "rotoropt/pipeline/analysis.hpp"
+#include "rotoropt/section/design_space.hpp"
+
+namespace rotoropt::commands {
+
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("{}: cannot read file", path));
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+nlohmann::ordered_json vector_json(const Eigen::VectorXd& v) {
+  nlohmann::ordered_json a = nlohmann::ordered_json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i]);
+  return a;
+}
+
+}  // namespace
+
+int optimize(const input::CaseInput& c, const OptimizeCommandOptions& o, std::ostream& log) {
+  if (!c.optimization.given)
+    throw InputError(
+        fmt::format("{}: optimization: missing table (the problem to solve: docs/input.md)", c.path));
+  if (o.out_dir.empty()) throw InputError("--out: a directory is required");
+  std::error_code ec;
+  std::filesystem::create_directories(o.out_dir, ec);
+  if (ec || !std::filesystem::is_directory(o.out_dir))
+    throw InputError(fmt::format("--out: cannot create the directory {} ({})", o.out_dir, ec.message()));
+
+  const pipeline::Problem problem = pipeline::make_problem(c);
+  const section::DesignSpace space(c, problem.section_model);
+  optimize::RotorOptimizationOptions ro;
+  ro.algorithm = o.optimizer.value_or(optimize::parse_algorithm(c.optimization.optimizer));
+  const std::string method_text = c.optimization.sensitivity;
+  ro.method = o.method.value_or(sensitivity::parse_method(method_text));
+  ro.max_iterations = c.optimization.max_iterations;
+  ro.ftol_rel = c.optimization.ftol_rel;
+  ro.ftol_abs = c.optimization.ftol_abs;
+  const auto start = std::chrono::steady_clock::now();
+  log << fmt::format("optimize {}: {} over {} variables, sensitivities by {}\n", c.path,
+                     optimize::algorithm_name(ro.algorithm), space.size(),
+                     sensitivity::method_name(ro.method));
+  log << fmt::format("{:>4} {:>12} {:>8} {:>10} {:>9} {:>8} {:>8}  {}\n", "iter", "J", "J/J0", "max g",
+                     "step", "analyses", "time s", "active constraints");
+  int points = 0;
+  ro.on_point = [&](const optimize::PointRecord&) { ++points; };
+  ro.on_message = [&](const std::string& m) { log << "     " << m << "\n"; };
+  ro.on_iteration = [&](const optimize::IterationLog& l) {
+    const optimize::Iteration& it = l.it;
+    std::string act;
+    for (const auto& a : l.active) act += (act.empty() ? "" : ", ") + a;
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const std::string gmax = c.optimization.stability.empty() && c.optimization.frequencies.empty() &&
+                                     !c.optimization.autorotation_minimum
+                                 ? std::string("-")
+                                 : fmt::format("{:.3e}", it.max_constraint);
+    log << fmt::format("{:>4} {:>12.6e} {:>8.4f} {:>10} {:>9.2e} {:>8} {:>8.1f}  {}\n", it.iteration,
+                       l.objective, it.f, gmax, it.step, points + 1, t, act);
+    log.flush();
+  };
+  const optimize::RotorOptimizationResult r = optimize::optimize_rotor(problem, space, ro);
+
+  // optimum.toml: the input case with the optimum design.
+  const std::string text = read_text(c.path);
+  const std::string header = fmt::format(
+      "The optimum of {} by rotoropt optimize ({}, {}): J = {:.6e} ({:+.1f} %), {}.\nThe rest of the case "
+      "is as given; load it with modes, analyze, sensitivity or optimize.",
+      c.path, optimize::algorithm_name(ro.algorithm), sensitivity::method_name(ro.method), r.values[0],
+      100.0 * (r.values[0] / r.values0[0] - 1.0), optimize::status_name(r.nlp.status));
+  write_file_atomic((std::filesystem::path(o.out_dir) / "optimum.toml").string(),
+                    input::case_with_design(text, c.path, c, r.D, header));
+
+  // history.json.
+  nlohmann::ordered_json h;
+  h["case"] = c.path;
+  h["optimizer"] = optimize::algorithm_name(ro.algorithm);
+  h["sensitivity"] = sensitivity::method_name(ro.method);
+  h["status"] = optimize::status_name(r.nlp.status);
+  h["message"] = r.nlp.message;
+  h["termination"] = {
+      {"ftol_rel", ro.ftol_rel}, {"ftol_abs", ro.ftol_abs}, {"max_iterations", ro.max_iterations}};
+  h["design_variables"] = space.names();
+  h["lower"] = vector_json(space.lower());
+  h["upper"] = vector_json(space.upper());
+  h["x0"] = vector_json(r.x0);
+  h["x"] = vector_json(r.x);
+  nlohmann::ordered_json cons = nlohmann::ordered_json::array();
+  for (const auto& b : r.constraints)
+    cons.push_back({{"name", b.name},
+                    {"function", b.function},
+                    {"bound", b.bound},
+                    {"upper", b.upper},
+                    {"scale", b.scale}});
+  h["constraints"] = cons;
+  nlohmann::ordered_json f0, f1;
+  for (std::size_t k = 0; k < r.functions.size(); ++k) {
+    f0[r.functions[k]] = r.values0[static_cast<Eigen::Index>(k)];
+    f1[r.functions[k]] = r.values[static_cast<Eigen::Index>(k)];
+  }
+  h["initial"] = f0;
+  h["optimum"] = f1;
+  h["objective_change_percent"] = 100.0 * (r.values[0] / r.values0[0] - 1.0);
+  nlohmann::ordered_json its = nlohmann::ordered_json::array();
+  for (const auto& l : r.history) {
+    nlohmann::ordered_json j;
+    j["iteration"] = l.it.iteration;
+    j["objective"] = l.objective;
+    j["objective_scaled"] = l.it.f;
+    j["max_constraint"] = l.it.max_constraint;
+    j["feasible"] = l.it.max_constraint <= 1e-6;
+    j["active"] = l.active;
+    j["step"] = l.it.step;
+    j["evaluations"] = l.it.evaluations;
+    j["elapsed_s"] = l.elapsed_s;
+    j["functions"] = l.values;
+    its.push_back(j);
+  }
+  h["iterations"] = its;
+  h["counts"] = {{"iterations", r.nlp.iterations},
+                 {"analyses", r.analyses},
+                 {"sensitivities", r.sensitivities},
+                 {"failed_points", r.nlp.failed_evaluations},
+                 {"replayed", r.replayed}};
+  h["timing_s"] = {{"analysis", r.analysis_s}, {"sensitivity", r.sensitivity_s}, {"total", r.total_s}};
+  require_finite(h, "history.json");
+  write_file_atomic((std::filesystem::path(o.out_dir) / "history.json").string(), h.dump(1) + "\n");
+
+  log << fmt::format(
+      "{}: {} ({}); J {:.6e} -> {:.6e} ({:+.1f} %), {} iterations, {} analyses, {} sensitivities, "
+      "{:.1f} s\n",
+      c.path, optimize::status_name(r.nlp.status), r.nlp.message, r.values0[0], r.values[0],
+      100.0 * (r.values[0] / r.values0[0] - 1.0), r.nlp.iterations, r.analyses, r.sensitivities, r.total_s);
+  switch (r.nlp.status) {
+    case optimize::Status::converged:
+      return 0;
+    case optimize::Status::iteration_limit:
+      return kExitIterationLimit;
+    case optimize::Status::infeasible:
+      return kExitInfeasible;
+    case optimize::Status::failed:
+      break;
+  }
+  throw ConvergenceError(fmt::format("optimization failed: {}", r.nlp.message));
+}
+
+}  // namespace rotoropt::commands

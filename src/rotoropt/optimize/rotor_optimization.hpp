@@ -1,0 +1,89 @@
+// The paper's optimization problem (issue 12, MODEL.md §9, docs/optimization.md) on the optimizer layer
+// (nlp.hpp): minimise J (Eq. 22) over the free design variables of a case, subject to the behaviour
+// constraints of its [optimization] table and to the side constraints of [design_variables].
+//
+// Scaling (docs/optimization.md): the optimizer sees x̃ = (x − l)/(u − l) ∈ [0, 1], the objective J/J₀
+// (J₀ at the initial design), and constraints g ≤ 0 of order one:
+//   stability (Eq. 1)     g = (α_k + ε_k) / 0.01          (α per rev: 0.01/rev a unit)
+//   frequency (Eq. 3-4)   g = (ω_L − ω)/ω_L,  g = (ω − ω_U)/ω_U
+//   autorotation (Eq. 6)  g = (R_A − I/I_b)/R_A.
+// Every point is one analysis (cold-started, so that a replayed run is bit-identical) and, when the
+// optimizer asks for gradients, one sensitivity about that same analysis.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "rotoropt/optimize/nlp.hpp"
+#include "rotoropt/pipeline/analysis.hpp"
+#include "rotoropt/section/design_space.hpp"
+#include "rotoropt/sensitivity/sensitivity.hpp"
+
+namespace rotoropt::optimize {
+
+struct BehaviourConstraint {
+  std::string name;      // e.g. "alpha_1L + 0.01 <= 0", "omega_1F >= 1.08"
+  std::string function;  // the sensitivity stage's function name
+  double bound = 0.0;    // f ≤ bound (upper) or f ≥ bound (lower)
+  bool upper = true;
+  double scale = 1.0;  // g = ±(f − bound)/scale
+};
+
+// The constraints of c.optimization, checked against the baseline analysis (with stability if any
+// root is constrained): a root the Floquet stage does not identify, or a mode the response basis does
+// not have, is an InputError naming the case's key.
+std::vector<BehaviourConstraint> behaviour_constraints(const input::CaseInput& c,
+                                                       const pipeline::Analysis& baseline);
+
+// One point as the optimizer saw it, for the recorder and for a replay.
+struct PointRecord {
+  Eigen::VectorXd x;  // free design values (not scaled)
+  bool ok = true;
+  std::string failure;
+  std::vector<std::string> functions;  // objective, then each constraint's function
+  Eigen::VectorXd values;
+  Eigen::MatrixXd gradient;  // functions × free variables, or 0×0
+  std::vector<std::pair<std::string, double>> timing_s;
+};
+
+struct RotorOptimizationOptions {
+  Algorithm algorithm = Algorithm::slsqp;
+  sensitivity::Method method = sensitivity::Method::direct;
+  int max_iterations = 30;
+  double ftol_rel = 1e-3, ftol_abs = 1e-6;
+  std::function<void(const struct IterationLog&)> on_iteration;
+  std::function<void(const std::string&)> on_message;
+  std::function<void(const PointRecord&)> on_point;  // after each new analysis or sensitivity
+  // A recorded point with the same x (and gradients if asked for) instead of computing it, or nothing.
+  std::function<std::optional<PointRecord>(const Eigen::VectorXd& x, bool gradients)> replay;
+};
+
+struct IterationLog {
+  Iteration it;                     // scaled f and g, as the optimizer saw them
+  double objective = 0.0;           // J
+  std::vector<std::string> active;  // names of the active constraints
+  double elapsed_s = 0.0;
+  std::map<std::string, double> values;  // every function at the iterate
+};
+
+struct RotorOptimizationResult {
+  Result nlp;
+  std::vector<BehaviourConstraint> constraints;
+  std::vector<std::string> functions;
+  Eigen::VectorXd x0, x;            // initial and optimum free values
+  Eigen::VectorXd D;                // optimum full design
+  Eigen::VectorXd values0, values;  // functions at the initial design and at the optimum
+  std::vector<IterationLog> history;
+  int analyses = 0, sensitivities = 0, replayed = 0;
+  double analysis_s = 0.0, sensitivity_s = 0.0, total_s = 0.0;
+};
+
+RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const section::DesignSpace& space,
+                                       const RotorOptimizationOptions& options);
+
+}  // namespace rotoropt::optimize
