@@ -26,12 +26,14 @@ find_package(fmt REQUIRED)
 find_package(NLopt 2.7 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+find_package(SQLite3 REQUIRED)
 
 file(GLOB_RECURSE ROTOROPT_SOURCES CONFIGURE_DEPENDS src/rotoropt/*.cpp)
 add_library(rotoropt_lib STATIC ${ROTOROPT_SOURCES})
 target_include_directories(rotoropt_lib PUBLIC src)
 target_link_libraries(rotoropt_lib PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
-                                         PRIVATE tomlplusplus::tomlplusplus NLopt::nlopt PkgConfig::IPOPT)
+                                         PRIVATE tomlplusplus::tomlplusplus NLopt::nlopt PkgConfig::IPOPT
+                                         SQLite::SQLite3)
 
 add_executable(rotoropt app/main.cpp)
 target_link_libraries(rotoropt PRIVATE rotoropt_lib CLI11::CLI11)
