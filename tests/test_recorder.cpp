@@ -476,6 +476,15 @@ TEST_F(Recorder, ForeignSqliteDatabaseIsRejected) {
   before = read_bytes(altered);
   expect_input_error([&] { CaseRecorder(altered, kKey, kMeta, true); }, altered, "analyses");
   EXPECT_EQ(read_bytes(altered), before);
+
+  // A recorded size that does not match its BLOB (the resume reads every record back).
+  const std::string sizes = file("sizes.db");
+  make_database(sizes, 3);
+  make_sqlite(sizes, "UPDATE analyses SET x_size = 1000000 WHERE id = 1;");
+  before = read_bytes(sizes);
+  expect_input_error([&] { CaseRecorder(sizes, kKey, kMeta, true); }, sizes,
+                     "analysis 1 x: 56 bytes for 1000000 doubles");
+  EXPECT_EQ(read_bytes(sizes), before);
 }
 
 // NaN is never recorded, nor an inconsistent record; nothing is written and no id is used.

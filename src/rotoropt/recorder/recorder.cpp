@@ -190,21 +190,27 @@ struct CaseRecorder::Impl {
     const unsigned char* t = sqlite3_column_text(st.s, col);
     return t ? std::string(reinterpret_cast<const char*>(t), size_t(sqlite3_column_bytes(st.s, col))) : "";
   }
-  // Reads `n` doubles from a BLOB column, checking the length against the recorded size.
-  void doubles(Stmt& st, int col, Eigen::Index n, double* out, const std::string& where) const {
-    if (n < 0) bad(where + ": negative size");
+  // Reads a rows × cols array of doubles from a BLOB column into `out` (resized only once the BLOB's
+  // length has been checked against the recorded sizes, so that a bad size allocates nothing).
+  template <class M>
+  void doubles(Stmt& st, int col, std::int64_t rows, std::int64_t cols, M& out,
+               const std::string& where) const {
+    constexpr std::int64_t kMax = std::int64_t(1) << 28;  // 2 GiB of doubles
+    if (rows < 0 || cols < 0 || rows > kMax || cols > kMax || rows * cols > kMax) bad(where + ": bad size");
+    const std::int64_t n = rows * cols;
     const int type = sqlite3_column_type(st.s, col);
     if (type != SQLITE_BLOB && !(type == SQLITE_NULL && n == 0)) bad(where + ": not a BLOB");
     const void* p = sqlite3_column_blob(st.s, col);
-    const int bytes = sqlite3_column_bytes(st.s, col);
+    const std::int64_t bytes = sqlite3_column_bytes(st.s, col);
     if (bytes != 8 * n)
       bad(where + ": " + std::to_string(bytes) + " bytes for " + std::to_string(n) + " doubles");
-    if (n > 0) decode(static_cast<const unsigned char*>(p), n, out);
+    out.resize(rows, cols);
+    if (n > 0) decode(static_cast<const unsigned char*>(p), n, out.data());
   }
   double scalar(Stmt& st, int col, const std::string& where) const {
-    double d = 0.0;
-    doubles(st, col, 1, &d, where);
-    return d;
+    Eigen::VectorXd d;
+    doubles(st, col, 1, 1, d, where);
+    return d(0);
   }
   nlohmann::json json(Stmt& st, int col, const std::string& where) const {
     try {
@@ -400,19 +406,14 @@ struct CaseRecorder::Impl {
       }
       const auto nx = sqlite3_column_int64(st.s, 4), nv = sqlite3_column_int64(st.s, 6);
       const auto gr = sqlite3_column_int64(st.s, 8), gc = sqlite3_column_int64(st.s, 9);
-      if (nx < 0 || nv < 0 || gr < 0 || gc < 0 || nx > (1 << 26) || nv > (1 << 26) || gr * gc > (1LL << 28))
-        bad(where + ": bad sizes");
-      r.x.resize(nx);
-      doubles(st, 5, nx, r.x.data(), where + " x");
-      r.values.resize(nv);
-      doubles(st, 7, nv, r.values.data(), where + " values");
-      r.gradient.resize(gr, gc);
-      doubles(st, 10, gr * gc, r.gradient.data(), where + " gradient");
-      std::vector<double> t(stages.size());
-      doubles(st, 12, Eigen::Index(t.size()), t.data(), where + " timing_s");
-      for (size_t i = 0; i < t.size(); ++i) {
+      doubles(st, 5, nx, 1, r.x, where + " x");
+      doubles(st, 7, nv, 1, r.values, where + " values");
+      doubles(st, 10, gr, gc, r.gradient, where + " gradient");  // column-major
+      Eigen::VectorXd t;
+      doubles(st, 12, std::int64_t(stages.size()), 1, t, where + " timing_s");
+      for (size_t i = 0; i < stages.size(); ++i) {
         if (!stages[i].is_string()) bad(where + ": a timing stage is not a string");
-        r.timing_s.emplace_back(stages[i].get<std::string>(), t[i]);
+        r.timing_s.emplace_back(stages[i].get<std::string>(), t(Eigen::Index(i)));
       }
       out.push_back(std::move(r));
     }
@@ -440,9 +441,7 @@ struct CaseRecorder::Impl {
       r.analyses = sqlite3_column_int(st.s, 7);
       r.feasible = sqlite3_column_int(st.s, 8) != 0;
       const auto nx = sqlite3_column_int64(st.s, 9);
-      if (nx < 0 || nx > (1 << 26)) bad(where + ": bad size");
-      r.x.resize(nx);
-      doubles(st, 10, nx, r.x.data(), where + " x");
+      doubles(st, 10, nx, 1, r.x, where + " x");
       out.push_back(std::move(r));
     }
     return out;
