@@ -16,6 +16,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "rotoropt/core/errors.hpp"
 #include "rotoropt/recorder/recorder.hpp"
@@ -523,4 +524,22 @@ TEST_F(Recorder, RejectsNaNAndInconsistentRecords) {
   rec.record_analysis(a);
   EXPECT_EQ(a.id, 0);
   EXPECT_THROW(CaseRecorder(file("bad_meta.db"), kKey, "{not json", false), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(file("bad_meta.db")));
+}
+
+// Movable, not copyable; a moved-to recorder carries on.
+static_assert(!std::is_copy_constructible_v<CaseRecorder> && !std::is_copy_assignable_v<CaseRecorder>);
+static_assert(std::is_nothrow_move_constructible_v<CaseRecorder> &&
+              std::is_nothrow_move_assignable_v<CaseRecorder>);
+TEST_F(Recorder, MovedRecorderCarriesOn) {
+  CaseRecorder rec(file("move.db"), kKey, kMeta, false);
+  auto a = make_analysis(0);
+  rec.record_analysis(a);
+  CaseRecorder moved(std::move(rec));
+  auto b = make_analysis(1);
+  moved.record_analysis(b);
+  EXPECT_EQ(b.id, 1);
+  EXPECT_EQ(moved.path(), file("move.db"));
+  ASSERT_EQ(moved.analyses().size(), 2u);
+  expect_same(moved.analyses()[1], b);
 }
