@@ -1,7 +1,10 @@
 // The command-line program: JSON keys other tools read, exit statuses, and no output on bad input.
 #include <gtest/gtest.h>
+
 #include <sys/wait.h>
 #include <unistd.h>
+#include <csignal>
+#include <map>
 
 #include <algorithm>
 #include <cstdio>
@@ -407,4 +410,138 @@ TEST(CliSensitivity, AdjointAndAutoMethods) {
   const std::string used = ju["method"];
   EXPECT_TRUE(used == "adjoint" || used == "direct") << used;
   EXPECT_EQ(ju["method_reason"].get<std::string>().rfind("auto: " + used, 0), 0u) << ju["method_reason"];
+}
+
+// ---------------------------------------------------------------------------------------------
+// rotoropt optimize (issue 12)
+
+namespace {
+
+// A shipped optimization case with extra TOML appended (or keys replaced by the test), in scratch.
+std::string optimization_case(const std::string& shipped, const std::string& replace_from = "",
+                              const std::string& replace_to = "") {
+  std::ifstream in(rotoropt::test::source_path(shipped));
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  if (!replace_from.empty()) {
+    const auto at = text.find(replace_from);
+    EXPECT_NE(at, std::string::npos) << replace_from;
+    if (at != std::string::npos) text.replace(at, replace_from.size(), replace_to);
+  }
+  const auto path = scratch() / std::filesystem::path(shipped).filename();
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+nlohmann::json read_json(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+
+}  // namespace
+
+// Box-beam case 2 converges from the paper's initial design, and its optimum.toml, analysed again by
+// `modes` and `analyze`, satisfies every frequency window, the autorotation bound and the side
+// constraints, with the objective the optimizer reported.
+TEST(CliOptimize, BoxBeamCase2ConvergesToAFeasibleOptimum) {
+  const std::string path = optimization_case("cases/boxbeam-case2.toml");
+  const auto out = scratch() / "run";
+  std::filesystem::remove_all(out);
+  const CliRun r = run("optimize " + path + " --out " + out.string());
+  ASSERT_EQ(r.status, 0) << stderr_text() << r.out;
+  EXPECT_NE(r.out.find("iter"), std::string::npos) << r.out;
+  const auto h = read_json(out / "history.json");
+  EXPECT_EQ(h["status"], "converged");
+  EXPECT_LT(h["optimum"]["objective"].get<double>(), 0.9 * h["initial"]["objective"].get<double>());
+  const auto x = h["x"].get<std::vector<double>>(), lo = h["lower"].get<std::vector<double>>(),
+             hi = h["upper"].get<std::vector<double>>();
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    EXPECT_GE(x[i], lo[i]) << i;
+    EXPECT_LE(x[i], hi[i]) << i;
+  }
+  const std::string optimum = (out / "optimum.toml").string();
+  const CliRun m = run("modes " + optimum + " --json -");
+  ASSERT_EQ(m.status, 0) << stderr_text();
+  const auto jm = nlohmann::json::parse(m.out);
+  std::map<std::string, double> w;
+  for (const auto& f : jm["frequencies"]) w[f["label"]] = f["per_rev"];
+  EXPECT_GE(w["1L"], 0.60);
+  EXPECT_LE(w["1L"], 0.80);
+  EXPECT_GE(w["1F"], 1.08);
+  EXPECT_LE(w["1F"], 1.18);
+  EXPECT_GE(w["1T"], 2.50);
+  EXPECT_LE(w["1T"], 6.50);
+  EXPECT_GE(jm["autorotation_inertia_ratio"].get<double>(), 0.90);
+  const CliRun a = run("analyze " + optimum + " --no-stability --json -");
+  ASSERT_EQ(a.status, 0) << stderr_text();
+  EXPECT_NEAR(nlohmann::json::parse(a.out)["objective"].get<double>(),
+              h["optimum"]["objective"].get<double>(), 1e-9 * h["optimum"]["objective"].get<double>());
+}
+
+// A run killed with SIGKILL after its 7th analysis, then resumed, reaches the optimum of an
+// uninterrupted run bit for bit; the recorder refuses to be overwritten without --resume.
+TEST(CliOptimize, KilledRunResumesToTheSameOptimum) {
+  const std::string path = optimization_case("cases/boxbeam-case2.toml");
+  const auto full = scratch() / "full", killed = scratch() / "killed";
+  std::filesystem::remove_all(full);
+  std::filesystem::remove_all(killed);
+  ASSERT_EQ(run("optimize " + path + " --out " + full.string()).status, 0) << stderr_text();
+  const CliRun k =
+      run("optimize " + path + " --out " + killed.string(), "ROTOROPT_TEST_KILL_AFTER_ANALYSES=7");
+  EXPECT_EQ(k.status, 128 + SIGKILL);  // the shell reports the signal
+  EXPECT_FALSE(std::filesystem::exists(killed / "optimum.toml"));
+  const CliRun again = run("optimize " + path + " --out " + killed.string());
+  EXPECT_EQ(again.status, 2);
+  EXPECT_NE(stderr_text().find("pass --resume"), std::string::npos) << stderr_text();
+  const CliRun res = run("optimize " + path + " --out " + killed.string() + " --resume");
+  ASSERT_EQ(res.status, 0) << stderr_text();
+  EXPECT_NE(res.out.find("7 recorded analyses to replay"), std::string::npos) << res.out;
+  const auto a = read_json(full / "history.json"), b = read_json(killed / "history.json");
+  EXPECT_EQ(a["x"].get<std::vector<double>>(), b["x"].get<std::vector<double>>());
+  EXPECT_EQ(a["optimum"]["objective"].get<double>(), b["optimum"]["objective"].get<double>());
+  EXPECT_EQ(b["counts"]["replayed"], 7);
+  // --resume with the database of another case.
+  const std::string other = optimization_case("cases/boxbeam-case1.toml");
+  const CliRun wrong = run("optimize " + other + " --out " + killed.string() + " --resume");
+  EXPECT_EQ(wrong.status, 2);
+  EXPECT_NE(stderr_text().find("case key"), std::string::npos) << stderr_text();
+}
+
+TEST(CliOptimize, IterationLimitHasItsExitStatus) {
+  const std::string path =
+      optimization_case("cases/boxbeam-case2.toml", "max_iterations = 40", "max_iterations = 2");
+  const auto out = scratch() / "limit";
+  std::filesystem::remove_all(out);
+  const CliRun r = run("optimize " + path + " --out " + out.string());
+  EXPECT_EQ(r.status, 4) << stderr_text() << r.out;
+  EXPECT_EQ(read_json(out / "history.json")["status"], "iteration limit");
+}
+
+// Bad problem definitions: exit 2, one line naming the key, nothing written.
+TEST(CliOptimize, BadProblemDefinitionsNameTheKey) {
+  auto expect_bad = [&](const std::string& path, const std::string& has) {
+    const auto out = scratch() / "bad";
+    std::filesystem::remove_all(out);
+    const CliRun r = run("optimize " + path + " --out " + out.string());
+    EXPECT_EQ(r.status, 2) << path;
+    const std::string err = stderr_text();
+    EXPECT_NE(err.find(has), std::string::npos) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    EXPECT_FALSE(std::filesystem::exists(out / "optimum.toml"));
+    EXPECT_FALSE(std::filesystem::exists(out / "history.json"));
+  };
+  expect_bad(optimization_case("cases/boxbeam-case3.toml", "roots = [\"1L\", \"1F\", \"1T\"]",
+                               "roots = [\"1L\", \"7F\", \"1T\"]"),
+             "optimization.stability.roots[1]: the Floquet stage has no root 7F");
+  expect_bad(optimization_case("cases/boxbeam-case2.toml", "1F = [1.08, 1.18]", "1F = [1.18, 1.08]"),
+             "optimization.frequencies.1F: lower bound 1.18 must be below the upper bound 1.08");
+  expect_bad(optimization_case("cases/boxbeam-case2.toml", "1T = [2.50, 6.50]", "5T = [2.50, 6.50]"),
+             "optimization.frequencies.5T: the response basis has no mode 5T");
+  expect_bad(optimization_case("cases/boxbeam-case2.toml", "optimizer = \"slsqp\"", "optimizer = \"conmin\""),
+             "optimization.optimizer: unknown value \"conmin\"");
+  expect_bad(optimization_case("cases/boxbeam-case2.toml", "1F = [1.08, 1.18]", "1Q = [1.08, 1.18]"),
+             "\"1Q\" is not a mode label");
+  const CliRun r = run("optimize " + rotoropt::test::source_path("cases/boxbeam.toml") + " --out " +
+                       (scratch() / "none").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(stderr_text().find("optimization: missing table"), std::string::npos) << stderr_text();
 }

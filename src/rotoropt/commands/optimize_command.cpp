@@ -12,7 +12,12 @@
 #include "rotoropt/input/case_writer.hpp"
 #include "rotoropt/optimize/rotor_optimization.hpp"
 #include "rotoropt/pipeline/analysis.hpp"
+#include "rotoropt/recorder/recorder.hpp"
 #include "rotoropt/section/design_space.hpp"
+
+#include <csignal>
+#include <cstdlib>
+#include <deque>
 
 namespace rotoropt::commands {
 
@@ -28,6 +33,27 @@ nlohmann::ordered_json vector_json(const Eigen::VectorXd& v) {
   nlohmann::ordered_json a = nlohmann::ordered_json::array();
   for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i]);
   return a;
+}
+
+// FNV-1a, 64 bits: a stable key of the case text and the settings (std::hash need not be stable).
+std::string fnv1a(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char ch : text) h = (h ^ ch) * 1099511628211ull;
+  return fmt::format("{:016x}", h);
+}
+
+recorder::AnalysisRecord to_record(const optimize::PointRecord& p) {
+  recorder::AnalysisRecord r;
+  r.x = p.x, r.ok = p.ok, r.failure = p.failure, r.functions = p.functions;
+  r.values = p.values, r.gradient = p.gradient, r.timing_s = p.timing_s;
+  return r;
+}
+
+optimize::PointRecord from_record(const recorder::AnalysisRecord& r) {
+  optimize::PointRecord p;
+  p.x = r.x, p.ok = r.ok, p.failure = r.failure, p.functions = r.functions;
+  p.values = r.values, p.gradient = r.gradient, p.timing_s = r.timing_s;
+  return p;
 }
 
 }  // namespace
@@ -51,6 +77,43 @@ int optimize(const input::CaseInput& c, const OptimizeCommandOptions& o, std::os
   ro.max_iterations = c.optimization.max_iterations;
   ro.ftol_rel = c.optimization.ftol_rel;
   ro.ftol_abs = c.optimization.ftol_abs;
+  // The recorder: every analysis and iteration committed as it ends; --resume replays the analyses.
+  const std::string text = read_text(c.path);
+  const std::string key =
+      fnv1a(fmt::format("rotoropt-optimize 1\n{}\n{}\n{}\n", text, optimize::algorithm_name(ro.algorithm),
+                        sensitivity::method_name(ro.method)));
+  nlohmann::ordered_json meta;
+  meta["case"] = c.path;
+  meta["optimizer"] = optimize::algorithm_name(ro.algorithm);
+  meta["sensitivity"] = sensitivity::method_name(ro.method);
+  meta["design_variables"] = space.names();
+  recorder::CaseRecorder rec((std::filesystem::path(o.out_dir) / "recorder.sqlite").string(), key,
+                             meta.dump(), o.resume);
+  std::deque<recorder::AnalysisRecord> replay;
+  for (auto& r : rec.analyses()) replay.push_back(std::move(r));
+  const std::size_t recorded_iterations = rec.iterations().size();
+  if (o.resume)
+    log << fmt::format("resume {}: {} recorded analyses to replay, {} iterations\n", rec.path(),
+                       replay.size(), recorded_iterations);
+  ro.replay = [&](const Eigen::VectorXd& x, bool gradients) -> std::optional<optimize::PointRecord> {
+    // The run repeats itself exactly (cold-started analyses): the next record is this point's, or the
+    // replay has ended.
+    if (replay.empty()) return std::nullopt;
+    const recorder::AnalysisRecord& r = replay.front();
+    if (!(r.x.size() == x.size() && r.x == x) || (gradients && r.ok && r.gradient.size() == 0)) {
+      log << fmt::format("     the replay ends at analysis {}: this run asks for another point\n", r.id);
+      replay.clear();
+      return std::nullopt;
+    }
+    optimize::PointRecord p = from_record(r);
+    replay.pop_front();
+    return p;
+  };
+  // TEST-ONLY: ROTOROPT_TEST_KILL_AFTER_ANALYSES=N kills the process (SIGKILL) once N new analyses
+  // are recorded, so that a test can resume an interrupted run.
+  const char* kill_env = std::getenv("ROTOROPT_TEST_KILL_AFTER_ANALYSES");
+  const int kill_after = kill_env ? std::atoi(kill_env) : -1;
+  int new_points = 0;
   const auto start = std::chrono::steady_clock::now();
   log << fmt::format("optimize {}: {} over {} variables, sensitivities by {}\n", c.path,
                      optimize::algorithm_name(ro.algorithm), space.size(),
@@ -58,7 +121,12 @@ int optimize(const input::CaseInput& c, const OptimizeCommandOptions& o, std::os
   log << fmt::format("{:>4} {:>12} {:>8} {:>10} {:>9} {:>8} {:>8}  {}\n", "iter", "J", "J/J0", "max g",
                      "step", "analyses", "time s", "active constraints");
   int points = 0;
-  ro.on_point = [&](const optimize::PointRecord&) { ++points; };
+  ro.on_point = [&](const optimize::PointRecord& p) {
+    ++points;
+    recorder::AnalysisRecord r = to_record(p);
+    rec.record_analysis(r);
+    if (++new_points == kill_after) std::raise(SIGKILL);
+  };
   ro.on_message = [&](const std::string& m) { log << "     " << m << "\n"; };
   ro.on_iteration = [&](const optimize::IterationLog& l) {
     const optimize::Iteration& it = l.it;
@@ -72,11 +140,17 @@ int optimize(const input::CaseInput& c, const OptimizeCommandOptions& o, std::os
     log << fmt::format("{:>4} {:>12.6e} {:>8.4f} {:>10} {:>9.2e} {:>8} {:>8.1f}  {}\n", it.iteration,
                        l.objective, it.f, gmax, it.step, points + 1, t, act);
     log.flush();
+    if (static_cast<std::size_t>(it.iteration) >= recorded_iterations) {
+      recorder::IterationRecord ir;
+      ir.iteration = it.iteration, ir.objective = l.objective, ir.max_constraint = it.max_constraint;
+      ir.step = it.step, ir.elapsed_s = l.elapsed_s, ir.active = it.active, ir.analyses = points + 1;
+      ir.feasible = it.max_constraint <= 1e-6, ir.x = it.x;
+      rec.record_iteration(ir);
+    }
   };
   const optimize::RotorOptimizationResult r = optimize::optimize_rotor(problem, space, ro);
 
   // optimum.toml: the input case with the optimum design.
-  const std::string text = read_text(c.path);
   const std::string header = fmt::format(
       "The optimum of {} by rotoropt optimize ({}, {}): J = {:.6e} ({:+.1f} %), {}.\nThe rest of the case "
       "is as given; load it with modes, analyze, sensitivity or optimize.",

@@ -20,6 +20,9 @@ double seconds_since(Clock::time_point t) {
 }
 
 constexpr double kStabilityUnit = 0.01;  // per rev: the stability constraints' scale
+// The optimizer sees g + kInnerMargin ≤ 0: its solutions end within round-off of the bound, and the
+// margin keeps the optimum strictly inside, so that re-analysing optimum.toml satisfies g ≤ 0.
+constexpr double kInnerMargin = 1e-6;
 
 bool has_stability(const std::vector<BehaviourConstraint>& cs) {
   return std::any_of(cs.begin(), cs.end(), [](const BehaviourConstraint& b) {
@@ -181,7 +184,7 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
     e.g.resize(m);
     for (int i = 0; i < m; ++i) {
       const BehaviourConstraint& b = res.constraints[i];
-      e.g[i] = (b.upper ? p.values[row[i]] - b.bound : b.bound - p.values[row[i]]) / b.scale;
+      e.g[i] = (b.upper ? p.values[row[i]] - b.bound : b.bound - p.values[row[i]]) / b.scale + kInnerMargin;
     }
     if (gradients) {
       // d/dx̃ = d/dx (u − l).
@@ -203,7 +206,7 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
   s.max_iterations = opt.max_iterations;
   s.ftol_rel = opt.ftol_rel;
   s.ftol_abs = opt.ftol_abs / J0;  // J's absolute tolerance on J/J₀
-  s.feasibility = 1e-6;
+  s.feasibility = kInnerMargin;    // g ≤ 0 for the constraints as given
   s.on_message = opt.on_message;
   s.on_iteration = [&](const Iteration& it) {
     IterationLog log;

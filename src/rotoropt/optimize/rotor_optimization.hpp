@@ -6,7 +6,8 @@
 // (J₀ at the initial design), and constraints g ≤ 0 of order one:
 //   stability (Eq. 1)     g = (α_k + ε_k) / 0.01          (α per rev: 0.01/rev a unit)
 //   frequency (Eq. 3-4)   g = (ω_L − ω)/ω_L,  g = (ω − ω_U)/ω_U
-//   autorotation (Eq. 6)  g = (R_A − I/I_b)/R_A.
+//   autorotation (Eq. 6)  g = (R_A − I/I_b)/R_A,
+// each with 1e-6 added, so that the optimum lies strictly inside the bounds as given.
 // Every point is one analysis (cold-started, so that a replayed run is bit-identical) and, when the
 // optimizer asks for gradients, one sensitivity about that same analysis.
 #pragma once
