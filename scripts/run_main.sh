@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
-# Fresh machine: install, build, run the main job.
+# Fresh machine: install, build, run the main job: the box-beam case 3 optimization of Lim & Chopra
+# (MODEL.md §9; docs/optimization.md), written to results/boxbeam-case3/ (a previous run there is
+# replaced), then the optimum re-checked by `analyze`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh
-./build/rotoropt modes cases/generic.toml
-./build/rotoropt analyze cases/generic.toml
-./build/rotoropt sensitivity cases/boxbeam.toml --method direct
+out=results/boxbeam-case3
+rm -rf "$out"
+./build/rotoropt optimize cases/boxbeam-case3.toml --out "$out"
+./build/rotoropt analyze "$out/optimum.toml"

@@ -147,16 +147,7 @@ void check_pieces(const AdjointCase& s) {
 }
 
 input::CaseInput articulated_case() {
-  auto c = input::read_case(test::source_path("cases/generic.toml"));
-  c.rotor.root = input::RootType::articulated;
-  c.rotor.hub_offset = 0.05;
-  c.rotor.flap_spring = 0.05;
-  c.rotor.lag_spring = 0.08;
-  c.rotor.lag_damper = 0.02;
-  c.rotor.precone_deg = 2.5;
-  c.blade.properties.twist_deg.values = {-8.0};
-  c.blade.properties.eg.values = {0.002};
-  c.blade.properties.eA.values = {0.001};
+  auto c = test::articulated_generic(false);
   c.analysis.structural_damping = 0.02;
   c.analysis.modes = 5;  // 2F and 2T are extra stability modes (no base state)
   c.aero->inflow = input::InflowModel::drees;

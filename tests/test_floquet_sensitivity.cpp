@@ -261,16 +261,7 @@ TEST(FloquetSensitivity, BoxBeamBladeMatchesCentralDifferences) {
 // structural damping and Drees inflow, about an arbitrary base state: the terms the shipped cases
 // leave at zero.
 TEST(FloquetSensitivity, ArticulatedDampedBlade) {
-  auto c = input::read_case(test::source_path("cases/generic.toml"));
-  c.rotor.root = input::RootType::articulated;
-  c.rotor.hub_offset = 0.05;
-  c.rotor.flap_spring = 0.05;
-  c.rotor.lag_spring = 0.08;
-  c.rotor.lag_damper = 0.02;
-  c.rotor.precone_deg = 2.5;
-  c.blade.properties.twist_deg.values = {-8.0};
-  c.blade.properties.eg.values = {0.002};
-  c.blade.properties.eA.values = {0.001};
+  auto c = test::articulated_generic(false);
   c.analysis.structural_damping = 0.02;
   c.analysis.modes = 5;  // 1L 1F 1T 1A 2L: 2F and 2T are extra stability modes (no base state)
   c.aero->inflow = input::InflowModel::drees;
@@ -397,16 +388,7 @@ TEST(FloquetSensitivity, OptimizedMatchesReferenceBoxBeamAllVariables) {
 
 // The articulated, damped blade with extra stability modes beyond the response basis.
 TEST(FloquetSensitivity, OptimizedMatchesReferenceArticulated) {
-  auto c = input::read_case(test::source_path("cases/generic.toml"));
-  c.rotor.root = input::RootType::articulated;
-  c.rotor.hub_offset = 0.05;
-  c.rotor.flap_spring = 0.05;
-  c.rotor.lag_spring = 0.08;
-  c.rotor.lag_damper = 0.02;
-  c.rotor.precone_deg = 2.5;
-  c.blade.properties.twist_deg.values = {-8.0};
-  c.blade.properties.eg.values = {0.002};
-  c.blade.properties.eA.values = {0.001};
+  auto c = test::articulated_generic(false);
   c.analysis.structural_damping = 0.02;
   c.analysis.modes = 5;
   c.aero->inflow = input::InflowModel::drees;

@@ -172,16 +172,7 @@ TEST(ResidualSensitivity, BoxBeamBladeMatchesCentralDifferences) {
 // Articulated root with flap and lag springs and a lag damper, precone, pretwist, a c.g. and tension
 // axis offset, and modal structural damping: the terms the shipped cases leave at zero.
 TEST(ResidualSensitivity, ArticulatedPreconedTwistedDampedBlade) {
-  auto c = input::read_case(test::source_path("cases/generic.toml"));
-  c.rotor.root = input::RootType::articulated;
-  c.rotor.hub_offset = 0.05;
-  c.rotor.flap_spring = 0.05;
-  c.rotor.lag_spring = 0.08;
-  c.rotor.lag_damper = 0.02;
-  c.rotor.precone_deg = 2.5;
-  c.blade.properties.twist_deg.values = {-8.0};
-  c.blade.properties.eg.values = {0.002};
-  c.blade.properties.eA.values = {0.001};
+  auto c = test::articulated_generic(false);
   c.analysis.structural_damping = 0.02;
   c.analysis.modes = 8;
   c.aero->inflow = input::InflowModel::drees;

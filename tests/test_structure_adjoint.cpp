@@ -54,18 +54,7 @@ Blade case_file(const char* file) {
 
 // The articulated root of test_direct_sensitivity.cpp: springs, damper, hub offset, precone, twist, offsets.
 Blade articulated() {
-  auto c = input::read_case(test::source_path("cases/generic.toml"));
-  c.rotor.root = input::RootType::articulated;
-  c.rotor.hub_offset = 0.05;
-  c.rotor.flap_spring = 0.05;
-  c.rotor.lag_spring = 0.08;
-  c.rotor.lag_damper = 0.02;
-  c.rotor.precone_deg = 2.5;
-  auto& pr = c.blade.properties;
-  pr.station = {0.0, 1.0};
-  pr.twist_deg.values = {0.0, -8.0};
-  pr.eg.values = {0.002};
-  pr.eA.values = {0.001};
+  auto c = test::articulated_generic();
   c.analysis.modes = 8;
   return make_setup(c);
 }

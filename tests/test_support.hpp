@@ -80,7 +80,10 @@ inline input::CaseInput boxbeam_case(int elements = 5) {
 // An articulated root with flap and lag springs and a lag damper, hub offset, precone, linear pretwist,
 // c.g. and tension-axis offsets, modal damping, Drees inflow and a wind-tunnel trim: the terms that the
 // shipped cases leave at zero, on 8 variables spread over the kinds and elements.
-inline input::CaseInput articulated_case() {
+// The generic blade on an articulated root: flap and lag springs, a lag damper, hub offset, precone,
+// −8° linear pretwist (given per station or uniform, `twist_by_station`), c.g. and tension-axis
+// offsets: the terms the shipped cases leave at zero (the sensitivity tests' common blade).
+inline input::CaseInput articulated_generic(bool twist_by_station = true) {
   auto c = input::read_case(source_path("cases/generic.toml"));
   c.rotor.root = input::RootType::articulated;
   c.rotor.hub_offset = 0.05;
@@ -89,10 +92,20 @@ inline input::CaseInput articulated_case() {
   c.rotor.lag_damper = 0.02;
   c.rotor.precone_deg = 2.5;
   auto& pr = c.blade.properties;
-  pr.station = {0.0, 1.0};
-  pr.twist_deg.values = {0.0, -8.0};
+  if (twist_by_station) {
+    pr.station = {0.0, 1.0};
+    pr.twist_deg.values = {0.0, -8.0};
+  } else {
+    pr.twist_deg.values = {-8.0};
+  }
   pr.eg.values = {0.002};
   pr.eA.values = {0.001};
+  return c;
+}
+
+// With 2 % modal damping, 8 modes, Drees inflow and a wind-tunnel trim as well.
+inline input::CaseInput articulated_case() {
+  auto c = articulated_generic();
   c.analysis.structural_damping = 0.02;
   c.analysis.modes = 8;
   c.aero->inflow = input::InflowModel::drees;

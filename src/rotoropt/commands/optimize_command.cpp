@@ -188,6 +188,11 @@ int optimize(const input::CaseInput& c, const OptimizeCommandOptions& o, std::os
   }
   h["initial"] = f0;
   h["optimum"] = f1;
+  nlohmann::ordered_json l0, l1;
+  const char* load_names[6] = {"Fx", "Fy", "Fz", "Mx", "My", "Mz"};
+  for (int i = 0; i < 6; ++i) l0[load_names[i]] = r.loads0[i], l1[load_names[i]] = r.loads[i];
+  h["hub_loads_4p_initial"] = l0;
+  h["hub_loads_4p_optimum"] = l1;
   h["objective_change_percent"] = 100.0 * (r.values[0] / r.values0[0] - 1.0);
   nlohmann::ordered_json its = nlohmann::ordered_json::array();
   for (const auto& l : r.history) {

@@ -143,8 +143,8 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
           last.reset();
         } else {
           s = sensitivity::evaluate(problem, space, x, so);
-          ++res.analyses;
         }
+        res.analyses += s.analyses;  // the baseline if it ran one, and any finite-difference analyses
         p.values = s.values;
         p.gradient = s.gradient;
         p.timing_s = s.timing_s;
@@ -227,6 +227,8 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
   const pipeline::Analysis a1 = pipeline::run(problem, res.D, {true, stability, false});
   res.values0 = values_of(a0);
   res.values = values_of(a1);
+  res.loads0 = a0.hub->amplitude_Nb;
+  res.loads = a1.hub->amplitude_Nb;
   res.total_s = seconds_since(start);
   return res;
 }

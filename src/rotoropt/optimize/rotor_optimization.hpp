@@ -76,9 +76,10 @@ struct RotorOptimizationResult {
   Result nlp;
   std::vector<BehaviourConstraint> constraints;
   std::vector<std::string> functions;
-  Eigen::VectorXd x0, x;            // initial and optimum free values
-  Eigen::VectorXd D;                // optimum full design
-  Eigen::VectorXd values0, values;  // functions at the initial design and at the optimum
+  Eigen::VectorXd x0, x;                      // initial and optimum free values
+  Eigen::VectorXd D;                          // optimum full design
+  Eigen::VectorXd values0, values;            // functions at the initial design and at the optimum
+  Eigen::Matrix<double, 6, 1> loads0, loads;  // 4/rev hub-load amplitudes F_x … M_z there
   std::vector<IterationLog> history;
   int analyses = 0, sensitivities = 0, replayed = 0;
   double analysis_s = 0.0, sensitivity_s = 0.0, total_s = 0.0;

@@ -1,0 +1,48 @@
+#!/usr/bin/python3
+"""Re-check an optimization's optimum (docs/optimization.md): run `rotoropt modes` and `rotoropt
+analyze` on DIR/optimum.toml and verify every behaviour constraint of DIR/history.json and every side
+constraint, independently of the optimizer's own numbers. Prints one line per constraint; exit 1 if
+any is violated.  Usage: scripts/check_optimum.py DIR [DIR ...]"""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROTOROPT = Path(__file__).resolve().parent.parent / "build" / "rotoropt"
+
+
+def run_json(*args):
+    out = subprocess.run([str(ROTOROPT), *args, "--json", "-"], check=True, capture_output=True, text=True)
+    return json.loads(out.stdout)
+
+
+def check(directory):
+    d = Path(directory)
+    h = json.loads((d / "history.json").read_text())
+    optimum = str(d / "optimum.toml")
+    modes = run_json("modes", optimum, "--count", "40")
+    analysis = run_json("analyze", optimum)
+    values = {"objective": analysis["objective"], "autorotation": modes["autorotation_inertia_ratio"]}
+    for f in modes["frequencies"]:
+        values["omega_" + f["label"]] = f["per_rev"]
+    for r in analysis.get("stability", []):
+        values["alpha_" + r["label"]] = r["real"]
+    ok = True
+    print(f"{h['case']}: {h['status']}, J {h['initial']['objective']:.6e} -> {values['objective']:.6e} "
+          f"({100 * (values['objective'] / h['initial']['objective'] - 1):+.1f} %)")
+    for c in h["constraints"]:
+        v = values[c["function"]]
+        good = v <= c["bound"] if c["upper"] else v >= c["bound"]
+        ok &= good
+        print(f"  {'ok  ' if good else 'FAIL'} {c['name']:<28} {c['function']} = {v:.6f}")
+    for name, x, lo, hi in zip(h["design_variables"], h["x"], h["lower"], h["upper"]):
+        if not lo <= x <= hi:
+            ok = False
+            print(f"  FAIL side constraint {name} = {x} not in [{lo}, {hi}]")
+    print(f"  side constraints: {'all satisfied' if ok else 'violated'}; "
+          f"objective as reported {h['optimum']['objective']:.6e}")
+    return ok
+
+
+if __name__ == "__main__":
+    sys.exit(0 if all([check(d) for d in sys.argv[1:]]) else 1)
