@@ -218,6 +218,7 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
     if (opt.on_iteration) opt.on_iteration(log);
     res.history.push_back(std::move(log));
   };
+  if (opt.before_minimize) opt.before_minimize(nlp);
   res.nlp = minimize(nlp, s);
   res.x = (lo.array() + res.nlp.x.array().min(1.0).max(0.0) * range.array()).matrix();
   res.D = space.full_design(res.x);

@@ -62,6 +62,8 @@ struct RotorOptimizationOptions {
   std::function<void(const PointRecord&)> on_point;  // after each new analysis or sensitivity
   // A recorded point with the same x (and gradients if asked for) instead of computing it, or nothing.
   std::function<std::optional<PointRecord>(const Eigen::VectorXd& x, bool gradients)> replay;
+  // Tests: the scaled problem exactly as the optimizer sees it, before it starts.
+  std::function<void(const Problem&)> before_minimize;
 };
 
 struct IterationLog {
