@@ -53,20 +53,28 @@ TEST(RotorOptimization, ScaledGradientsMatchCentralDifferences) {
       an.bottomRows(m) = e.dg;
       std::vector<int> cols;
       for (int j = 0; j < n; j += kEvery) cols.push_back(j);
-      const double h = 1e-4;
-      for (int j : cols) {
-        Eigen::VectorXd v[4];
-        const double st[4] = {2 * h, h, -h, -2 * h};
-        for (int s = 0; s < 4; ++s) {
-          Eigen::VectorXd xs = x;
-          xs[j] += st[s];
-          const optimize::Evaluation es = p.evaluate(xs, false);
-          ASSERT_TRUE(es.ok) << es.failure;
-          v[s].resize(1 + m);
-          v[s][0] = es.f;
-          v[s].tail(m) = es.g;
+      // Steps: 1e-4 of the range for J and the stability constraints; 2e-3 for the frequency and
+      // autorotation rows (4-10 in this case's order), whose eigen-solution noise a smaller step would
+      // amplify (as in test_direct_sensitivity.cpp).
+      for (const double h : {1e-4, 2e-3}) {
+        for (int j : cols) {
+          Eigen::VectorXd v[4];
+          const double st[4] = {2 * h, h, -h, -2 * h};
+          for (int s = 0; s < 4; ++s) {
+            Eigen::VectorXd xs = x;
+            xs[j] += st[s];
+            const optimize::Evaluation es = p.evaluate(xs, false);
+            ASSERT_TRUE(es.ok) << es.failure;
+            v[s].resize(1 + m);
+            v[s][0] = es.f;
+            v[s].tail(m) = es.g;
+          }
+          const Eigen::VectorXd d = (-v[0] + 8 * v[1] - 8 * v[2] + v[3]) / (12 * h);
+          if (h < 1e-3)
+            fd.col(j) = d;
+          else
+            fd.col(j).tail(m - 3) = d.tail(m - 3);
         }
-        fd.col(j) = (-v[0] + 8 * v[1] - 8 * v[2] + v[3]) / (12 * h);
       }
       for (int i = 0; i <= m; ++i) {
         double ref = 0.0, worst = 0.0;
