@@ -477,14 +477,16 @@ TEST(CliOptimize, BoxBeamCase2ConvergesToAFeasibleOptimum) {
               h["optimum"]["objective"].get<double>(), 1e-9 * h["optimum"]["objective"].get<double>());
 }
 
-// A run killed with SIGKILL after its 7th analysis, then resumed, reaches the optimum of an
+// A run killed with SIGKILL after its 7th analysis, then resumed, reaches the end point of an
 // uninterrupted run bit for bit; the recorder refuses to be overwritten without --resume.
 TEST(CliOptimize, KilledRunResumesToTheSameOptimum) {
-  const std::string path = optimization_case("cases/boxbeam-case2.toml");
+  // Twelve iterations: the replay and what follows it, at a third of the whole run's cost.
+  const std::string path =
+      optimization_case("cases/boxbeam-case2.toml", "max_iterations = 40", "max_iterations = 12");
   const auto full = scratch() / "full", killed = scratch() / "killed";
   std::filesystem::remove_all(full);
   std::filesystem::remove_all(killed);
-  ASSERT_EQ(run("optimize " + path + " --out " + full.string()).status, 0) << stderr_text();
+  ASSERT_EQ(run("optimize " + path + " --out " + full.string()).status, 4) << stderr_text();
   const CliRun k =
       run("optimize " + path + " --out " + killed.string(), "ROTOROPT_TEST_KILL_AFTER_ANALYSES=7");
   EXPECT_EQ(k.status, 128 + SIGKILL);  // the shell reports the signal
@@ -493,7 +495,7 @@ TEST(CliOptimize, KilledRunResumesToTheSameOptimum) {
   EXPECT_EQ(again.status, 2);
   EXPECT_NE(stderr_text().find("pass --resume"), std::string::npos) << stderr_text();
   const CliRun res = run("optimize " + path + " --out " + killed.string() + " --resume");
-  ASSERT_EQ(res.status, 0) << stderr_text();
+  ASSERT_EQ(res.status, 4) << stderr_text();  // the same iteration limit
   EXPECT_NE(res.out.find("7 recorded analyses to replay"), std::string::npos) << res.out;
   const auto a = read_json(full / "history.json"), b = read_json(killed / "history.json");
   EXPECT_EQ(a["x"].get<std::vector<double>>(), b["x"].get<std::vector<double>>());

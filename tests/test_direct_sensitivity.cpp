@@ -267,8 +267,11 @@ TEST(DirectSensitivity, ArticulatedPreconedTwistedDreesWindTunnelCase) {
 }
 
 // Issue 11: the 50-element generic blade (300 variables) converges, and both methods' gradients pass
-// the same check on a seeded random subset of 20 of its variables (4 under the sanitizer).
+// the same check on a seeded random subset of 20 of its variables.
 TEST(DirectSensitivity, FiftyElementGenericBladeOnARandomSubset) {
+  // The code paths of the 5-element blades at ten times their size: under the sanitizer (memory
+  // errors, not numbers) several minutes for nothing the other tests do not reach.
+  if (kSanitized) GTEST_SKIP() << "the 5-element blades' code paths";
   const input::CaseInput c = read("cases/generic-fine.toml");
   const pipeline::Problem problem = pipeline::make_problem(c);
   const section::DesignSpace space(c, problem.section_model);
@@ -277,7 +280,7 @@ TEST(DirectSensitivity, FiftyElementGenericBladeOnARandomSubset) {
   std::vector<int> all(300);
   for (int i = 0; i < 300; ++i) all[i] = i;
   std::shuffle(all.begin(), all.end(), gen);
-  std::vector<int> subset(all.begin(), all.begin() + (kSanitized ? 4 : 20));
+  std::vector<int> subset(all.begin(), all.begin() + 20);
   std::sort(subset.begin(), subset.end());
   // The frequencies of the 50-element blade carry the assembly's round-off, about ε ‖K‖ ≈ 2e-11 in ω²
   // (the axial stiffness), so they are differenced at 1e-2 of the range (4th-order truncation below

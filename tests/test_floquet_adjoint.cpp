@@ -154,9 +154,18 @@ input::CaseInput articulated_case() {
   return c;
 }
 
+// Under AddressSanitizer (memory errors, not numbers) the blades that share the code paths of others
+// are left out: the generic blade (the box beam's paths) and the articulated pieces one at a time.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+
 }  // namespace
 
 TEST(FloquetAdjoint, GenericBladeMatchesDirect) {
+  if (kSanitized) GTEST_SKIP() << "the box beam's code paths (BoxBeamBladeMatchesDirect)";
   const auto c = input::read_case(test::source_path("cases/generic.toml"));
   const auto a = pipeline::run(c, {true, false});
   check_pieces(make_case(c, &*a.response, Base::both));
@@ -187,6 +196,7 @@ TEST(FloquetAdjoint, SeparatePiecesMatchDirect) {
   const auto a = pipeline::run(c, {true, false});
   for (Base which : {Base::none, Base::harmonics, Base::controls})
     check_identity(make_case(c, &*a.response, which), 1e-9);
+  if (kSanitized) return;
   for (Base which : {Base::none, Base::harmonics, Base::controls})
     check_identity(make_case(articulated_case(), nullptr, which), 1e-9);
 }
