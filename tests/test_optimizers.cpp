@@ -172,7 +172,9 @@ TEST(Optimizers, BackOffFromPointsThatCannotBeEvaluated) {
     EXPECT_NEAR(r.f, c.f_star, 1e-5) << optimize::algorithm_name(a) << ": " << r.message << ", "
                                      << r.iterations << " iterations, x = " << r.x.transpose();
     EXPECT_EQ(r.failed_evaluations, messages) << optimize::algorithm_name(a);
-    if (a == Algorithm::slsqp) EXPECT_GT(r.failed_evaluations, 0);
+    if (a == Algorithm::slsqp) {
+      EXPECT_GT(r.failed_evaluations, 0);
+    }
     std::printf("%s: %d failed evaluations\n", optimize::algorithm_name(a).c_str(), r.failed_evaluations);
   }
 }
