@@ -13,6 +13,7 @@
 #include "rotoropt/core/jet.hpp"
 #include "rotoropt/response/periodic_response.hpp"
 #include "rotoropt/sensitivity/magnus_sensitivity.hpp"
+#include "rotoropt/sensitivity/tension.hpp"
 
 namespace rotoropt::sensitivity {
 
@@ -49,12 +50,6 @@ using SlotVec = Eigen::Matrix<double, kSlots, 1>;
 using Weights = Eigen::Matrix<double, kStab, kJs>;  // [W_K W_C W_M] on the padded blocks
 using InRow = Eigen::Matrix<double, 1, kIn>;
 
-// ∫ (e + ξ cβ) cβ dξ over [a, b]: the tension carried across [a, b] per unit mass.
-double tension_per_mass(const structure::RotorGeometry& rotor, double a, double b) {
-  const double cb = std::cos(rotor.precone);
-  return cb * (rotor.hub_offset * (b - a) + 0.5 * cb * (b * b - a * a));
-}
-
 // What one function (α or ω of a root) accumulates.
 struct Accumulator {
   BladeModelAdjoint model;
@@ -73,11 +68,7 @@ class TangentAdjoint {
     m_ = b.modes;
     n_ = static_cast<int>(R_.size());
     const int ne = static_cast<int>(model_.sections.size());
-    const std::vector<double>& xe = model_.element_ends;
-    T_outer_.assign(ne, 0.0);
-    for (int k = ne - 2; k >= 0; --k)
-      T_outer_[k] = T_outer_[k + 1] +
-                    model_.sections[k + 1].mass * tension_per_mass(model_.rotor, xe[k + 1], xe[k + 2]);
+    T_outer_ = outer_tension(model_);
     acc_.resize(functions);
     for (auto& a : acc_) {
       a.model = zero_model_adjoint(model_);

@@ -12,6 +12,7 @@
 #include "rotoropt/core/jet.hpp"
 #include "rotoropt/response/periodic_response.hpp"
 #include "rotoropt/sensitivity/magnus_sensitivity.hpp"
+#include "rotoropt/sensitivity/tension.hpp"
 
 namespace rotoropt::sensitivity {
 
@@ -52,12 +53,6 @@ using Slot6 = Eigen::Matrix<double, kSlots, kStab>;
 using SlotVec = Eigen::Matrix<double, kSlots, 1>;
 using Blocks = std::array<Mat6, 3>;  // K, C, M
 
-// ∫ (e + ξ cβ) cβ dξ over [a, b]: the tension carried across [a, b] per unit mass.
-double tension_per_mass(const structure::RotorGeometry& rotor, double a, double b) {
-  const double cb = std::cos(rotor.precone);
-  return cb * (rotor.hub_offset * (b - a) + 0.5 * cb * (b * b - a * a));
-}
-
 // The stability-mode blocks of the exact tangent and their directional derivatives at any ψ, with
 // the buffers kept between calls (no allocation in the point and variable loops).
 class TangentSensitivity {
@@ -93,12 +88,7 @@ class TangentSensitivity {
                         H.rows(), H.cols(), mr, pm.harmonics().cols()));
     }
     // Tension as in evaluate_blade: T(x) = T_outer[e] + m_e ∫_x^{x_e+1}.
-    const int ne = static_cast<int>(model_.sections.size());
-    const std::vector<double>& xe = model_.element_ends;
-    T_outer_.assign(ne, 0.0);
-    for (int k = ne - 2; k >= 0; --k)
-      T_outer_[k] = T_outer_[k + 1] +
-                    model_.sections[k + 1].mass * tension_per_mass(model_.rotor, xe[k + 1], xe[k + 2]);
+    T_outer_ = outer_tension(model_);
     P_.setZero(m_), Pd_ = P_, Pdd_ = P_;
     dP_.assign(nv_, P_), dPd_ = dP_, dPdd_ = dP_;
     Gp_.resize(m_), Gpd_.resize(m_), Gpdd_.resize(m_), dGp_.resize(m_), dGpd_.resize(m_), dGpdd_.resize(m_);

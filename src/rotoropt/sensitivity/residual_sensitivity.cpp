@@ -10,6 +10,7 @@
 
 #include "rotoropt/core/jet.hpp"
 #include "rotoropt/sensitivity/model_adjoint.hpp"
+#include "rotoropt/sensitivity/tension.hpp"
 
 namespace rotoropt::sensitivity {
 
@@ -32,12 +33,6 @@ constexpr int kIn = kTension + 1;
 using JetT = Jet<kIn>;
 constexpr std::array<int, 6> kRateSlot = {kSu, kSv, kSdv, kSw, kSdw, kSphi};
 constexpr int kOut = kSlots + 1 + 6;  // g (10), axial load (1), root loads (6)
-
-// ∫ (e + ξ cβ) cβ dξ over [a, b]: the tension carried across [a, b] per unit mass.
-double tension_per_mass(const structure::RotorGeometry& rotor, double a, double b) {
-  const double cb = std::cos(rotor.precone);
-  return cb * (rotor.hub_offset * (b - a) + 0.5 * cb * (b * b - a * a));
-}
 
 void check_design_size(const section::SectionModel& sections, const Eigen::VectorXd& design) {
   const int expected = section::kDesignPerElement * sections.elements;
@@ -171,10 +166,7 @@ ResidualSensitivity residual_sensitivity(const response::BladeModel& model, cons
   // Tension as in evaluate_blade: T(x) = T_outer[e] + m_e ∫_x^{x_e+1}.
   const int ne = static_cast<int>(model.sections.size());
   const std::vector<double>& xe = model.element_ends;
-  std::vector<double> T_outer(ne, 0.0);
-  for (int k = ne - 2; k >= 0; --k)
-    T_outer[k] =
-        T_outer[k + 1] + model.sections[k + 1].mass * tension_per_mass(model.rotor, xe[k + 1], xe[k + 2]);
+  const std::vector<double> T_outer = outer_tension(model);
   const response::Controls<JetT> ctl{JetT(controls[0]), JetT(controls[1]), JetT(controls[2]),
                                      JetT(controls[3]), JetT(controls[4])};
   Eigen::Matrix<double, kIn, Eigen::Dynamic> Din(kIn, nv);
@@ -277,10 +269,7 @@ Eigen::MatrixXd root_load_derivative(const response::BladeModel& model, const Bl
   Eigen::MatrixXd out = Eigen::MatrixXd::Zero(6, nv);
   const int ne = static_cast<int>(model.sections.size());
   const std::vector<double>& xe = model.element_ends;
-  std::vector<double> T_outer(ne, 0.0);
-  for (int k = ne - 2; k >= 0; --k)
-    T_outer[k] =
-        T_outer[k + 1] + model.sections[k + 1].mass * tension_per_mass(model.rotor, xe[k + 1], xe[k + 2]);
+  const std::vector<double> T_outer = outer_tension(model);
   const response::Controls<JetR> ctl{JetR(controls[0], kCtl + 0), JetR(controls[1], kCtl + 1),
                                      JetR(controls[2], kCtl + 2), JetR(controls[3], kCtl + 3),
                                      JetR(controls[4], kCtl + 4)};
@@ -364,10 +353,7 @@ StateAdjoint residual_adjoint(const response::BladeModel& model, const Eigen::Ve
   out.controls = Eigen::MatrixXd::Zero(response::kControls, nf);
   const int ne = static_cast<int>(model.sections.size());
   const std::vector<double>& xe = model.element_ends;
-  std::vector<double> T_outer(ne, 0.0);
-  for (int k = ne - 2; k >= 0; --k)
-    T_outer[k] =
-        T_outer[k + 1] + model.sections[k + 1].mass * tension_per_mass(model.rotor, xe[k + 1], xe[k + 2]);
+  const std::vector<double> T_outer = outer_tension(model);
   Eigen::MatrixXd T_outer_bar = Eigen::MatrixXd::Zero(ne, nf);
   const response::Controls<JetR> ctl{JetR(controls[0], kCtl + 0), JetR(controls[1], kCtl + 1),
                                      JetR(controls[2], kCtl + 2), JetR(controls[3], kCtl + 3),
