@@ -259,7 +259,7 @@ def set_limits_with_bounds(ax, values, bounds):
 def draw_bounds(ax, runs, function, shade):
     """Dashed line per constraint bound; grey if every run plotting the
     function shares it, else the run's colour.  With shade, the infeasible
-    side is greyed.  Returns True if anything was drawn."""
+    side of a shared bound is greyed.  Returns True if anything was drawn."""
     bounds = bounds_of(runs, function)
     plotted = [i for i, r in enumerate(runs) if len(series(r, function)[0])]
     values = np.concatenate([series(runs[i], function)[1] for i in plotted]
@@ -270,7 +270,7 @@ def draw_bounds(ax, runs, function, shade):
         shared = set(plotted) <= set(users)
         c = "0.35" if shared else colour(users[0])
         ax.axhline(bound, color=c, ls="--", lw=1.2, zorder=1)
-        if shade:
+        if shade and shared:
             ax.axhspan(bound, hi, color="0.5", alpha=0.12, lw=0, zorder=0) \
                 if upper else \
                 ax.axhspan(lo, bound, color="0.5", alpha=0.12, lw=0, zorder=0)
@@ -281,6 +281,15 @@ def draw_bounds(ax, runs, function, shade):
 def run_handles(runs, **style):
     return [Line2D([], [], color=colour(i), label=r["label"], **style)
             for i, r in enumerate(runs)]
+
+
+def bottom_legend(fig, handles, ncol):
+    """A legend below the axes (never over the data), then tight layout."""
+    ncol = min(len(handles), ncol)
+    fig.legend(handles=handles, loc="lower center", ncol=ncol, fontsize=9,
+               frameon=False)
+    rows = math.ceil(len(handles) / ncol)
+    fig.tight_layout(rect=(0, (0.1 + 0.22 * rows) / fig.get_figheight(), 1, 1))
 
 
 def integer_ticks(ax):
@@ -344,15 +353,15 @@ def fig_function_history(runs, functions, title, shade, ncols):
         ax.set_visible(False)
     for ax in axes[-1]:
         ax.set_xlabel("Iteration")
-    handles = run_handles(runs, marker="o", ms=3.5)
+    shown = [i for i, r in enumerate(runs)
+             if any(len(series(r, f)[0]) for f in present)]
+    handles = [h for i, h in enumerate(run_handles(runs, marker="o", ms=3.5))
+               if i in shown]
     if any_bound:
         handles.append(Line2D([], [], color="0.35", ls="--",
                               label="constraint bound"))
     fig.suptitle(title)
-    fig.legend(handles=handles, loc="lower center", ncol=min(len(handles), 4),
-               fontsize=9, frameon=False)
-    legend_rows = math.ceil(len(handles) / 4)
-    fig.tight_layout(rect=(0, 0.045 * legend_rows + 0.15 / (nrows + 1), 1, 1))
+    bottom_legend(fig, handles, 4)
     return fig
 
 
@@ -455,19 +464,28 @@ def fig_design_variables(runs):
                              figsize=(9.5 if ncols == 2 else 8.2,
                                       0.8 + 2.4 * nrows))
     for ax, (q, unit) in zip(axes.flat, qs):
-        for i, run in enumerate(runs):
-            dvs = [d for d in run["design_variables"] if d["quantity"] == q]
-            if not dvs:
-                continue
+        per_run = [(i, [d for d in run["design_variables"]
+                        if d["quantity"] == q]) for i, run in enumerate(runs)]
+        per_run = [(i, dvs) for i, dvs in per_run if dvs]
+        curves = {}  # distinct side-constraint step curves
+        for i, dvs in per_run:
             x, lo = steps(dvs, "lower")
             _, hi = steps(dvs, "upper")
-            ax.fill_between(x, lo, hi, color=colour(i) if len(runs) > 1
-                            else "0.5", alpha=0.10, lw=0)
-            for bound in (lo, hi):
-                ax.plot(x, bound, color=colour(i) if len(runs) > 1 else "0.4",
-                        lw=0.7, alpha=0.6)
-            ax.plot(*steps(dvs, "initial"), color=colour(i), ls="--", lw=1.3)
-            ax.plot(*steps(dvs, "optimum"), color=colour(i), lw=2.0)
+            key = (tuple(x), tuple(lo), tuple(hi))
+            curves.setdefault(key, (x, lo, hi, i))
+            width = 2.6 - 0.5 * (i % 3)  # runs drawn later are thinner
+            ax.plot(*steps(dvs, "initial"), color=colour(i), ls="--", lw=1.2)
+            ax.plot(*steps(dvs, "optimum"), color=colour(i), lw=width)
+        values = [v for x, lo, hi, _ in curves.values() for v in (*lo, *hi)]
+        set_limits_with_bounds(ax, values, [])
+        y0, y1 = ax.get_ylim()
+        for x, lo, hi, i in curves.values():
+            c = "0.45" if len(curves) == 1 else colour(i)
+            ax.fill_between(x, y0, lo, color="0.5", alpha=0.15, lw=0)
+            ax.fill_between(x, hi, y1, color="0.5", alpha=0.15, lw=0)
+            ax.plot(x, lo, color=c, lw=0.8)
+            ax.plot(x, hi, color=c, lw=0.8)
+        ax.set_ylim(y0, y1)
         ax.set_ylabel(f"{q} ({unit})" if unit and unit != "-" else q)
         ax.set_xlim(0, 1)
         ax.grid(alpha=0.3)
@@ -476,14 +494,11 @@ def fig_design_variables(runs):
     for ax in axes.flat[max(0, len(qs) - ncols):len(qs)]:
         ax.set_xlabel("r/R")
     handles = (run_handles(runs, lw=2.0) if len(runs) > 1 else []) + [
-        Line2D([], [], color="0.2", ls="--", lw=1.3, label="initial"),
+        Line2D([], [], color="0.2", ls="--", lw=1.2, label="initial"),
         Line2D([], [], color="0.2", lw=2.0, label="optimum"),
-        Patch(color="0.5", alpha=0.25, label="side constraints")]
+        Patch(color="0.5", alpha=0.3, label="outside side constraints")]
     fig.suptitle("Spanwise design variables")
-    fig.legend(handles=handles, loc="lower center", ncol=min(len(handles), 5),
-               fontsize=9, frameon=False)
-    legend_rows = math.ceil(len(handles) / 5)
-    fig.tight_layout(rect=(0, 0.04 * legend_rows + 0.1 / (nrows + 1), 1, 1))
+    bottom_legend(fig, handles, 6)
     return fig
 
 
@@ -511,10 +526,8 @@ def fig_time_per_iteration(runs):
         integer_ticks(ax)
     axes[-1, 0].set_xlabel("Iteration")
     fig.suptitle("Time per iteration")
-    fig.legend(handles=[Patch(color="C0", label="analysis"),
-                        Patch(color="C1", label="sensitivity")],
-               loc="lower center", ncol=2, fontsize=9, frameon=False)
-    fig.tight_layout(rect=(0, 0.03 + 0.12 / (nrows + 1), 1, 1))
+    bottom_legend(fig, [Patch(color="C0", label="analysis"),
+                        Patch(color="C1", label="sensitivity")], 2)
     return fig
 
 
