@@ -208,8 +208,10 @@ def finite(x):
     return x is not None and isinstance(x, float) and math.isfinite(x)
 
 
-def fmt_sig(x, digits=4):
-    return f"{x:.{digits}g}" if finite(x) else "&ndash;"
+def fmt_sig(x, digits=4, zeros=False):
+    """digits significant digits; zeros keeps trailing zeros (0.8000)."""
+    flag = "#" if zeros else ""
+    return f"{x:{flag}.{digits}g}" if finite(x) else "&ndash;"
 
 
 def fmt_fixed(x, decimals=4):
@@ -613,7 +615,8 @@ figure img { width: 100%; max-width: 900px; height: auto; display: block;
              border: 1px solid #ddd; }
 figcaption { font-size: 0.9em; color: #444; margin-top: 0.4em; }
 .note { font-size: 0.85em; color: #555; }
-.bound { color: #a33; }
+.wide { overflow-x: auto; }
+td b { color: #036; }
 """
 
 
@@ -621,12 +624,8 @@ def e(text):
     return html.escape(str(text))
 
 
-def kv_table(rows):
-    body = "".join(f"<tr><td>{e(k)}</td><td>{v}</td></tr>" for k, v in rows)
-    return f'<table class="kv">{body}</table>'
-
-
-def summary_table(run):
+def summary_rows(run):
+    """(field, HTML cell) of a run's summary."""
     j0 = run["initial"].get("objective", math.nan)
     js = run["optimum"].get("objective", math.nan)
     counts, timing = run["counts"], run["timing_s"]
@@ -641,25 +640,36 @@ def summary_table(run):
         return f"{v:.2f} s" if finite(v) else "&ndash;"
 
     change = run["change"]
-    rows = [
+    return [
         ("case", e(run["case"])), ("section", e(run["section"])),
         ("optimizer", e(run["optimizer"])),
         ("sensitivity method", e(run["sensitivity"])),
         ("status", e(run["status"])), ("message", e(run["message"])),
         ("termination tolerances", e(term) or "&ndash;"),
         ("iterations", count("iterations")), ("analyses", count("analyses")),
-        ("J0", fmt_sig(j0, 6)), ("J*", fmt_sig(js, 6)),
-        ("change", f"{change:+.1f} %" if finite(change) else "&ndash;"),
-        ("total time", f"{secs('total')} (analysis {secs('analysis')}, "
-                       f"sensitivity {secs('sensitivity')})"),
+        ("J<sub>0</sub>", fmt_sig(j0, 6)), ("J*", fmt_sig(js, 6)),
+        ("change of J", f"{change:+.1f} %" if finite(change) else "&ndash;"),
+        ("total time", secs("total")),
+        ("&nbsp; analysis", secs("analysis")),
+        ("&nbsp; sensitivity", secs("sensitivity")),
     ]
-    return kv_table(rows)
+
+
+def summary_table(runs):
+    """One column per run."""
+    head = "".join(f"<th class=\"l\">{e(r['label'])}</th>" for r in runs)
+    columns = [summary_rows(r) for r in runs]
+    body = "".join(
+        f'<tr><th class="l">{columns[0][k][0]}</th>'
+        + "".join(f'<td class="l">{c[k][1]}</td>' for c in columns) + "</tr>"
+        for k in range(len(columns[0])))
+    return f'<table><tr><th class="l">run</th>{head}</tr>{body}</table>'
 
 
 def fmt_function(function, value):
     if function.startswith("alpha"):
         return fmt_fixed(value, 4)
-    return fmt_sig(value, 4)
+    return fmt_sig(value, 4, zeros=True)
 
 
 def history_table(run):
@@ -701,36 +711,51 @@ def hub_table(runs):
     head = "".join(f"<th>{h}</th>" for h in HUB)
     body = "".join(
         f'<tr><th class="l">{e(label)}</th>'
-        + "".join(f"<td>{fmt_sig(loads[h] * 1e3, 4)}</td>" for h in HUB)
+        + "".join(f"<td>{fmt_sig(loads[h] * 1e3, 4, zeros=True)}</td>" for h in HUB)
         + "</tr>" for label, loads in bars)
     return (f'<table><tr><th class="l">4/rev hub loads (&times;10'
             f'<sup>&minus;3</sup>)</th>{head}</tr>{body}</table>')
 
 
 def at_bound(dv):
-    width = abs(dv["upper"] - dv["lower"])
-    tol = 1e-6 * max(width, 1e-12)
+    """'L' or 'U' if the optimum sits on a side constraint."""
+    tol = 1e-6 * max(abs(dv["upper"] - dv["lower"]), 1e-12)
     if finite(dv["optimum"]) and abs(dv["optimum"] - dv["lower"]) <= tol:
-        return "lower"
+        return "L"
     if finite(dv["optimum"]) and abs(dv["optimum"] - dv["upper"]) <= tol:
-        return "upper"
+        return "U"
     return ""
 
 
 def dv_table(run):
-    head = ("<tr><th class=\"l\">variable</th><th>unit</th><th>r/R</th>"
-            "<th>lower</th><th>initial</th><th>optimum</th><th>upper</th>"
-            "<th class=\"l\">at bound</th></tr>")
+    """Rows = quantities, columns = elements; each cell: initial, optimum
+    (bold, marked if on a bound) and the bounds."""
+    spans = sorted(run["elements"].items(), key=lambda kv: kv[1][0])
+    head = "".join(f"<th>{k:.0f}<br><span class=\"note\">{a:.3g}&ndash;"
+                   f"{b:.3g}</span></th>" for k, (a, b) in spans)
     rows = []
-    for dv in run["design_variables"]:
-        r0, r1 = dv["span"]
-        rows.append(
-            f'<tr><td class="l">{e(dv["name"])}</td><td>{e(dv["unit"])}</td>'
-            f"<td>{r0:.3g}&ndash;{r1:.3g}</td>"
-            f"<td>{fmt_sig(dv['lower'])}</td><td>{fmt_sig(dv['initial'])}</td>"
-            f"<td>{fmt_sig(dv['optimum'])}</td><td>{fmt_sig(dv['upper'])}</td>"
-            f'<td class="l bound">{at_bound(dv)}</td></tr>')
-    return f"<table>{head}{''.join(rows)}</table>"
+    for q, unit in quantities([run]):
+        by_element = {d["element"]: d for d in run["design_variables"]
+                      if d["quantity"] == q}
+        cells = []
+        for k, _ in spans:
+            dv = by_element.get(k)
+            if dv is None:
+                cells.append("<td>&ndash;</td>")
+                continue
+            mark = at_bound(dv)
+            cells.append(
+                f"<td>{fmt_sig(dv['initial'])}<br><b>{fmt_sig(dv['optimum'])}"
+                f"</b>{f'<sup>{mark}</sup>' if mark else ''}<br>"
+                f'<span class="note">[{fmt_sig(dv["lower"])}, '
+                f"{fmt_sig(dv['upper'])}]</span></td>")
+        rows.append(f'<tr><th class="l">{e(q)} ({e(unit)})</th>'
+                    + "".join(cells) + "</tr>")
+    return ('<div class="wide"><table><tr><th class="l">element<br>'
+            f'<span class="note">r/R</span></th>{head}</tr>{"".join(rows)}'
+            '</table></div><p class="note">Each cell: initial, '
+            "<b>optimum</b>, [lower, upper]; <sup>L</sup>/<sup>U</sup>: "
+            "optimum on the lower/upper side constraint.</p>")
 
 
 def index_html(runs, written, skipped):
@@ -743,10 +768,8 @@ def index_html(runs, written, skipped):
         f"<p>{len(runs)} run{'s' if len(runs) != 1 else ''}: {e(labels)}. "
         "Figures and tables follow Lim &amp; Chopra, &ldquo;Aeroelastic "
         "optimization of a helicopter rotor&rdquo;.</p>",
-        "<h2>Summary</h2>",
+        "<h2>Summary</h2>", summary_table(runs),
     ]
-    for run in runs:
-        parts += [f"<h3>{e(run['label'])}</h3>", summary_table(run)]
     parts.append("<h2>Figures</h2>")
     number = 0
     for name, _, caption, alt in FIGURES:
