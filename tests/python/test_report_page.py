@@ -1,0 +1,233 @@
+"""The report page: the browser harness itself, then figures.py on a small
+synthetic two-run data.json, run exactly as `rotoropt report` runs it."""
+
+import copy
+import json
+import os
+import pathlib
+import re
+import subprocess
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.image  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+import pytest  # noqa: E402
+
+sys.path.insert(0, str(pathlib.Path(__file__).parent))
+import browser  # noqa: E402
+
+SCRIPT = pathlib.Path(__file__).parents[2] / "src/rotoropt/report/figures.py"
+FIGURES = ["objective_history", "damping_history", "frequency_history",
+           "hub_loads_4p", "design_variables", "time_per_iteration"]
+
+needs_chromium = pytest.mark.skipif(
+    not os.path.exists(browser.CHROMIUM),
+    reason=f"{browser.CHROMIUM} is missing")
+
+
+def run_figures(data, out):
+    source = SCRIPT.read_text(encoding="utf-8")
+    return subprocess.run([sys.executable, "-c", source, str(data), str(out)],
+                          capture_output=True, text=True, timeout=120)
+
+
+def tiny_png(path):
+    fig = plt.figure(figsize=(0.5, 0.5), dpi=20)
+    fig.savefig(path, format="png")
+    plt.close(fig)
+
+
+# ---------------------------------------------------------------- harness
+
+@needs_chromium
+def test_harness_reports_a_missing_image_and_a_console_error(tmp_path):
+    page = tmp_path / "broken.html"
+    page.write_text('<!DOCTYPE html><html><body><img src="missing.png" '
+                    'alt="missing"><script>console.error("x")</script>'
+                    "</body></html>")
+    report = browser.check_page(page, tmp_path / "broken.png")
+    assert [i["src"] for i in report["images"]] == ["missing.png"]
+    assert report["images"][0]["naturalWidth"] == 0
+    assert report["console_errors"] == ["x"]
+    assert len(report["failed_requests"]) == 1
+    assert "missing.png" in report["failed_requests"][0]
+    assert (tmp_path / "broken.png").stat().st_size > 0
+
+
+@needs_chromium
+def test_harness_reports_nothing_on_a_clean_page(tmp_path):
+    tiny_png(tmp_path / "tiny.png")
+    page = tmp_path / "clean.html"
+    page.write_text('<!DOCTYPE html><html><body><img src="tiny.png" '
+                    'alt="tiny"></body></html>')
+    report = browser.check_page(page, tmp_path / "clean.png")
+    assert report["images"] == [
+        {"src": "tiny.png", "naturalWidth": 10, "complete": True}]
+    assert report["console_errors"] == []
+    assert report["exceptions"] == []
+    assert report["failed_requests"] == []
+
+
+# ---------------------------------------------------------------- figures
+
+def synthetic_run(label, scale):
+    """3 elements, 2 quantities, 4 iterations; iteration 1 infeasible,
+    the lag-damping constraint active at iteration 2."""
+    elements = [{"element": k, "r_start": (k - 1) / 3, "r_end": k / 3}
+                for k in (1, 2, 3)]
+    dvs = []
+    for k in (1, 2, 3):
+        dvs.append({"name": f"m_ns[{k}]", "quantity": "m_ns", "unit": "m0",
+                    "element": k, "lower": 0.0, "upper": 0.1,
+                    "initial": 0.01, "optimum": 0.03 * k * scale})
+        dvs.append({"name": f"EIy[{k}]", "quantity": "EIy", "unit": "-",
+                    "element": k, "lower": 0.5, "upper": 2.0,
+                    "initial": 1.0, "optimum": 0.5 + 0.4 * k})
+    constraints = [
+        {"name": "alpha_1L + 0.02 <= 0", "function": "alpha_1L",
+         "bound": -0.02, "upper": True, "scale": 0.01},
+        {"name": "omega_1F >= 1.08", "function": "omega_1F", "bound": 1.08,
+         "upper": False, "scale": 1.08},
+        {"name": "autorotation >= 0.9", "function": "autorotation",
+         "bound": 0.9, "upper": False, "scale": 0.9},
+    ]
+    iterations = []
+    for i in range(4):
+        functions = {"objective": 1e-3 * (1 - 0.2 * i * scale),
+                     "alpha_1L": -0.012 - 0.003 * i,
+                     "alpha_1F": -0.3, "omega_1L": 0.73 + 0.01 * i,
+                     "omega_1F": 1.10 - 0.01 * i, "omega_1T": 4.2,
+                     "autorotation": 1.0 + 0.02 * i}
+        iterations.append({
+            "iteration": i, "objective": functions["objective"],
+            "objective_scaled": functions["objective"] / 1e-3,
+            "max_constraint": 0.1 if i == 1 else -0.1, "feasible": i != 1,
+            "active": ["alpha_1L + 0.02 <= 0"] if i == 2 else [],
+            "step": 0.1, "evaluations": 1, "elapsed_s": 0.5 * (i + 1),
+            "analyses": 1, "analysis_s": 0.05, "sensitivity_s": 0.4,
+            "functions": functions})
+    hub0 = {"Fx": 7.8e-4, "Fy": 7.7e-4, "Fz": 3.4e-4, "Mx": 3.2e-4,
+            "My": 3.3e-4, "Mz": 1.7e-4}
+    return {
+        "label": label, "dir": f"results/{label}",
+        "case": f"cases/{label}.toml", "optimizer": "slsqp",
+        "sensitivity": "direct", "status": "converged",
+        "message": "NLopt: relative or absolute change of J below the "
+                   "tolerance <&>",
+        "termination": {"ftol_rel": 0.001, "ftol_abs": 1e-06,
+                        "max_iterations": 40},
+        "section": "generic", "elements": elements, "design_variables": dvs,
+        "constraints": constraints,
+        "initial": dict(iterations[0]["functions"]),
+        "optimum": dict(iterations[-1]["functions"]),
+        "hub_loads_4p_initial": hub0,
+        "hub_loads_4p_optimum": {k: v * 0.5 * scale for k, v in hub0.items()},
+        "objective_change_percent": -60.0 * scale,
+        "counts": {"iterations": 3, "analyses": 4, "sensitivities": 4,
+                   "failed_points": 0, "replayed": 0},
+        "timing_s": {"analysis": 0.2, "sensitivity": 1.6, "total": 1.9},
+        "iterations": iterations,
+    }
+
+
+def synthetic_data():
+    return {"format": "rotoropt-report-data", "version": 1,
+            "runs": [synthetic_run("generic-feasible", 1.0),
+                     synthetic_run("generic-infeasible", 0.8)]}
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    """figures.py run once on the synthetic data: (out dir, result)."""
+    root = tmp_path_factory.mktemp("report")
+    data = root / "data.json"
+    data.write_text(json.dumps(synthetic_data()))
+    out = root / "out"
+    out.mkdir()
+    return out, run_figures(data, out)
+
+
+def test_figures_writes_every_figure(report):
+    out, result = report
+    assert result.returncode == 0, result.stderr
+    assert result.stderr == ""
+    printed = result.stdout.split("\n")[:-1]
+    expected = [f"{n}.{ext}" for n in FIGURES for ext in ("png", "svg")]
+    assert [pathlib.Path(p).name for p in printed] == expected + ["index.html"]
+    for name in FIGURES:
+        image = matplotlib.image.imread(out / f"{name}.png")
+        assert image.shape[0] > 100 and image.shape[1] > 500, name
+        assert (out / f"{name}.svg").read_text().lstrip().startswith("<?xml")
+    leftovers = [p.name for p in out.iterdir() if p.name.startswith(".")]
+    assert leftovers == []
+
+
+def test_index_names_the_runs_and_marks_the_active_entry(report):
+    out, _ = report
+    page = (out / "index.html").read_text(encoding="utf-8")
+    for label in ("generic-feasible", "generic-infeasible"):
+        assert label in page
+    # alpha_1L at iteration 2 is -0.0180, active: marked, with the footnote
+    assert "-0.0180<sup>a</sup>" in page
+    assert page.count("<sup>a</sup>") == 2 * 2  # per run: mark + footnote
+    assert "Active constraint" in page
+    assert "tolerance &lt;&amp;&gt;" in page  # escaped text
+    assert not re.search(r"\bnan\b", page, re.IGNORECASE)
+    for name in FIGURES:
+        assert f'src="{name}.svg"' in page
+    assert "http://" not in page and "https://" not in page
+
+
+@needs_chromium
+def test_index_renders_in_the_browser(report, tmp_path):
+    out, _ = report
+    shot = tmp_path / "index.png"
+    result = browser.check_page(out / "index.html", shot)
+    assert len(result["images"]) == len(FIGURES)
+    for image in result["images"]:
+        assert image["complete"] and image["naturalWidth"] > 0, image
+    assert result["console_errors"] == []
+    assert result["exceptions"] == []
+    assert result["failed_requests"] == []
+    screenshot = matplotlib.image.imread(shot)
+    assert screenshot.shape[1] == 1200 and screenshot.shape[0] > 900
+
+
+# ---------------------------------------------------------------- bad data
+
+def bad_data_case(tmp_path, data):
+    path = tmp_path / "data.json"
+    path.write_text(json.dumps(data))
+    out = tmp_path / "out"
+    return path, out, run_figures(path, out)
+
+
+def test_missing_runs_is_bad_data(tmp_path):
+    path, out, result = bad_data_case(
+        tmp_path, {"format": "rotoropt-report-data", "version": 1})
+    assert result.returncode == 2
+    assert result.stdout == ""
+    assert result.stderr == f"error: {path}: runs: missing\n"
+    assert not (out / "index.html").exists()
+
+
+@pytest.mark.parametrize("edit, key, problem", [
+    (lambda d: d.update(runs=[]), "runs", "no runs"),
+    (lambda d: d["runs"][1].pop("label"), "runs[1].label", "missing"),
+    (lambda d: d["runs"][0]["iterations"][2].update(feasible="yes"),
+     "runs[0].iterations[2].feasible", "expected true or false, got string"),
+    (lambda d: d["runs"][0]["hub_loads_4p_optimum"].pop("Mz"),
+     "runs[0].hub_loads_4p_optimum.Mz", "missing"),
+    (lambda d: d["runs"][0]["design_variables"][0].update(element=7),
+     "runs[0].design_variables[0].element", "no such element in elements"),
+])
+def test_bad_data_names_the_key(tmp_path, edit, key, problem):
+    data = copy.deepcopy(synthetic_data())
+    edit(data)
+    path, out, result = bad_data_case(tmp_path, data)
+    assert result.returncode == 2
+    assert result.stderr == f"error: {path}: {key}: {problem}\n"
+    assert not out.exists()
