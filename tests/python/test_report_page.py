@@ -231,3 +231,21 @@ def test_bad_data_names_the_key(tmp_path, edit, key, problem):
     assert result.returncode == 2
     assert result.stderr == f"error: {path}: {key}: {problem}\n"
     assert not out.exists()
+
+
+def test_missing_and_nan_values_are_left_out(tmp_path):
+    data = synthetic_data()
+    run = data["runs"][0]
+    for it in run["iterations"]:
+        del it["functions"]["alpha_1F"]  # a function absent from a run
+    run["iterations"][1]["functions"]["omega_1F"] = None
+    run["iterations"][2]["functions"]["alpha_1L"] = float("nan")
+    run["hub_loads_4p_optimum"]["Mz"] = None
+    path = tmp_path / "data.json"
+    path.write_text(json.dumps(data))  # NaN as the JSON extension
+    out = tmp_path / "out"
+    result = run_figures(path, out)
+    assert result.returncode == 0, result.stderr
+    page = (out / "index.html").read_text(encoding="utf-8")
+    assert not re.search(r"\bnan\b", page, re.IGNORECASE)
+    assert "&ndash;" in page

@@ -353,7 +353,8 @@ def fig_function_history(runs, functions, title, shade, ncols):
         integer_ticks(ax)
     for ax in axes.flat[len(present):]:
         ax.set_visible(False)
-    for ax in axes[-1]:
+    for ax in axes.flat[max(0, len(present) - ncols):len(present)]:
+        ax.xaxis.set_tick_params(labelbottom=True)  # shared x, last in column
         ax.set_xlabel("Iteration")
     shown = [i for i, r in enumerate(runs)
              if any(len(series(r, f)[0]) for f in present)]
