@@ -258,10 +258,10 @@ def set_limits_with_bounds(ax, values, bounds):
     ax.set_ylim(lo - pad, hi + pad)
 
 
-def draw_bounds(ax, runs, function, shade):
+def draw_bounds(ax, runs, function):
     """Dashed line per constraint bound; grey if every run plotting the
-    function shares it, else the run's colour.  With shade, the infeasible
-    side of a shared bound is greyed.  Returns True if anything was drawn."""
+    function shares it (then its infeasible side is greyed too), else the
+    run's colour.  Returns True if anything was drawn."""
     bounds = bounds_of(runs, function)
     plotted = [i for i, r in enumerate(runs) if len(series(r, function)[0])]
     values = np.concatenate([series(runs[i], function)[1] for i in plotted]
@@ -272,10 +272,9 @@ def draw_bounds(ax, runs, function, shade):
         shared = set(plotted) <= set(users)
         c = "0.35" if shared else colour(users[0])
         ax.axhline(bound, color=c, ls="--", lw=1.2, zorder=1)
-        if shade and shared:
-            ax.axhspan(bound, hi, color="0.5", alpha=0.12, lw=0, zorder=0) \
-                if upper else \
-                ax.axhspan(lo, bound, color="0.5", alpha=0.12, lw=0, zorder=0)
+        if shared:
+            span = (bound, hi) if upper else (lo, bound)
+            ax.axhspan(*span, color="0.5", alpha=0.12, lw=0, zorder=0)
     ax.set_ylim(lo, hi)
     return bool(bounds)
 
@@ -332,7 +331,7 @@ def fig_objective_history(runs):
     return fig
 
 
-def fig_function_history(runs, functions, title, shade, ncols):
+def fig_function_history(runs, functions, title, ncols):
     present = [f for f in functions if has_function(runs, f)]
     if not present:
         return None
@@ -347,7 +346,7 @@ def fig_function_history(runs, functions, title, shade, ncols):
             x, y = series(run, function)
             if len(x):
                 ax.plot(x, y, color=colour(i), lw=1.6, marker="o", ms=3.5)
-        any_bound |= draw_bounds(ax, runs, function, shade)
+        any_bound |= draw_bounds(ax, runs, function)
         ax.set_ylabel(TEX.get(function, function))
         ax.grid(alpha=0.3)
         integer_ticks(ax)
@@ -371,56 +370,49 @@ def fig_function_history(runs, functions, title, shade, ncols):
 def fig_damping_history(runs):
     return fig_function_history(
         runs, DAMPING, "Floquet damping of the lowest lag, flap and torsion "
-        "modes (negative = stable)", shade=True, ncols=1)
+        "modes (negative = stable)", ncols=1)
 
 
 def fig_frequency_history(runs):
     return fig_function_history(
         runs, BEHAVIOUR, "Rotating frequencies and autorotational inertia",
-        shade=True, ncols=2)
+        ncols=2)
 
 
 def hub_series(runs):
-    """(label, values, hatch) of the bars: baseline(s), then each optimum."""
+    """The bars' series: (label, loads, run index or None for the common
+    baseline, is_baseline).  Each run's own baseline is shown only if the
+    baselines differ (by more than 1e-9 relative)."""
     base = runs[0]["hub_loads_4p_initial"]
-
-    def differs(other):
-        return any(not math.isclose(other[h], base[h], rel_tol=1e-9,
-                                    abs_tol=0.0) for h in HUB)
-
-    own_baselines = len(runs) > 1 and any(
-        differs(r["hub_loads_4p_initial"]) for r in runs[1:])
-    out = []
+    own_baselines = any(
+        not math.isclose(r["hub_loads_4p_initial"][h], base[h], rel_tol=1e-9,
+                         abs_tol=0.0)
+        for r in runs[1:] for h in HUB)
     if own_baselines:
-        for r in runs:
-            out.append((f"{r['label']} baseline", r["hub_loads_4p_initial"]))
+        out = [(f"{r['label']} baseline", r["hub_loads_4p_initial"], i, True)
+               for i, r in enumerate(runs)]
     else:
-        out.append(("Baseline", base))
-    for r in runs:
-        out.append((f"{r['label']} optimum" if len(runs) > 1 else "Optimum",
-                    r["hub_loads_4p_optimum"]))
-    return out, own_baselines
+        out = [("Baseline", base, None, True)]
+    for i, r in enumerate(runs):
+        label = f"{r['label']} optimum" if len(runs) > 1 else "Optimum"
+        out.append((label, r["hub_loads_4p_optimum"], i, False))
+    return out
 
 
 def fig_hub_loads(runs):
-    bars, own_baselines = hub_series(runs)
+    bars = hub_series(runs)
     fig, ax = plt.subplots(figsize=(8.2, 4.6))
-    n = len(bars)
-    width = 0.8 / n
+    width = 0.8 / len(bars)
     x = np.arange(len(HUB))
-    for k, (label, loads) in enumerate(bars):
-        is_base = k < (len(runs) if own_baselines else 1)
-        run_index = k if own_baselines and is_base else \
-            k - (len(runs) if own_baselines else 1)
+    for k, (label, loads, i, is_base) in enumerate(bars):
         vals = np.array([loads[h] * 1e3 for h in HUB])
         keep = np.isfinite(vals)
-        if is_base and not own_baselines:
+        if i is None:
             style = dict(color="0.6", edgecolor="0.3")
         elif is_base:
-            style = dict(color="white", edgecolor=colour(run_index),
-                         hatch="//")
+            style = dict(color="white", edgecolor=colour(i), hatch="//")
         else:
-            style = dict(color=colour(run_index), edgecolor="0.2")
+            style = dict(color=colour(i), edgecolor="0.2")
         ax.bar(x[keep] - 0.4 + width * (k + 0.5), vals[keep], width * 0.95,
                label=label, lw=0.8, **style)
     ax.set_xticks(x, ["$F_x$", "$F_y$", "$F_z$", "$M_x$", "$M_y$", "$M_z$"])
@@ -429,7 +421,7 @@ def fig_hub_loads(runs):
     ax.grid(axis="y", alpha=0.3)
     ax.set_axisbelow(True)
     ax.legend(fontsize=9, loc="upper right")
-    ax.set_ylim(0, ax.get_ylim()[1] * (1.0 + 0.08 * n))
+    ax.set_ylim(0, ax.get_ylim()[1] * (1.0 + 0.08 * len(bars)))
     fig.tight_layout()
     return fig
 
@@ -687,7 +679,7 @@ def history_table(run):
         block = its[start:start + HISTORY_COLUMNS]
         head = "".join(f"<th>{it['iteration']:.0f}</th>" for it in block)
         body = [f'<tr><th class="l">{HTML_NAME["objective"]}</th>' + "".join(
-            f"<td>{fmt_sig(it['objective_scaled'], 4)}</td>" for it in block)
+            f"<td>{fmt_sig(it['objective_scaled'], 4, zeros=True)}</td>" for it in block)
             + "</tr>"]
         for f in rows:
             cells = []
@@ -708,12 +700,13 @@ def history_table(run):
 
 
 def hub_table(runs):
-    bars, _ = hub_series(runs)
+    bars = hub_series(runs)
     head = "".join(f"<th>{h}</th>" for h in HUB)
     body = "".join(
         f'<tr><th class="l">{e(label)}</th>'
-        + "".join(f"<td>{fmt_sig(loads[h] * 1e3, 4, zeros=True)}</td>" for h in HUB)
-        + "</tr>" for label, loads in bars)
+        + "".join(f"<td>{fmt_sig(loads[h] * 1e3, 4, zeros=True)}</td>"
+                  for h in HUB)
+        + "</tr>" for label, loads, _, _ in bars)
     return (f'<table><tr><th class="l">4/rev hub loads (&times;10'
             f'<sup>&minus;3</sup>)</th>{head}</tr>{body}</table>')
 
