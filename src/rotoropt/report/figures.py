@@ -107,7 +107,7 @@ def _objects(obj, key, path, required=True):
 
 def read_run(raw, path):
     """A run of data.json, checked, with only the fields the report uses."""
-    run = {k: _get(raw, k, "str", path) for k in ["label"]}
+    run = {"label": _get(raw, "label", "str", path)}
     for key in ["dir", "case", "optimizer", "sensitivity", "status",
                 "message", "section"]:
         run[key] = _get(raw, key, "str", path, required=False) or ""
@@ -122,12 +122,12 @@ def read_run(raw, path):
     run["change"] = math.nan if change is None else change
 
     elements = {}
-    for i, e in enumerate(_objects(raw, "elements", path)):
+    for i, el in enumerate(_objects(raw, "elements", path)):
         p = f"{path}.elements[{i}]"
-        span = (_get(e, "r_start", "num", p), _get(e, "r_end", "num", p))
+        span = (_get(el, "r_start", "num", p), _get(el, "r_end", "num", p))
         if not all(math.isfinite(s) for s in span):
             raise BadData(p, "r_start/r_end must be finite numbers")
-        elements[_get(e, "element", "num", p)] = span
+        elements[_get(el, "element", "num", p)] = span
     run["elements"] = elements
 
     dvs = []
