@@ -10,6 +10,7 @@ endif()
 
 option(ROTOROPT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ROTOROPT_BENCHMARKS "Build the Google Benchmark programs in bench/" ON)
+option(ROTOROPT_PYTHON "Build the Python module (pybind11) into build/python" ON)
 option(ROTOROPT_FUZZ "Build the libFuzzer target in fuzz/ (needs clang; scripts/ci_fuzz.sh)" OFF)
 
 add_compile_options(-Wall -Wextra)
@@ -28,15 +29,43 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(SQLite3 REQUIRED)
 
+# report/figures.py, the figure script of `rotoropt report`, embedded in the program as a string.
+set(ROTOROPT_GENERATED ${CMAKE_BINARY_DIR}/generated)
+add_custom_command(
+  OUTPUT ${ROTOROPT_GENERATED}/rotoropt/report/figures_py.hpp
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${CMAKE_SOURCE_DIR}/src/rotoropt/report/figures.py
+          -DOUTPUT=${ROTOROPT_GENERATED}/rotoropt/report/figures_py.hpp -DNAME=kFiguresPy
+          -P ${CMAKE_SOURCE_DIR}/cmake/embed_text.cmake
+  DEPENDS src/rotoropt/report/figures.py cmake/embed_text.cmake
+  COMMENT "Embedding report/figures.py")
+
 file(GLOB_RECURSE ROTOROPT_SOURCES CONFIGURE_DEPENDS src/rotoropt/*.cpp)
-add_library(rotoropt_lib STATIC ${ROTOROPT_SOURCES})
-target_include_directories(rotoropt_lib PUBLIC src)
+add_library(rotoropt_lib STATIC ${ROTOROPT_SOURCES} ${ROTOROPT_GENERATED}/rotoropt/report/figures_py.hpp)
+target_include_directories(rotoropt_lib PUBLIC src PRIVATE ${ROTOROPT_GENERATED})
+# Position-independent, so that the Python module links the same library.
+set_target_properties(rotoropt_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# ... without giving up inlining within the library (as -fPIE, which the program would use anyway).
+target_compile_options(rotoropt_lib PRIVATE -fno-semantic-interposition)
 target_link_libraries(rotoropt_lib PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
                                          PRIVATE tomlplusplus::tomlplusplus NLopt::nlopt PkgConfig::IPOPT
                                          SQLite::SQLite3)
 
 add_executable(rotoropt app/main.cpp)
 target_link_libraries(rotoropt PRIVATE rotoropt_lib CLI11::CLI11)
+
+# The Python module `rotoropt` (python/rotoropt_module.cpp) for the system interpreter, into
+# build/python (PYTHONPATH). Not under the sanitizers: the interpreter is not instrumented.
+if(ROTOROPT_PYTHON AND NOT ROTOROPT_SANITIZE)
+  set(PYBIND11_FINDPYTHON ON)
+  if(NOT Python_EXECUTABLE)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(pybind11 2.10 CONFIG REQUIRED)
+  pybind11_add_module(rotoropt_python NO_EXTRAS python/rotoropt_module.cpp)
+  target_link_libraries(rotoropt_python PRIVATE rotoropt_lib)
+  set_target_properties(rotoropt_python PROPERTIES OUTPUT_NAME rotoropt LIBRARY_OUTPUT_DIRECTORY
+                                                                          ${CMAKE_BINARY_DIR}/python)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)

@@ -4,6 +4,8 @@
 //   rotoropt sensitivity CASE.toml [--method direct|adjoint|auto|fd|fd-central] [--functions a,b,...] [--json
 //   PATH|-]
 //                        [--elements N] [--check] [--tolerance T] [--step S]
+//   rotoropt optimize CASE.toml --out DIR [--optimizer ...] [--sensitivity ...] [--resume]
+//   rotoropt report DIR [DIR...] [--out OUT]
 // Exit status: 0 success, 2 bad input (case file or command line), 3 analysis did not converge,
 // 1 anything else (a bug) or a failed `sensitivity --check`. Every error is one line on standard error.
 #include <fmt/format.h>
@@ -152,6 +154,13 @@ int main(int argc, char** argv) {
   bool resume = false;
   opt->add_flag("--resume", resume, "continue the run recorded in --out, replaying its analyses");
 
+  auto* rep = app.add_subcommand(
+      "report", "figures and an HTML page of one or several optimization runs (docs/report.md)");
+  std::vector<std::string> report_dirs;
+  rep->add_option("runs", report_dirs, "run directories (the --out of rotoropt optimize)")->required();
+  std::string report_out;
+  rep->add_option("--out", report_out, "directory for the figures and index.html (default RUN/report)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -217,6 +226,7 @@ int main(int argc, char** argv) {
       }
       return rotoropt::commands::optimize(load(case_path, std::nullopt), oo, std::cout);
     }
+    if (rep->parsed()) return rotoropt::commands::report(report_dirs, report_out, std::cout);
     if (sens->parsed()) {
       const rotoropt::commands::Report r = rotoropt::commands::sensitivity(load(case_path, n_elements), so);
       rotoropt::commands::emit(r, json_path);

@@ -55,12 +55,12 @@ input::CaseInput cap_modes_to_mesh(const input::CaseInput& c) {
 }
 }  // namespace
 
-Report analyze(const input::CaseInput& c, bool with_stability) {
+Report analyze(const input::CaseInput& c, bool with_stability, const Eigen::VectorXd* x) {
   // No sensitivities follow `analyze`, so the tangent at the solution is not recomputed.
   // The pipeline refuses a mode count the mesh cannot meet; `analyze` (e.g. with --elements 1)
   // caps the request at what the mesh has and prints the basis it used (docs/model.md, "Pipeline").
   const input::CaseInput capped = cap_modes_to_mesh(c);
-  const pipeline::Analysis a = pipeline::run(capped, {true, with_stability, false});
+  const pipeline::Analysis a = pipeline::run(capped, design_of(c, x), {true, with_stability, false});
   const response::BladeModel& blade = *a.blade;
   const response::PeriodicResponse& r = *a.response;
   const hubloads::HubLoads& h = *a.hub;
@@ -96,7 +96,7 @@ Report analyze(const input::CaseInput& c, bool with_stability) {
   j["hub_loads_mean"] = six(h.mean);
   j["objective"] = h.objective;
   j["tip_response"] = {{"w", row(tip, 0)}, {"v", row(tip, 1)}, {"phi", row(tip, 2)}};
-  j["frequencies"] = frequencies_json_of(c, 12);
+  j["frequencies"] = frequencies_json(a.structure.modes, 12);
   std::string stab_table;
   if (a.stability) {
     const stability::FloquetResult& f = *a.stability;

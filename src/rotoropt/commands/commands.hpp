@@ -2,12 +2,14 @@
 // its command line). Each returns the JSON result and a readable text table.
 #pragma once
 
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "rotoropt/input/case_input.hpp"
 #include "rotoropt/sensitivity/sensitivity.hpp"
+#include "rotoropt/structure/modes.hpp"
 
 namespace rotoropt::commands {
 
@@ -17,8 +19,14 @@ struct Report {
   std::string failure;  // non-empty: the command ran but its check failed (one line; exit status 1)
 };
 
-// `rotoropt modes`: rotating natural frequencies (Eq. 5), labels, autorotational inertia (Eq. 6).
-Report modes(const input::CaseInput& c, int count = 12);
+// The design a command analyses: the case's initial design, or, given the free values `x` of the
+// case's [design_variables] (section::DesignSpace), that design with them in place. InputError for an
+// x of the wrong size or with a non-finite entry, naming the variable.
+Eigen::VectorXd design_of(const input::CaseInput& c, const Eigen::VectorXd* x);
+
+// `rotoropt modes`: rotating natural frequencies (Eq. 5), labels, autorotational inertia (Eq. 6), at
+// the design of design_of(c, x).
+Report modes(const input::CaseInput& c, int count = 12, const Eigen::VectorXd* x = nullptr);
 
 // Emit a report: JSON to `json_path` (atomically) or to stdout for "-", the table to stdout unless
 // the JSON goes there. Refuses to write non-finite numbers.
@@ -29,10 +37,11 @@ void emit(const Report& r, const std::string& json_path);
 namespace rotoropt::commands {
 
 // `rotoropt analyze`: trimmed periodic response, 4/rev hub loads and objective (docs/model.md §3-6).
-Report analyze(const input::CaseInput& c, bool with_stability = true);
+// At the design of design_of(c, x).
+Report analyze(const input::CaseInput& c, bool with_stability = true, const Eigen::VectorXd* x = nullptr);
 
 // Frequencies list as in `modes` (shared by the commands).
-nlohmann::ordered_json frequencies_json_of(const input::CaseInput& c, int count);
+nlohmann::ordered_json frequencies_json(const structure::RotatingModes& modes, int count);
 
 }  // namespace rotoropt::commands
 
@@ -49,10 +58,12 @@ struct SensitivityCommandOptions {
 };
 
 // `rotoropt sensitivity` (docs/sensitivity.md): every function's value and gradient with respect to
-// the free design variables of the case's [design_variables] table, at its initial design.
+// the free design variables of the case's [design_variables] table.
 // TEST-ONLY: the environment variable ROTOROPT_TEST_PERTURB_GRADIENT=<function>:<relative> multiplies
 // that function's gradient (of `method`) by 1 + relative, so that tests can make --check fail.
-Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& options);
+// `x`: the free values to differentiate at (default: the initial design), checked as in design_of.
+Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& options,
+                   const Eigen::VectorXd* x = nullptr);
 
 }  // namespace rotoropt::commands
 
@@ -79,5 +90,18 @@ inline constexpr int kExitInfeasible = 5;
 // design; one log line per iteration on `log`; DIR/optimum.toml (the case with the optimum design),
 // DIR/history.json. Returns the exit status.
 int optimize(const input::CaseInput& c, const OptimizeCommandOptions& o, std::ostream& log);
+
+}  // namespace rotoropt::commands
+
+namespace rotoropt::commands {
+
+// `rotoropt report DIR... [--out OUT]` (docs/report.md): the figures of one or several optimization
+// runs (their history.json and recorder) as PNG and SVG, and OUT/index.html, drawn by report/figures.py
+// with the system Python (ROTOROPT_PYTHON, default /usr/bin/python3) and matplotlib. OUT defaults to
+// DIR/report for one run; several runs need it. Returns the exit status.
+int report(const std::vector<std::string>& dirs, const std::string& out, std::ostream& log);
+
+// The Python interpreter of `report`.
+std::string report_python();
 
 }  // namespace rotoropt::commands

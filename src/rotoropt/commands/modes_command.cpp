@@ -10,6 +10,7 @@
 #include "rotoropt/core/output.hpp"
 #include "rotoropt/pipeline/analysis.hpp"
 #include "rotoropt/section/design.hpp"
+#include "rotoropt/section/design_space.hpp"
 #include "rotoropt/structure/modes.hpp"
 
 namespace rotoropt::commands {
@@ -33,16 +34,21 @@ nlohmann::ordered_json frequencies_json(const structure::RotatingModes& m, int c
   return list;
 }
 
-nlohmann::ordered_json frequencies_json_of(const input::CaseInput& c, int count) {
-  const auto mesh = structure::make_blade_mesh(c);
-  const auto sec =
-      section::element_sections<double>(section::make_section_model(c), section::initial_design(c));
-  return frequencies_json(structure::rotating_modes(mesh, structure::assemble_structure<double>(mesh, sec)),
-                          count);
+Eigen::VectorXd design_of(const input::CaseInput& c, const Eigen::VectorXd* x) {
+  if (!x) return section::initial_design(c);
+  const section::DesignSpace space(c, section::make_section_model(c));
+  if (x->size() != space.size())
+    throw InputError(fmt::format("design: expected {} values, one per free design variable of {} (got {})",
+                                 space.size(), c.path, x->size()));
+  for (int i = 0; i < space.size(); ++i)
+    if (!std::isfinite((*x)[i]))
+      throw InputError(
+          fmt::format("design: {} (entry {}) is not a finite number", space.variables()[i].name, i));
+  return space.full_design(*x);
 }
 
-Report modes(const input::CaseInput& c, int count) {
-  const pipeline::Analysis a = pipeline::run(c, {false, false});
+Report modes(const input::CaseInput& c, int count, const Eigen::VectorXd* x) {
+  const pipeline::Analysis a = pipeline::run(c, design_of(c, x), {false, false});
   const structure::StructureResult& result = a.structure;
   Report r;
   count = std::max(count, 10);

@@ -168,6 +168,13 @@ int optimize(const input::CaseInput& c, const OptimizeCommandOptions& o, std::os
   h["message"] = r.nlp.message;
   h["termination"] = {
       {"ftol_rel", ro.ftol_rel}, {"ftol_abs", ro.ftol_abs}, {"max_iterations", ro.max_iterations}};
+  h["section"] = c.blade.section == input::SectionKind::boxbeam ? "boxbeam" : "generic";
+  nlohmann::ordered_json elements = nlohmann::ordered_json::array();  // span stations r/R of the mesh
+  for (int e = 0; e < problem.mesh.num_elements(); ++e)
+    elements.push_back({{"element", e + 1},
+                        {"r_start", problem.mesh.rotor.hub_offset + problem.mesh.elements[e].x0},
+                        {"r_end", problem.mesh.rotor.hub_offset + problem.mesh.elements[e].x1}});
+  h["elements"] = elements;
   h["design_variables"] = space.names();
   h["lower"] = vector_json(space.lower());
   h["upper"] = vector_json(space.upper());
@@ -186,8 +193,11 @@ int optimize(const input::CaseInput& c, const OptimizeCommandOptions& o, std::os
     f0[r.functions[k]] = r.values0[static_cast<Eigen::Index>(k)];
     f1[r.functions[k]] = r.values[static_cast<Eigen::Index>(k)];
   }
+  for (const auto& [f, v] : r.monitored0) f0[f] = v;
+  for (const auto& [f, v] : r.monitored1) f1[f] = v;
   h["initial"] = f0;
   h["optimum"] = f1;
+  h["monitored"] = r.monitored;
   nlohmann::ordered_json l0, l1;
   const char* load_names[6] = {"Fx", "Fy", "Fz", "Mx", "My", "Mz"};
   for (int i = 0; i < 6; ++i) l0[load_names[i]] = r.loads0[i], l1[load_names[i]] = r.loads[i];

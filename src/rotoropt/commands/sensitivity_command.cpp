@@ -84,7 +84,8 @@ nlohmann::ordered_json timing_json(const std::vector<std::pair<std::string, doub
 
 }  // namespace
 
-Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& o) {
+Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& o,
+                   const Eigen::VectorXd* x_given) {
   if (o.check && o.method == sensitivity::Method::fd_central)
     throw InputError("--check: compares --method with fd-central, so --method fd-central would check itself");
   if (!(o.step > 0.0) || !std::isfinite(o.step))
@@ -93,7 +94,7 @@ Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& o
     throw InputError(fmt::format("--tolerance: must be positive (got {})", o.tolerance));
   const pipeline::Problem problem = pipeline::make_problem(c);
   const section::DesignSpace space(c, problem.section_model);
-  const Eigen::VectorXd& x = space.x0();
+  const Eigen::VectorXd x = x_given ? space.free_values(design_of(c, x_given)) : space.x0();
   sensitivity::Sensitivity s = sensitivity::evaluate(problem, space, x, {o.method, o.functions, o.step});
   apply_test_perturbation(s);
 

@@ -84,14 +84,34 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
   res.x0 = space.x0();
 
   // The baseline: the constraints' functions are checked against it (labels), J₀ scales the objective.
-  const bool stability_asked = !problem.input.optimization.stability.empty();
-  pipeline::Analysis base = pipeline::run(problem, space.full_design(res.x0), {true, stability_asked, true});
+  // With stability, for the constraints and for the monitored roots.
+  pipeline::Analysis base = pipeline::run(problem, space.full_design(res.x0), {true, true, true});
   res.constraints = behaviour_constraints(problem.input, base);
   res.functions = {"objective"};
   for (const auto& b : res.constraints)
     if (std::find(res.functions.begin(), res.functions.end(), b.function) == res.functions.end())
       res.functions.push_back(b.function);
-  const bool stability = has_stability(res.constraints);
+  // The monitored behaviour parameters: those the baseline has and no constraint uses.
+  const sensitivity::FunctionTable table0 = sensitivity::function_values(base);
+  for (const char* f :
+       {"omega_1L", "omega_1F", "omega_1T", "autorotation", "alpha_1L", "alpha_1F", "alpha_1T"})
+    if (std::find(table0.names.begin(), table0.names.end(), f) != table0.names.end() &&
+        std::find(res.functions.begin(), res.functions.end(), f) == res.functions.end())
+      res.monitored.push_back(f);
+  // The Floquet stage runs at every point if a constraint or a monitored parameter needs it.
+  const bool stability =
+      has_stability(res.constraints) ||
+      std::any_of(res.monitored.begin(), res.monitored.end(), sensitivity::is_stability_function);
+  auto monitored_of = [&](const pipeline::Analysis& a) {
+    std::map<std::string, double> out;
+    if (res.monitored.empty()) return out;
+    const sensitivity::FunctionTable t = sensitivity::function_values(a);
+    for (const std::string& f : res.monitored) {
+      const auto it = std::find(t.names.begin(), t.names.end(), f);
+      if (it != t.names.end()) out[f] = t.values[it - t.names.begin()];
+    }
+    return out;
+  };
   const int nf = static_cast<int>(res.functions.size()), m = static_cast<int>(res.constraints.size());
   std::vector<int> row(m);
   for (int i = 0; i < m; ++i)
@@ -132,6 +152,7 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
       if (!gradients) {
         pipeline::Analysis a = pipeline::run(problem, space.full_design(x), {true, stability, true});
         p.values = values_of(a);
+        p.monitored = monitored_of(a);
         p.timing_s.emplace_back("analysis", seconds_since(t0));
         res.analysis_s += seconds_since(t0);
         ++res.analyses;
@@ -142,8 +163,18 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
           s = sensitivity::evaluate(problem, space, x, so, std::move(last->second));
           last.reset();
         } else {
-          s = sensitivity::evaluate(problem, space, x, so);
+          // The analysis with the stage the monitored parameters need, then the sensitivities on it.
+          pipeline::Analysis a = pipeline::run(problem, space.full_design(x), {true, stability, true});
+          const double analysis_s = seconds_since(t0);
+          s = sensitivity::evaluate(problem, space, x, so, std::move(a));
+          s.analyses += 1;
+          for (auto& [stage, sec] : s.timing_s)
+            if (stage == "analysis" || stage == "total") sec += analysis_s;
+          if (std::none_of(s.timing_s.begin(), s.timing_s.end(),
+                           [](const auto& st) { return st.first == "analysis"; }))
+            s.timing_s.insert(s.timing_s.begin(), {"analysis", analysis_s});
         }
+        p.monitored = monitored_of(s.analysis);
         res.analyses += s.analyses;  // the baseline if it ran one, and any finite-difference analyses
         p.values = s.values;
         p.gradient = s.gradient;
@@ -198,6 +229,7 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
     }
     last_values.clear();
     for (int k = 0; k < nf; ++k) last_values[res.functions[k]] = p.values[k];
+    for (const auto& [f, v] : p.monitored) last_values[f] = v;
     return e;
   };
 
@@ -228,6 +260,8 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
   const pipeline::Analysis a1 = pipeline::run(problem, res.D, {true, stability, false});
   res.values0 = values_of(a0);
   res.values = values_of(a1);
+  res.monitored0 = monitored_of(a0);
+  res.monitored1 = monitored_of(a1);
   res.loads0 = a0.hub->amplitude_Nb;
   res.loads = a1.hub->amplitude_Nb;
   res.total_s = seconds_since(start);

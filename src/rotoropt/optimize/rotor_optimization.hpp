@@ -50,6 +50,9 @@ struct PointRecord {
   Eigen::VectorXd values;
   Eigen::MatrixXd gradient;  // functions × free variables, or 0×0
   std::vector<std::pair<std::string, double>> timing_s;
+  // The monitored behaviour parameters (RotorOptimizationResult::monitored) at x, values only. Not
+  // recorded: a replayed point has none.
+  std::map<std::string, double> monitored;
 };
 
 struct RotorOptimizationOptions {
@@ -78,10 +81,15 @@ struct RotorOptimizationResult {
   Result nlp;
   std::vector<BehaviourConstraint> constraints;
   std::vector<std::string> functions;
-  Eigen::VectorXd x0, x;                      // initial and optimum free values
-  Eigen::VectorXd D;                          // optimum full design
-  Eigen::VectorXd values0, values;            // functions at the initial design and at the optimum
-  Eigen::Matrix<double, 6, 1> loads0, loads;  // 4/rev hub-load amplitudes F_x … M_z there
+  // The paper's behaviour parameters (ω and α of 1L, 1F, 1T, and I/I_b, as in its Tables 3-5) that no
+  // constraint uses, followed at every point as values only (no gradients), so that the history of an
+  // unconstrained case shows them too, as the paper's Table 3 does.
+  std::vector<std::string> monitored;
+  std::map<std::string, double> monitored0, monitored1;  // at the initial design and at the optimum
+  Eigen::VectorXd x0, x;                                 // initial and optimum free values
+  Eigen::VectorXd D;                                     // optimum full design
+  Eigen::VectorXd values0, values;                       // functions at the initial design and at the optimum
+  Eigen::Matrix<double, 6, 1> loads0, loads;             // 4/rev hub-load amplitudes F_x … M_z there
   std::vector<IterationLog> history;
   int analyses = 0, sensitivities = 0, replayed = 0;
   double analysis_s = 0.0, sensitivity_s = 0.0, total_s = 0.0;

@@ -137,6 +137,7 @@ struct CaseRecorder::Impl {
   sqlite3* db = nullptr;
   int next_id = 0;
   std::function<void()> hook;
+  bool had_wal = false, had_shm = false;  // side files present before open_existing
 
   ~Impl() { close(); }
   void close() {
@@ -320,17 +321,19 @@ struct CaseRecorder::Impl {
     }
   }
 
-  void resume() {
+  // Opens an existing database and checks it (check_key: also its case key). keep_open == false: for
+  // reading only; the database is closed again, untouched, once its records are read.
+  void open_existing(bool check_key) {
     std::error_code ec;
     const fs::file_status status = fs::status(path, ec);
     if (!fs::exists(status)) bad("does not exist; nothing to resume (leave out --resume to start a new one)");
     if (!fs::is_regular_file(status)) bad("not a regular file");
-    const bool had_wal = fs::exists(path + "-wal", ec), had_shm = fs::exists(path + "-shm", ec);
+    had_wal = fs::exists(path + "-wal", ec), had_shm = fs::exists(path + "-shm", ec);
     open(SQLITE_OPEN_READWRITE);
     // Until every check has passed, closing must not checkpoint a write-ahead log into the database.
     sqlite3_db_config(db, SQLITE_DBCONFIG_NO_CKPT_ON_CLOSE, 1, nullptr);
     try {
-      check();
+      check(check_key);
     } catch (...) {
       close();
       // Remove only the (empty) side files that opening created.
@@ -339,12 +342,15 @@ struct CaseRecorder::Impl {
       if (!had_shm) fs::remove(path + "-shm", ec);
       throw;
     }
+  }
+  void resume() {
+    open_existing(true);
     sqlite3_db_config(db, SQLITE_DBCONFIG_NO_CKPT_ON_CLOSE, 0, nullptr);
     set_pragmas();
   }
 
   // The checks of a database to resume; reads only.
-  void check() {
+  void check(bool check_key) {
     {
       Stmt st;
       prepare_read(st, "PRAGMA application_id", "not a readable SQLite database");
@@ -373,6 +379,7 @@ struct CaseRecorder::Impl {
         bad("schema version " + text(st, 1) + ", this program reads version " +
             std::to_string(kSchemaVersion));
       const std::string stored = text(st, 2);
+      if (!check_key) case_key = stored;
       if (stored != case_key)
         bad("case key mismatch: the database records case key '" + stored + "', this run's case key is '" +
             case_key + "' (the case text or the optimizer settings changed)");
@@ -569,6 +576,31 @@ const std::string& CaseRecorder::case_key() const {
 }
 const std::string& CaseRecorder::path() const {
   return impl_->path;
+}
+
+RecordedRun read_recorder(const std::string& path) {
+  CaseRecorder::Impl impl;
+  impl.path = path;
+  impl.open_existing(false);
+  RecordedRun run;
+  run.case_key = impl.case_key;
+  run.analyses = impl.read_analyses();
+  run.iterations = impl.read_iterations();
+  {
+    Stmt st;
+    impl.prepare_read(st, kSelectMeta, "no meta table");
+    if (impl.step_read(st, "reading the meta table") != SQLITE_ROW) impl.bad("the meta table is empty");
+    run.metadata = impl.text(st, 3);
+  }
+  // Closing leaves the database as it was: no checkpoint of a write-ahead log of a killed run, and the
+  // empty side files that opening made are removed.
+  const bool had_shm = impl.had_shm;
+  impl.close();
+  std::error_code ec;
+  if (!had_shm) fs::remove(path + "-shm", ec);
+  if (!impl.had_wal && fs::exists(path + "-wal", ec) && fs::file_size(path + "-wal", ec) == 0)
+    fs::remove(path + "-wal", ec);
+  return run;
 }
 
 void CaseRecorder::set_before_commit_hook(std::function<void()> hook) {

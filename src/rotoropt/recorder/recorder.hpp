@@ -43,6 +43,7 @@ struct IterationRecord {
 
 class CaseRecorder {
  public:
+  struct Impl;
   // Opens the recorder database `path` for the case identified by `case_key` (the caller passes a hash
   // of the case text and the optimizer settings). `metadata` is a JSON text (case path, optimizer,
   // variable and function names, ...) stored once, when the database is created; on resume it is not
@@ -81,8 +82,17 @@ class CaseRecorder {
   void set_before_commit_hook(std::function<void()> hook);
 
  private:
-  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// Everything a finished or interrupted run recorded, for reports. The database is checked as for a
+// resume (InputError, one line naming the file, for a missing, corrupt, truncated or foreign one), for
+// any case key, and left exactly as it was: nothing is written.
+struct RecordedRun {
+  std::string case_key, metadata;
+  std::vector<AnalysisRecord> analyses;
+  std::vector<IterationRecord> iterations;
+};
+RecordedRun read_recorder(const std::string& path);
 
 }  // namespace rotoropt::recorder

@@ -549,10 +549,12 @@ FIGURES = [
      "Baseline and optimum 4/rev hub loads"),
     ("design_variables", fig_design_variables,
      "Spanwise design variables: initial (dashed) and optimum (solid), side "
-     "constraints shaded. Cf. Lim &amp; Chopra Fig. 5.",
+     "constraints shaded (the paper has no figure of them).",
      "Initial and optimum spanwise design variables"),
     ("time_per_iteration", fig_time_per_iteration,
-     "Wall time per iteration, split into analysis and sensitivity.",
+     "Wall time per iteration, split into analysis and sensitivity. Cf. "
+     "Lim &amp; Chopra Figs. 2 and 5 (CPU time of the sensitivities and "
+     "of the optimization).",
      "Analysis and sensitivity time per iteration"),
 ]
 
@@ -738,8 +740,10 @@ def dv_table(run):
                 cells.append("<td>&ndash;</td>")
                 continue
             mark = at_bound(dv)
+            # Round-off next to a bound of zero (2.8e-13 for 0) is shown as the bound itself.
+            optimum = {"L": dv["lower"], "U": dv["upper"]}.get(mark, dv["optimum"])
             cells.append(
-                f"<td>{fmt_sig(dv['initial'])}<br><b>{fmt_sig(dv['optimum'])}"
+                f"<td>{fmt_sig(dv['initial'])}<br><b>{fmt_sig(optimum)}"
                 f"</b>{f'<sup>{mark}</sup>' if mark else ''}<br>"
                 f'<span class="note">[{fmt_sig(dv["lower"])}, '
                 f"{fmt_sig(dv['upper'])}]</span></td>")

@@ -1,0 +1,16 @@
+# Embed a text file as a C++ string_view constant: cmake -DINPUT=... -DOUTPUT=... -DNAME=... -P embed_text.cmake
+file(READ "${INPUT}" content)
+string(FIND "${content}" ")rotoropt_embed\"" clash)
+if(NOT clash EQUAL -1)
+  message(FATAL_ERROR "${INPUT} contains the raw-string delimiter )rotoropt_embed\"")
+endif()
+get_filename_component(source_name "${INPUT}" NAME)
+file(WRITE "${OUTPUT}.tmp" "// Generated at build time from ${source_name} by cmake/embed_text.cmake; do not edit.
+#pragma once
+#include <string_view>
+namespace rotoropt::report {
+inline constexpr std::string_view ${NAME} = R\"rotoropt_embed(${content})rotoropt_embed\";
+}  // namespace rotoropt::report
+")
+file(COPY_FILE "${OUTPUT}.tmp" "${OUTPUT}" ONLY_IF_DIFFERENT)
+file(REMOVE "${OUTPUT}.tmp")

@@ -1,0 +1,153 @@
+#include "rotoropt/report/report_data.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "rotoropt/core/errors.hpp"
+#include "rotoropt/recorder/recorder.hpp"
+
+namespace rotoropt::report {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+
+Json read_json(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw InputError(
+        fmt::format("{}: cannot read file (not the output of rotoropt optimize?)", path.string()));
+  const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  Json j = Json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object())
+    throw InputError(fmt::format("{}: not a JSON object", path.string()));
+  return j;
+}
+
+// The value at `key` of history.json, of the given kind; InputError naming the file and key otherwise.
+const Json& field(const Json& h, const char* key, Json::value_t kind, const fs::path& file) {
+  const auto it = h.find(key);
+  const bool number_ok = kind == Json::value_t::number_float && it != h.end() && it->is_number();
+  if (it == h.end() || (!number_ok && it->type() != kind))
+    throw InputError(
+        fmt::format("{}: {}: missing or of the wrong type (a history.json of rotoropt optimize "
+                    "from before the report existed? run the optimization again)",
+                    file.string(), key));
+  return *it;
+}
+
+// "t_h[3]" → ("t_h", 3).
+std::pair<std::string, int> split_name(const std::string& name, const fs::path& file) {
+  const auto open = name.find('['), close = name.find(']');
+  if (open == std::string::npos || close != name.size() - 1 || close <= open + 1)
+    throw InputError(fmt::format("{}: design_variables: \"{}\" is not of the form quantity[element]",
+                                 file.string(), name));
+  int element = 0;
+  try {
+    element = std::stoi(name.substr(open + 1, close - open - 1));
+  } catch (const std::exception&) {
+    throw InputError(fmt::format("{}: design_variables: \"{}\" has no element number", file.string(), name));
+  }
+  return {name.substr(0, open), element};
+}
+
+}  // namespace
+
+std::string design_unit(const std::string& quantity) {
+  if (quantity == "m_ns") return "m0";
+  if (quantity == "y_ns" || quantity == "y0") return "c";
+  if (quantity == "b_s" || quantity == "h_s" || quantity == "t_b" || quantity == "t_h") return "in";
+  return "-";  // the generic blade's stiffness scale factors
+}
+
+Json run_data(const std::string& dir) {
+  const fs::path root(dir);
+  std::error_code ec;
+  if (!fs::is_directory(root, ec))
+    throw InputError(fmt::format("{}: not a directory (the --out of rotoropt optimize)", dir));
+  const fs::path history_path = root / "history.json";
+  const Json h = read_json(history_path);
+  const recorder::RecordedRun rec = recorder::read_recorder((root / "recorder.sqlite").string());
+
+  using T = Json::value_t;
+  Json run;
+  std::string label = fs::path(dir).lexically_normal().filename().string();
+  if (label.empty() || label == ".")
+    label = fs::absolute(root, ec).lexically_normal().parent_path().filename().string();
+  run["label"] = label;
+  run["dir"] = dir;
+  for (const char* key : {"case", "optimizer", "sensitivity", "status", "message", "section"})
+    run[key] = field(h, key, T::string, history_path);
+  run["termination"] = field(h, "termination", T::object, history_path);
+  run["elements"] = field(h, "elements", T::array, history_path);
+
+  const Json& names = field(h, "design_variables", T::array, history_path);
+  const Json& lower = field(h, "lower", T::array, history_path);
+  const Json& upper = field(h, "upper", T::array, history_path);
+  const Json& x0 = field(h, "x0", T::array, history_path);
+  const Json& x = field(h, "x", T::array, history_path);
+  if (lower.size() != names.size() || upper.size() != names.size() || x0.size() != names.size() ||
+      x.size() != names.size())
+    throw InputError(
+        fmt::format("{}: design_variables, lower, upper, x0 and x differ in length", history_path.string()));
+  Json vars = Json::array();
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const auto [quantity, element] = split_name(names[i].get<std::string>(), history_path);
+    vars.push_back({{"name", names[i]},
+                    {"quantity", quantity},
+                    {"unit", design_unit(quantity)},
+                    {"element", element},
+                    {"lower", lower[i]},
+                    {"upper", upper[i]},
+                    {"initial", x0[i]},
+                    {"optimum", x[i]}});
+  }
+  run["design_variables"] = vars;
+  run["constraints"] = field(h, "constraints", T::array, history_path);
+  for (const char* key : {"initial", "optimum", "hub_loads_4p_initial", "hub_loads_4p_optimum"})
+    run[key] = field(h, key, T::object, history_path);
+  run["objective_change_percent"] = field(h, "objective_change_percent", T::number_float, history_path);
+  run["counts"] = field(h, "counts", T::object, history_path);
+  run["timing_s"] = field(h, "timing_s", T::object, history_path);
+
+  // Per iteration, the wall time of the analyses recorded since the previous one, split into the
+  // analysis and the sensitivity stages (the recorder's timing_s of each analysis).
+  Json iterations = field(h, "iterations", T::array, history_path);
+  if (rec.iterations.size() != iterations.size())
+    throw InputError(fmt::format("{}: {} iterations, but the recorder holds {} (not the same run?)",
+                                 history_path.string(), iterations.size(), rec.iterations.size()));
+  std::size_t next = 0;
+  for (std::size_t k = 0; k < iterations.size(); ++k) {
+    // The iteration record counts the baseline analysis, which the recorder does not hold.
+    const std::size_t recorded = static_cast<std::size_t>(std::max(rec.iterations[k].analyses - 1, 0));
+    const std::size_t until = std::min(recorded, rec.analyses.size());
+    double analysis_s = 0.0, sensitivity_s = 0.0;
+    int count = 0;
+    for (; next < until; ++next, ++count)
+      for (const auto& [stage, seconds] : rec.analyses[next].timing_s) {
+        if (stage == "analysis") analysis_s += seconds;
+        if (stage == "sensitivity") sensitivity_s += seconds;
+      }
+    iterations[k]["analyses"] = count;
+    iterations[k]["analysis_s"] = analysis_s;
+    iterations[k]["sensitivity_s"] = sensitivity_s;
+  }
+  run["iterations"] = iterations;
+  return run;
+}
+
+Json report_data(const std::vector<std::string>& dirs) {
+  Json j;
+  j["format"] = "rotoropt-report-data";
+  j["version"] = 1;
+  j["runs"] = Json::array();
+  for (const std::string& d : dirs) j["runs"].push_back(run_data(d));
+  return j;
+}
+
+}  // namespace rotoropt::report
