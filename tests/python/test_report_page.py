@@ -23,8 +23,9 @@ SCRIPT = pathlib.Path(__file__).parents[2] / "src/rotoropt/report/figures.py"
 FIGURES = ["objective_history", "damping_history", "frequency_history",
            "hub_loads_4p", "design_variables", "time_per_iteration"]
 
+# Skipped only off CI: under .ci/run (CI=true) a missing browser is a failure, not a skip.
 needs_chromium = pytest.mark.skipif(
-    not os.path.exists(browser.CHROMIUM),
+    not os.path.exists(browser.CHROMIUM) and os.environ.get("CI") != "true",
     reason=f"{browser.CHROMIUM} is missing")
 
 

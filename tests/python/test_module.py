@@ -1,0 +1,215 @@
+"""The Python module against the CLI: the same values and gradients for the same case and design, the
+CLI's error messages as Python exceptions, threads, and the SciPy example (docs/python.md)."""
+import concurrent.futures
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import rotoropt
+from conftest import BUILD, ROOT, cli_json, run_cli
+
+BOX = str(ROOT / "cases/boxbeam-case3.toml")
+
+
+def assert_same(module_value, cli_value, path="", rel=1e-12):
+    """The module's dict against the CLI's JSON: the same keys, numbers equal to round-off."""
+    if isinstance(cli_value, dict):
+        assert isinstance(module_value, dict), path
+        assert list(module_value) == list(cli_value), path
+        for k in cli_value:
+            assert_same(module_value[k], cli_value[k], f"{path}.{k}", rel)
+    elif isinstance(cli_value, list) and cli_value and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) for v in cli_value):
+        assert isinstance(module_value, np.ndarray) and module_value.dtype == np.float64, path
+        scale = max(np.max(np.abs(cli_value)), 1e-300)
+        np.testing.assert_allclose(module_value, cli_value, rtol=0, atol=rel * scale, err_msg=path)
+    elif isinstance(cli_value, list):
+        assert isinstance(module_value, list) and len(module_value) == len(cli_value), path
+        for i, (m, c) in enumerate(zip(module_value, cli_value)):
+            assert_same(m, c, f"{path}[{i}]", rel)
+    elif isinstance(cli_value, float):
+        assert math.isclose(module_value, cli_value, rel_tol=rel, abs_tol=1e-300), (path, module_value, cli_value)
+    else:
+        assert module_value == cli_value, path
+
+
+def without(d, *keys):
+    return {k: v for k, v in d.items() if k not in keys}
+
+
+@pytest.fixture(scope="module")
+def box():
+    return rotoropt.Case.load(BOX)
+
+
+def test_design_names_and_bounds(box):
+    assert len(box.names) == 30 and box.names[:3] == ["m_ns[1]", "y_ns[1]", "b_s[1]"]
+    lower, upper = box.bounds
+    assert box.design.shape == lower.shape == upper.shape == (30,)
+    assert np.all(lower <= box.design) and np.all(box.design <= upper)
+    # The paper's side constraints on the spar (Lim & Chopra, box-beam blade): 2.50 in <= b_s <= 3.50 in.
+    assert lower[2] == 2.5 and upper[2] == 3.5
+
+
+def test_modes_and_analyze_match_the_cli_at_the_initial_design(box):
+    assert_same(box.modes(), cli_json("modes", BOX))
+    assert_same(box.analyze(), cli_json("analyze", BOX))
+
+
+def test_sensitivity_matches_the_cli(box):
+    functions = ["objective", "alpha_1L", "omega_1F", "autorotation", "Fz4"]
+    module = box.sensitivity(method="direct", functions=functions)
+    cli = cli_json("sensitivity", BOX, "--method", "direct", "--functions", ",".join(functions))
+    # Everything but the wall times (which differ from run to run) to round-off.
+    assert_same(without(module, "timing_s"), without(cli, "timing_s"))
+    assert list(module["timing_s"]) == list(cli["timing_s"])
+
+
+def test_a_given_design_is_the_design_of_the_optimum_file(box, paper_runs):
+    """case.analyze(x) at the optimum of `rotoropt optimize` equals `rotoropt analyze optimum.toml`,
+    the case file with that design written into it."""
+    run = paper_runs["boxbeam-case3"]
+    history = json.loads((run / "history.json").read_text())
+    x = np.array(history["x"])
+    module = box.analyze(x)
+    cli = cli_json("analyze", run / "optimum.toml")
+    # optimum.toml writes the design to 17 significant digits, so it is the same design exactly.
+    assert_same(without(module, "case"), without(cli, "case"), rel=1e-10)
+    assert not np.allclose(x, box.design)  # a different design from the initial one
+    assert module["objective"] == pytest.approx(history["optimum"]["objective"], rel=1e-12)
+    g_module = box.sensitivity(x, functions=["objective"])["functions"]["objective"]["gradient"]
+    g_cli = cli_json("sensitivity", run / "optimum.toml", "--functions", "objective")
+    np.testing.assert_allclose(g_module, g_cli["functions"]["objective"]["gradient"], rtol=1e-9,
+                               atol=1e-12 * np.abs(g_module).max())
+
+
+def test_gradient_against_central_differences_through_the_module(box):
+    """The module's analytical gradient against central differences of the module's own analyze."""
+    x0 = box.design
+    g = box.sensitivity(x0, functions=["objective"])["functions"]["objective"]["gradient"]
+    scale = box.scale
+    for j in (0, 5, 17):  # m_ns[1], t_h[1], t_h[3]
+        h = 1e-4 * scale[j]
+        xp, xm = x0.copy(), x0.copy()
+        xp[j] += h
+        xm[j] -= h
+        fd = (box.analyze(xp, stability=False)["objective"] - box.analyze(xm, stability=False)["objective"]) / (2 * h)
+        assert fd == pytest.approx(g[j], rel=2e-5, abs=1e-6 * np.abs(g).max()), box.names[j]
+
+
+def cli_error(*args):
+    """The CLI's one-line message for bad input, without its 'error: ' or 'not converged: ' prefix."""
+    p = run_cli(*args, check=False)
+    assert p.returncode in (2, 3), p.stderr
+    line = p.stderr.strip()
+    assert "\n" not in line
+    return p.returncode, line.split(": ", 1)[1]
+
+
+def test_bad_case_files_raise_the_cli_message(tmp_path):
+    missing = tmp_path / "missing.toml"
+    syntax = tmp_path / "syntax.toml"
+    syntax.write_text("[blade\nelements = 5\n")
+    value = tmp_path / "value.toml"
+    value.write_text((ROOT / "cases/boxbeam-case3.toml").read_text().replace(
+        "modes = 12            # 3 each", "modes = 0            # 3 each"))
+    for path in (missing, syntax, value):
+        status, message = cli_error("modes", path)
+        assert status == 2
+        with pytest.raises(rotoropt.InputError) as e:
+            rotoropt.Case.load(str(path))
+        assert str(e.value) == message
+        assert isinstance(e.value, ValueError)
+
+
+def test_bad_designs_functions_and_methods(box):
+    with pytest.raises(rotoropt.InputError, match=r"design: expected 30 values, .* \(got 29\)"):
+        box.analyze(box.design[:-1])
+    nan = box.design.copy()
+    nan[4] = float("nan")
+    with pytest.raises(rotoropt.InputError, match=r"design: t_b\[1\] \(entry 4\) is not a finite number"):
+        box.modes(nan)
+    with pytest.raises(rotoropt.InputError, match="one-dimensional"):
+        box.analyze([[1.0, 2.0]])
+    with pytest.raises(rotoropt.InputError, match="one-dimensional"):
+        box.analyze("thirty numbers")
+    _, message = cli_error("sensitivity", BOX, "--functions", "bogus")
+    with pytest.raises(rotoropt.InputError) as e:
+        box.sensitivity(functions=["bogus"])
+    assert str(e.value) == message
+    _, message = cli_error("sensitivity", BOX, "--method", "bogus")
+    with pytest.raises(rotoropt.InputError) as e:
+        box.sensitivity(method="bogus")
+    assert str(e.value) == message.replace("--method", "method")
+    with pytest.raises(rotoropt.InputError, match="optimizer: unknown"):
+        rotoropt.optimize(box, out="/nonexistent/never", optimizer="conmin")
+
+
+def test_a_case_without_an_optimization_table(tmp_path):
+    path = ROOT / "cases/boxbeam.toml"
+    case = rotoropt.Case.load(str(path))
+    status, message = cli_error("optimize", path, "--out", tmp_path / "out")
+    assert status == 2
+    with pytest.raises(rotoropt.InputError) as e:
+        rotoropt.optimize(case, out=str(tmp_path / "out2"))
+    assert str(e.value) == message
+    with pytest.raises(rotoropt.InputError):
+        case.constraints()
+
+
+def test_an_analysis_that_does_not_converge_raises_convergence_error(tmp_path):
+    path = tmp_path / "one_iteration.toml"
+    path.write_text((ROOT / "cases/boxbeam-case3.toml").read_text().replace(
+        "stability_modes = 6\n", "stability_modes = 6\nmax_iterations = 1\n"))
+    status, message = cli_error("analyze", path)
+    assert status == 3
+    case = rotoropt.Case.load(str(path))
+    with pytest.raises(rotoropt.ConvergenceError) as e:
+        case.analyze()
+    assert str(e.value) == message and isinstance(e.value, RuntimeError)
+
+
+def test_four_designs_in_two_threads_equal_the_serial_run_and_take_less_time(box):
+    rng = np.random.default_rng(7)
+    lower, upper = box.bounds
+    designs = [lower + (upper - lower) * rng.uniform(0.2, 0.8, lower.size) for _ in range(4)]
+
+    def work(x):
+        s = box.sensitivity(x, functions=["objective", "alpha_1L"])["functions"]
+        return s["objective"]["value"], s["objective"]["gradient"], s["alpha_1L"]["gradient"]
+
+    t0 = time.perf_counter()
+    serial = [work(x) for x in designs]
+    t_serial = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
+        threaded = list(pool.map(work, designs))
+    t_threaded = time.perf_counter() - t0
+    for s, t in zip(serial, threaded):
+        assert s[0] == t[0]
+        np.testing.assert_array_equal(s[1], t[1])
+        np.testing.assert_array_equal(s[2], t[2])
+    print(f"four sensitivities: serial {t_serial:.2f} s, two threads {t_threaded:.2f} s")
+    if (os.cpu_count() or 1) >= 2:
+        assert t_threaded < 0.8 * t_serial, (t_serial, t_threaded)
+
+
+def test_the_scipy_example_reaches_the_optimum_of_rotoropt_optimize(tmp_path, paper_runs):
+    out = tmp_path / "scipy.json"
+    env = dict(os.environ, PYTHONPATH=str(BUILD / "python"))
+    p = subprocess.run([sys.executable, str(ROOT / "examples/scipy_boxbeam.py"), "cases/boxbeam-case3.toml",
+                        "--json", str(out)], cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stdout + p.stderr
+    scipy_run = json.loads(out.read_text())
+    history = json.loads((paper_runs["boxbeam-case3"] / "history.json").read_text())
+    # The same optimum within the optimizer's tolerance (0.1 % in J), and feasible.
+    assert scipy_run["J"] == pytest.approx(history["optimum"]["objective"], rel=1e-3)
+    assert scipy_run["max_violation"] <= 0.0
+    span = np.array(history["upper"]) - np.array(history["lower"])
+    assert np.max(np.abs(np.array(scipy_run["x"]) - np.array(history["x"])) / span) < 1e-2

@@ -1,0 +1,133 @@
+"""`rotoropt report` on the five paper optimizations (docs/report.md): every figure and the page, checked
+in headless Chromium; the overlays of the paper's Figs. 7 and 8; the report's numbers against the
+recorder; bad input. Screenshots go to BUILD/report-check/ for a reader to look at."""
+import json
+import os
+import re
+import sqlite3
+import struct
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.image  # noqa: E402
+import pytest  # noqa: E402
+
+import browser  # noqa: E402
+from conftest import BUILD, PAPER_CASES, run_cli  # noqa: E402
+
+FIGURES = ["objective_history", "damping_history", "frequency_history", "hub_loads_4p", "design_variables",
+           "time_per_iteration"]
+SHOTS = BUILD / "report-check"
+
+
+def check_report(out, screenshot_name):
+    """Every figure as a decodable PNG and an SVG, and a page whose images all load, without errors."""
+    for name in FIGURES:
+        png = matplotlib.image.imread(out / f"{name}.png")
+        assert png.shape[0] > 100 and png.shape[1] > 100, name
+        assert (out / f"{name}.svg").read_text().lstrip().startswith("<?xml"), name
+    html = (out / "index.html").read_text()
+    for name in FIGURES:
+        assert f'src="{name}.' in html, name
+    assert "http://" not in html and "https://" not in html  # self-contained: nothing from the network
+    if not os.path.exists(browser.CHROMIUM) and os.environ.get("CI") != "true":
+        pytest.skip(f"{browser.CHROMIUM} is missing")
+    SHOTS.mkdir(exist_ok=True)
+    page = browser.check_page(out / "index.html", SHOTS / screenshot_name)
+    assert len(page["images"]) >= len(FIGURES)
+    for image in page["images"]:
+        assert image["complete"] and image["naturalWidth"] > 0, image
+    assert page["console_errors"] == [] and page["exceptions"] == [] and page["failed_requests"] == []
+    return html
+
+
+@pytest.mark.parametrize("name", PAPER_CASES)
+def test_report_of_each_paper_case(paper_runs, name):
+    run = paper_runs[name]
+    p = run_cli("report", run)
+    out = run / "report"
+    assert p.stdout.strip().endswith(str(out / "index.html"))
+    html = check_report(out, f"{name}.png")
+    history = json.loads((run / "history.json").read_text())
+    assert name in html and history["status"] in html
+    # The Tables 3-5 rows: the paper's seven behaviour parameters at every iteration, constrained or not.
+    last = history["iterations"][-1]["functions"]
+    for f in ("omega_1L", "omega_1F", "omega_1T", "autorotation", "alpha_1L", "alpha_1F", "alpha_1T"):
+        assert f in last, f
+    # An active constraint at the last iteration is marked as in the paper's tables.
+    if history["iterations"][-1]["active"]:
+        assert re.search(r"<sup>a</sup>", html)
+
+
+def blob(b):
+    return struct.unpack(f"<{len(b) // 8}d", b)
+
+
+def test_the_report_data_agrees_with_the_recorder(paper_runs):
+    run = paper_runs["boxbeam-case3"]
+    run_cli("report", run)
+    data = json.loads((run / "report" / "data.json").read_text())
+    (r,) = data["runs"]
+    db = sqlite3.connect(run / "recorder.sqlite")
+    iterations = db.execute("SELECT iteration, objective, feasible FROM iterations ORDER BY seq").fetchall()
+    assert [i["iteration"] for i in r["iterations"]] == [i[0] for i in iterations]
+    for mine, (_, objective, feasible) in zip(r["iterations"], iterations):
+        assert mine["objective"] == blob(objective)[0]
+        assert mine["feasible"] == bool(feasible)
+    # The per-iteration times are the recorder's analyses, each counted once.
+    timing = [dict(zip(json.loads(stages), blob(seconds)))
+              for stages, seconds in db.execute("SELECT timing_stages, timing_s FROM analyses ORDER BY id")]
+    assert sum(i["analyses"] for i in r["iterations"]) <= len(timing)
+    counted = sum(i["analyses"] for i in r["iterations"])
+    assert sum(i["analysis_s"] for i in r["iterations"]) == pytest.approx(
+        sum(t.get("analysis", 0.0) for t in timing[:counted]), rel=1e-12)
+    assert sum(i["sensitivity_s"] for i in r["iterations"]) == pytest.approx(
+        sum(t.get("sensitivity", 0.0) for t in timing[:counted]), rel=1e-12)
+    # Spans and side constraints as in the case: five equal elements of the box-beam blade.
+    assert len(r["elements"]) == 5 and r["elements"][-1]["r_end"] == pytest.approx(1.0)
+    b_s = [v for v in r["design_variables"] if v["quantity"] == "b_s"]
+    assert [v["element"] for v in b_s] == [1, 2, 3, 4, 5] and all(v["unit"] == "in" for v in b_s)
+    assert all(v["lower"] == 2.5 and v["upper"] == 3.5 for v in b_s)
+
+
+@pytest.mark.parametrize("names,shot", [
+    (["generic-opt", "generic-opt-margin"], "overlay_generic_fig7.png"),  # the paper's Fig. 7
+    (["boxbeam-case1", "boxbeam-case2", "boxbeam-case3"], "overlay_boxbeam_fig8.png"),  # Fig. 8
+])
+def test_overlay_of_several_runs(paper_runs, tmp_path, names, shot):
+    out = tmp_path / "overlay"
+    run_cli("report", *[paper_runs[n] for n in names], "--out", out)
+    html = check_report(out, shot)
+    for n in names:
+        assert n in html
+    data = json.loads((out / "data.json").read_text())
+    assert [r["label"] for r in data["runs"]] == names
+
+
+def test_bad_input_is_one_line_exit_2_and_writes_nothing(paper_runs, tmp_path):
+    cases = []
+    cases.append((["report", tmp_path / "missing"], "not a directory"))
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    cases.append((["report", empty], "history.json: cannot read file"))
+    no_recorder = tmp_path / "no_recorder"
+    no_recorder.mkdir()
+    (no_recorder / "history.json").write_text((paper_runs["generic-opt"] / "history.json").read_text())
+    cases.append((["report", no_recorder], "recorder.sqlite: recorder database: does not exist"))
+    garbage = tmp_path / "garbage"
+    garbage.mkdir()
+    (garbage / "history.json").write_text("{ not json")
+    cases.append((["report", garbage], "history.json: not a JSON object"))
+    cases.append((["report", paper_runs["generic-opt"], paper_runs["boxbeam-case1"]], "--out: needed"))
+    for args, expected in cases:
+        p = run_cli(*args, check=False)
+        assert p.returncode == 2, (args, p.stderr)
+        assert p.stderr.count("\n") == 1 and expected in p.stderr, (args, p.stderr)
+        assert p.stdout == ""
+    for d in (empty, no_recorder, garbage):
+        assert not (d / "report").exists()
+    p = run_cli("report", paper_runs["generic-opt"], "--out", tmp_path / "never", check=False,
+                env={"ROTOROPT_PYTHON": "/nonexistent/python3"})
+    assert p.returncode == 2 and "/nonexistent/python3 is missing" in p.stderr
+    assert not (tmp_path / "never").exists()
