@@ -115,28 +115,17 @@ class Case {
   py::array_t<double> scale() const { return to_numpy(space_->scale()); }
 
   py::dict modes(const py::object& design, int count) const {
-    const auto x = design_from(design);
-    Json j;
-    {
-      py::gil_scoped_release release;
-      j = rotoropt::commands::modes(*input_, count, x ? &*x : nullptr).json;
-    }
-    return to_python(j);
+    return command(design,
+                   [&](const Eigen::VectorXd* x) { return rotoropt::commands::modes(*input_, count, x); });
   }
 
   py::dict analyze(const py::object& design, bool stability) const {
-    const auto x = design_from(design);
-    Json j;
-    {
-      py::gil_scoped_release release;
-      j = rotoropt::commands::analyze(*input_, stability, x ? &*x : nullptr).json;
-    }
-    return to_python(j);
+    return command(
+        design, [&](const Eigen::VectorXd* x) { return rotoropt::commands::analyze(*input_, stability, x); });
   }
 
   py::dict sensitivity(const py::object& design, const std::string& method,
                        const std::optional<std::vector<std::string>>& functions, double step) const {
-    const auto x = design_from(design);
     rotoropt::commands::SensitivityCommandOptions o;
     try {
       o.method = rotoropt::sensitivity::parse_method(method);
@@ -145,12 +134,8 @@ class Case {
     }
     if (functions) o.functions = *functions;
     o.step = step;
-    Json j;
-    {
-      py::gil_scoped_release release;
-      j = rotoropt::commands::sensitivity(*input_, o, x ? &*x : nullptr).json;
-    }
-    return to_python(j);
+    return command(design,
+                   [&](const Eigen::VectorXd* x) { return rotoropt::commands::sensitivity(*input_, o, x); });
   }
 
   // The behaviour constraints of [optimization] as `rotoropt optimize` poses them (checked against the
@@ -181,6 +166,18 @@ class Case {
   const rotoropt::input::CaseInput& input() const { return *input_; }
 
  private:
+  // A command at `design` (None: the initial design) without the GIL, its JSON as Python objects.
+  template <class Command>
+  static py::dict command(const py::object& design, Command&& run) {
+    const std::optional<Eigen::VectorXd> x = design_from(design);
+    Json j;
+    {
+      py::gil_scoped_release release;
+      j = run(x ? &*x : nullptr).json;
+    }
+    return to_python(j);
+  }
+
   std::shared_ptr<const rotoropt::input::CaseInput> input_;
   std::shared_ptr<const rotoropt::section::DesignSpace> space_;
 };

@@ -443,6 +443,11 @@ nlohmann::json read_json(const std::filesystem::path& p) {
 // `modes` and `analyze`, satisfies every frequency window, the autorotation bound and the side
 // constraints, with the objective the optimizer reported.
 TEST(CliOptimize, BoxBeamCase2ConvergesToAFeasibleOptimum) {
+#if defined(__SANITIZE_ADDRESS__)
+  // The sanitizer looks for memory errors: KilledRunResumesToTheSameOptimum runs twelve iterations of
+  // the same case through the same code, and IterationLimitHasItsExitStatus the report.
+  GTEST_SKIP() << "the code paths of KilledRunResumesToTheSameOptimum";
+#endif
   const std::string path = optimization_case("cases/boxbeam-case2.toml");
   const auto out = scratch() / "run";
   std::filesystem::remove_all(out);
@@ -516,6 +521,28 @@ TEST(CliOptimize, IterationLimitHasItsExitStatus) {
   const CliRun r = run("optimize " + path + " --out " + out.string());
   EXPECT_EQ(r.status, 4) << stderr_text() << r.out;
   EXPECT_EQ(read_json(out / "history.json")["status"], "iteration limit");
+  // The report of the run (figures by the system Python; tests/python checks them in a browser): the
+  // data it draws from has every iteration, with the recorder's times.
+  const CliRun rep = run("report " + out.string());
+  ASSERT_EQ(rep.status, 0) << stderr_text() << rep.out;
+  const auto data = read_json(out / "report" / "data.json");
+  const auto history = read_json(out / "history.json");
+  ASSERT_EQ(data["runs"].size(), 1u);
+  EXPECT_EQ(data["runs"][0]["iterations"].size(), history["iterations"].size());
+  double seconds = 0.0;
+  for (const auto& it : data["runs"][0]["iterations"])
+    seconds += it["analysis_s"].get<double>() + it["sensitivity_s"].get<double>();
+  EXPECT_GT(seconds, 0.0);
+  EXPECT_LE(seconds, history["timing_s"]["total"].get<double>());
+  for (const char* f : {"index.html", "objective_history.png", "hub_loads_4p.svg", "design_variables.png"})
+    EXPECT_TRUE(std::filesystem::exists(out / "report" / f)) << f;
+  // Bad input: one line, exit 2, nothing written.
+  const CliRun missing = run("report " + (scratch() / "no-such-run").string());
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(stderr_text().find("not a directory"), std::string::npos) << stderr_text();
+  const CliRun several = run("report " + out.string() + " " + out.string());
+  EXPECT_EQ(several.status, 2);
+  EXPECT_NE(stderr_text().find("--out: needed with several runs"), std::string::npos) << stderr_text();
 }
 
 // Bad problem definitions: exit 2, one line naming the key, nothing written.

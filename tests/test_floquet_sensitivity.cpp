@@ -379,6 +379,10 @@ TEST(FloquetSensitivity, OptimizedMatchesReferenceBoxBeam) {
 
 // All 30 variables of the box beam (one batch of 30, the adjoint Fréchet derivatives).
 TEST(FloquetSensitivity, OptimizedMatchesReferenceBoxBeamAllVariables) {
+#if defined(__SANITIZE_ADDRESS__)
+  // The sanitizer looks for memory errors: OptimizedMatchesReferenceBoxBeam runs the same code.
+  GTEST_SKIP() << "the code paths of OptimizedMatchesReferenceBoxBeam";
+#endif
   const auto c = input::read_case(test::source_path("cases/boxbeam.toml"));
   const auto a = pipeline::run(c, {true, false});
   std::vector<int> vars;

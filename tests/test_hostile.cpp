@@ -158,6 +158,9 @@ class HostileCorpus : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(HostileCorpus, ExitsZeroTwoOrThreeInTime) {
   const std::string name = GetParam();
+  // Under the sanitizer (memory errors, not timing) the largest case's Floquet stage (46 s there) is
+  // left to the Release run; size_near_budget_response keeps a large mesh in the sanitized run.
+  if (kSanitized && name == "size_near_budget_stability.toml") GTEST_SKIP() << "Release run only";
   const std::string path = rotoropt::test::source_path("tests/hostile/" + name);
   const fs::path dir = scratch("run");
   std::string failure = check_case("analyze", path, dir);

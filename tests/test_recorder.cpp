@@ -26,6 +26,8 @@ using rotoropt::InputError;
 using rotoropt::recorder::AnalysisRecord;
 using rotoropt::recorder::CaseRecorder;
 using rotoropt::recorder::IterationRecord;
+using rotoropt::recorder::read_recorder;
+using rotoropt::recorder::RecordedRun;
 
 namespace {
 
@@ -277,6 +279,21 @@ TEST_F(Recorder, SigkillInsideARecordLeavesTheCompletedOnes) {
   EXPECT_TRUE(fs::exists(path + "-wal"));  // the committed records are in the log, not yet checkpointed
   EXPECT_GT(fs::file_size(path + "-wal"), 4u << 20);  // and so are the uncommitted pages of the last one
 
+  // Reading for a report: the completed records, and the database and its log left as they were.
+  const std::string db_before = read_bytes(path), wal_before = read_bytes(path + "-wal");
+  const RecordedRun run = read_recorder(path);
+  EXPECT_EQ(run.case_key, kKey);
+  EXPECT_EQ(run.metadata, kMeta);
+  ASSERT_EQ(run.analyses.size(), size_t(N));
+  for (int i = 0; i < N; ++i) {
+    auto expected = make_analysis(i);
+    expected.id = i;
+    expect_same(run.analyses[size_t(i)], expected);
+  }
+  EXPECT_TRUE(run.iterations.empty());
+  EXPECT_EQ(read_bytes(path), db_before);
+  EXPECT_EQ(read_bytes(path + "-wal"), wal_before);
+
   CaseRecorder rec(path, kKey, kMeta, true);
   const auto a = rec.analyses();
   ASSERT_EQ(a.size(), size_t(N));
@@ -448,6 +465,10 @@ TEST_F(Recorder, ForeignSqliteDatabaseIsRejected) {
   expect_input_error([&] { CaseRecorder(foreign, kKey, kMeta, true); }, foreign,
                      "not a rotoropt recorder database");
   EXPECT_EQ(read_bytes(foreign), before);
+  expect_input_error([&] { read_recorder(foreign); }, foreign, "not a rotoropt recorder database");
+  EXPECT_EQ(read_bytes(foreign), before);
+  EXPECT_FALSE(fs::exists(foreign + "-wal") || fs::exists(foreign + "-shm"));
+  expect_input_error([&] { read_recorder(file("absent.db")); }, file("absent.db"), "does not exist");
 
   // Our application_id but a meta table of another format.
   const std::string impostor = file("impostor.db");

@@ -19,9 +19,11 @@ using namespace rotoropt;
 namespace {
 
 #if defined(__SANITIZE_ADDRESS__)
-constexpr int kEvery = 10;  // the sanitizer looks for memory errors: variables 0, 10, 20
+constexpr int kEvery = 15;         // the sanitizer looks for memory errors: variables 0 and 15,
+constexpr bool kSanitized = true;  // at the initial design only
 #else
 constexpr int kEvery = 5;  // variables 0, 5, …, 25: each of the six kinds once (the code is one per column)
+constexpr bool kSanitized = false;
 #endif
 
 }  // namespace
@@ -43,7 +45,9 @@ TEST(RotorOptimization, ScaledGradientsMatchCentralDifferences) {
     std::uniform_real_distribution<double> u(0.2, 0.8);
     Eigen::VectorXd xr(p.x0.size());
     for (Eigen::Index j = 0; j < xr.size(); ++j) xr[j] = u(rng);
-    for (const Eigen::VectorXd& x : {p.x0, xr}) {
+    std::vector<Eigen::VectorXd> points = {p.x0};
+    if (!kSanitized) points.push_back(xr);
+    for (const Eigen::VectorXd& x : points) {
       const optimize::Evaluation e = p.evaluate(x, true);
       ASSERT_TRUE(e.ok) << e.failure;
       ASSERT_EQ(e.g.size(), p.constraints);

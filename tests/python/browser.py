@@ -53,7 +53,8 @@ class Chromium:
                 "--no-default-browser-check", "--disable-extensions",
                 "--disable-background-networking", "--disable-sync",
                 "--disable-component-update", "--mute-audio",
-                "--hide-scrollbars", f"--user-data-dir={self.profile}",
+                "--hide-scrollbars", "--disable-dev-shm-usage",
+                f"--user-data-dir={self.profile}",
                 "--window-size=1200,900", "about:blank"]
 
         def wire_fds():  # in the child; dup2's copies are inheritable

@@ -250,3 +250,20 @@ def test_missing_and_nan_values_are_left_out(tmp_path):
     page = (out / "index.html").read_text(encoding="utf-8")
     assert not re.search(r"\bnan\b", page, re.IGNORECASE)
     assert "&ndash;" in page
+
+
+def test_labels_that_matplotlib_would_misread(tmp_path):
+    """A run directory named with '$' (mathtext) or a leading '_' (a hidden legend entry) still draws,
+    and the page shows the names as they are."""
+    data = synthetic_data()
+    data["runs"][0]["label"] = "_case$1"
+    data["runs"][1]["label"] = r"run$\frac$"  # unescaped, mathtext fails on it
+    path = tmp_path / "data.json"
+    path.write_text(json.dumps(data))
+    out = tmp_path / "out"
+    p = run_figures(path, out)
+    assert p.returncode == 0, p.stderr
+    page = (out / "index.html").read_text()
+    assert "_case$1" in page and r"run$\frac$" in page
+    for name in FIGURES:
+        assert matplotlib.image.imread(out / f"{name}.png").size > 0

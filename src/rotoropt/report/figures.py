@@ -108,6 +108,9 @@ def _objects(obj, key, path, required=True):
 def read_run(raw, path):
     """A run of data.json, checked, with only the fields the report uses."""
     run = {"label": _get(raw, "label", "str", path)}
+    # For matplotlib: '$' would start mathtext, a leading '_' hides a legend entry.
+    plot_label = run["label"].replace("$", r"\$")
+    run["plot_label"] = " " + plot_label if plot_label.startswith("_") else plot_label
     for key in ["dir", "case", "optimizer", "sensitivity", "status",
                 "message", "section"]:
         run[key] = _get(raw, key, "str", path, required=False) or ""
@@ -280,7 +283,7 @@ def draw_bounds(ax, runs, function):
 
 
 def run_handles(runs, **style):
-    return [Line2D([], [], color=colour(i), label=r["label"], **style)
+    return [Line2D([], [], color=colour(i), label=r["plot_label"], **style)
             for i, r in enumerate(runs)]
 
 
@@ -310,7 +313,7 @@ def fig_objective_history(runs):
             continue
         x, y, ok = (np.array(v) for v in zip(*pts))
         ax.plot(x, y, color=colour(i), lw=1.6, marker="o", ms=4,
-                label=run["label"])
+                label=run["plot_label"])
         bad = ~ok.astype(bool)
         if bad.any():
             any_infeasible = True
@@ -389,12 +392,12 @@ def hub_series(runs):
                          abs_tol=0.0)
         for r in runs[1:] for h in HUB)
     if own_baselines:
-        out = [(f"{r['label']} baseline", r["hub_loads_4p_initial"], i, True)
+        out = [(f"{r['plot_label']} baseline", r["hub_loads_4p_initial"], i, True)
                for i, r in enumerate(runs)]
     else:
         out = [("Baseline", base, None, True)]
     for i, r in enumerate(runs):
-        label = f"{r['label']} optimum" if len(runs) > 1 else "Optimum"
+        label = f"{r['plot_label']} optimum" if len(runs) > 1 else "Optimum"
         out.append((label, r["hub_loads_4p_optimum"], i, False))
     return out
 
@@ -515,7 +518,7 @@ def fig_time_per_iteration(runs):
             ax.text(0.5, 0.5, "no timing recorded", transform=ax.transAxes,
                     ha="center", va="center", color="0.4")
         ax.set_ylabel("time (s)")
-        ax.set_title(run["label"], fontsize=10, loc="left")
+        ax.set_title(run["plot_label"], fontsize=10, loc="left")
         ax.grid(axis="y", alpha=0.3)
         ax.set_axisbelow(True)
         integer_ticks(ax)
@@ -530,8 +533,10 @@ def fig_time_per_iteration(runs):
 FIGURES = [
     ("objective_history", fig_objective_history,
      "Scaled objective J/J<sub>0</sub> (4/rev hub-load index) per iteration; "
-     "hollow circles are infeasible iterates. Cf. Lim &amp; Chopra Figs. 3, "
-     "7 and 8.", "Objective J over J0 versus iteration"),
+     "hollow circles are infeasible iterates (some behaviour constraint "
+     "exceeded, by as little as 10<sup>&minus;6</sup> of its scale: SLSQP "
+     "moves along the active bounds from slightly outside). Cf. Lim &amp; "
+     "Chopra Figs. 3, 7 and 8.", "Objective J over J0 versus iteration"),
     ("damping_history", fig_damping_history,
      "Floquet damping &alpha;<sub>1L</sub>, &alpha;<sub>1F</sub>, "
      "&alpha;<sub>1T</sub> (per rev, negative = stable) per iteration, with "
