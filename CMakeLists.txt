@@ -46,9 +46,17 @@ target_include_directories(rotoropt_lib PUBLIC src PRIVATE ${ROTOROPT_GENERATED}
 set_target_properties(rotoropt_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # ... without giving up inlining within the library (as -fPIE, which the program would use anyway).
 target_compile_options(rotoropt_lib PRIVATE -fno-semantic-interposition)
-target_link_libraries(rotoropt_lib PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
-                                         PRIVATE tomlplusplus::tomlplusplus NLopt::nlopt PkgConfig::IPOPT
-                                         SQLite::SQLite3)
+target_link_libraries(rotoropt_lib PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS}
+                                         PRIVATE tomlplusplus::tomlplusplus NLopt::nlopt SQLite::SQLite3)
+
+# IPOPT's adapter, a module the optimizer opens at run time when IPOPT is asked for
+# (src/rotoropt/optimize/ipopt_plugin.hpp), into the build folder beside the program.
+add_library(rotoropt_ipopt MODULE plugins/ipopt_plugin.cpp)
+target_include_directories(rotoropt_ipopt PRIVATE src)
+target_link_libraries(rotoropt_ipopt PRIVATE Eigen3::Eigen PkgConfig::IPOPT)
+set_target_properties(rotoropt_ipopt PROPERTIES OUTPUT_NAME rotoropt_ipopt LIBRARY_OUTPUT_DIRECTORY
+                                                                         ${CMAKE_BINARY_DIR})
+add_dependencies(rotoropt_lib rotoropt_ipopt)
 
 add_executable(rotoropt app/main.cpp)
 target_link_libraries(rotoropt PRIVATE rotoropt_lib CLI11::CLI11)

@@ -513,6 +513,24 @@ TEST(CliOptimize, KilledRunResumesToTheSameOptimum) {
   EXPECT_NE(stderr_text().find("case key"), std::string::npos) << stderr_text();
 }
 
+// IPOPT's module (opened at run time, only for --optimizer ipopt) missing: one line, exit 2, nothing
+// written; the other optimizers do not need it.
+TEST(CliOptimize, MissingIpoptModuleIsNamedBeforeTheRun) {
+  const auto out = scratch() / "no-ipopt";
+  std::filesystem::remove_all(out);
+  const std::string path = rotoropt::test::source_path("cases/boxbeam-case2.toml");
+  const CliRun r = run("optimize " + path + " --out " + out.string() + " --optimizer ipopt",
+                       "ROTOROPT_IPOPT_PLUGIN=/nonexistent/librotoropt_ipopt.so");
+  EXPECT_EQ(r.status, 2);
+  const std::string err = stderr_text();
+  EXPECT_NE(err.find("optimizer ipopt: librotoropt_ipopt.so cannot be opened (/nonexistent/"),
+            std::string::npos)
+      << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
 TEST(CliOptimize, IterationLimitHasItsExitStatus) {
   const std::string path =
       optimization_case("cases/boxbeam-case2.toml", "max_iterations = 40", "max_iterations = 2");

@@ -19,7 +19,7 @@ using namespace rotoropt;
 namespace {
 
 #if defined(__SANITIZE_ADDRESS__)
-constexpr int kEvery = 15;         // the sanitizer looks for memory errors: variables 0 and 15,
+constexpr int kEvery = 10;         // the sanitizer looks for memory errors: variables 0, 10, 20,
 constexpr bool kSanitized = true;  // at the initial design only
 #else
 constexpr int kEvery = 5;  // variables 0, 5, …, 25: each of the six kinds once (the code is one per column)

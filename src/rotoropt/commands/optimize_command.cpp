@@ -63,6 +63,9 @@ int optimize(const input::CaseInput& c, const OptimizeCommandOptions& o, std::os
     throw InputError(
         fmt::format("{}: optimization: missing table (the problem to solve: docs/input.md)", c.path));
   if (o.out_dir.empty()) throw InputError("--out: a directory is required");
+  const optimize::Algorithm algorithm =
+      o.optimizer.value_or(optimize::parse_algorithm(c.optimization.optimizer));
+  optimize::require_available(algorithm);  // before anything is written
   std::error_code ec;
   std::filesystem::create_directories(o.out_dir, ec);
   if (ec || !std::filesystem::is_directory(o.out_dir))
@@ -71,7 +74,7 @@ int optimize(const input::CaseInput& c, const OptimizeCommandOptions& o, std::os
   const pipeline::Problem problem = pipeline::make_problem(c);
   const section::DesignSpace space(c, problem.section_model);
   optimize::RotorOptimizationOptions ro;
-  ro.algorithm = o.optimizer.value_or(optimize::parse_algorithm(c.optimization.optimizer));
+  ro.algorithm = algorithm;
   const std::string method_text = c.optimization.sensitivity;
   ro.method = o.method.value_or(sensitivity::parse_method(method_text));
   ro.max_iterations = c.optimization.max_iterations;

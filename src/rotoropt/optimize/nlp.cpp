@@ -1,14 +1,20 @@
 #include "rotoropt/optimize/nlp.hpp"
 
+#include "rotoropt/core/errors.hpp"
+#include "rotoropt/optimize/ipopt_plugin.hpp"
+
+#include <dlfcn.h>
 #include <fmt/format.h>
 #include <nlopt.h>
-#include <IpIpoptApplication.hpp>
-#include <IpTNLP.hpp>
 
 #include <cmath>
+#include <cstdlib>
 #include <exception>
+#include <filesystem>
 #include <limits>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 namespace rotoropt::optimize {
 
@@ -259,144 +265,90 @@ Result run_nlopt(Driver& driver) {
   }
 }
 
-// --- IPOPT ---------------------------------------------------------------------------------------
+// --- IPOPT (a module opened at run time: ipopt_plugin.hpp) ------------------------------------
 
-constexpr double kIpoptInfinity = 1e19;  // IPOPT's default nlp_upper_bound_inf
+// The IPOPT module, opened once (never closed): ROTOROPT_IPOPT_PLUGIN, or librotoropt_ipopt.so in the
+// folder of the object holding this code (the program, the test program or the Python module) or in
+// its parent (the build folder). InputError if it cannot be opened: the optimizer asked for is not
+// available.
+ipopt_plugin::EntryPoint ipopt_entry_point() {
+  static const std::pair<ipopt_plugin::EntryPoint, std::string> loaded = [] {
+    std::vector<std::string> candidates;
+    if (const char* env = std::getenv("ROTOROPT_IPOPT_PLUGIN"); env && *env) {
+      candidates.emplace_back(env);
+    } else {
+      Dl_info info{};
+      if (dladdr(reinterpret_cast<void*>(&ipopt_entry_point), &info) && info.dli_fname) {
+        const std::filesystem::path self = std::filesystem::absolute(info.dli_fname).parent_path();
+        candidates.push_back((self / ipopt_plugin::kFileName).string());
+        candidates.push_back((self.parent_path() / ipopt_plugin::kFileName).string());
+      }
+    }
+    std::string tried;
+    for (const std::string& path : candidates) {
+      if (void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL)) {
+        if (void* f = dlsym(handle, ipopt_plugin::kEntryPoint))
+          return std::pair{reinterpret_cast<ipopt_plugin::EntryPoint>(f), std::string()};
+        tried += fmt::format("{}{}: no {}", tried.empty() ? "" : "; ", path, ipopt_plugin::kEntryPoint);
+      } else {
+        const char* e = dlerror();
+        tried += fmt::format("{}{}", tried.empty() ? "" : "; ", e ? e : path);
+      }
+    }
+    return std::pair{ipopt_plugin::EntryPoint{nullptr},
+                     tried.empty() ? std::string("no folder to search") : tried};
+  }();
+  if (!loaded.first)
+    throw InputError(fmt::format("optimizer ipopt: {} cannot be opened ({}); set ROTOROPT_IPOPT_PLUGIN",
+                                 ipopt_plugin::kFileName, loaded.second));
+  return loaded.first;
+}
 
-class IpoptAdapter : public Ipopt::TNLP {
+// The driver as the IPOPT module sees it.
+using OptimizerDriver = Driver;
+class IpoptDriver final : public ipopt_plugin::Driver {
  public:
-  explicit IpoptAdapter(Driver& d) : d_(d) {}
-  Ipopt::SolverReturn status = Ipopt::INTERNAL_ERROR;
-
-  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
-                    IndexStyleEnum& index_style) override {
-    n = static_cast<Ipopt::Index>(d_.problem().x0.size());
-    m = d_.problem().constraints;
-    nnz_jac_g = n * m;
-    nnz_h_lag = 0;
-    index_style = C_STYLE;
-    return true;
-  }
-  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index m,
-                       Ipopt::Number* g_l, Ipopt::Number* g_u) override {
-    const Problem& p = d_.problem();
-    for (Ipopt::Index j = 0; j < n; ++j) {
-      x_l[j] = std::isfinite(p.lower[j]) ? p.lower[j] : -kIpoptInfinity;
-      x_u[j] = std::isfinite(p.upper[j]) ? p.upper[j] : kIpoptInfinity;
-    }
-    for (Ipopt::Index i = 0; i < m; ++i) g_l[i] = -kIpoptInfinity, g_u[i] = 0.0;
-    return true;
-  }
-  bool get_starting_point(Ipopt::Index n, bool, Ipopt::Number* x, bool, Ipopt::Number*, Ipopt::Number*,
-                          Ipopt::Index, bool, Ipopt::Number*) override {
-    for (Ipopt::Index j = 0; j < n; ++j) x[j] = d_.problem().x0[j];
-    return true;
-  }
-  bool eval_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number& f) override {
-    return guarded([&] {
-      const Evaluation& e = d_.at(x, false);
-      if (e.ok) f = e.f, last_ = Eigen::Map<const Eigen::VectorXd>(x, d_.problem().x0.size());
-      return e.ok;
-    });
-  }
-  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number* grad) override {
-    return guarded([&] {
-      const Evaluation& e = d_.at(x, true);
-      if (e.ok)
-        for (Ipopt::Index j = 0; j < n; ++j) grad[j] = e.df[j];
-      return e.ok;
-    });
-  }
-  bool eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index m, Ipopt::Number* g) override {
-    return guarded([&] {
-      const Evaluation& e = d_.at(x, false);
-      if (e.ok)
-        for (Ipopt::Index i = 0; i < m; ++i) g[i] = e.g[i];
-      return e.ok;
-    });
-  }
-  bool eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index m, Ipopt::Index,
-                  Ipopt::Index* iRow, Ipopt::Index* jCol, Ipopt::Number* values) override {
-    if (!values) {
-      for (Ipopt::Index i = 0, k = 0; i < m; ++i)
-        for (Ipopt::Index j = 0; j < n; ++j, ++k) iRow[k] = i, jCol[k] = j;
-      return true;
-    }
-    return guarded([&] {
-      const Evaluation& e = d_.at(x, true);
-      if (e.ok)
-        for (Ipopt::Index i = 0, k = 0; i < m; ++i)
-          for (Ipopt::Index j = 0; j < n; ++j, ++k) values[k] = e.dg(i, j);
-      return e.ok;
-    });
-  }
-  bool intermediate_callback(Ipopt::AlgorithmMode, Ipopt::Index, Ipopt::Number obj_value,
-                             Ipopt::Number inf_pr, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number,
-                             Ipopt::Number, Ipopt::Number, Ipopt::Index, const Ipopt::IpoptData*,
-                             Ipopt::IpoptCalculatedQuantities*) override {
-    // The iterate's values: IPOPT evaluates the accepted trial point last.
-    if (last_.size() > 0) {
-      const Evaluation& e = d_.at(last_, false);
-      return d_.iterate(last_, e.ok ? e.f : obj_value, e.ok ? max_constraint(e.g) : inf_pr) && !d_.error;
-    }
-    return !d_.error;
-  }
-  void finalize_solution(Ipopt::SolverReturn s, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number*,
-                         const Ipopt::Number*, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number*,
-                         Ipopt::Number, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
-    status = s;
-  }
+  explicit IpoptDriver(OptimizerDriver& d) : d_(d) {}
+  const Problem& problem() const override { return d_.problem(); }
+  const Settings& settings() const override { return d_.settings(); }
+  const Evaluation& at(const double* x, bool gradients) override { return d_.at(x, gradients); }
+  const Evaluation& at(const Eigen::VectorXd& x, bool gradients) override { return d_.at(x, gradients); }
+  bool iterate(const Eigen::VectorXd& x, double f, double gmax) override { return d_.iterate(x, f, gmax); }
+  void set_error(std::exception_ptr e) override { d_.error = std::move(e); }
+  bool has_error() const override { return static_cast<bool>(d_.error); }
 
  private:
-  template <class F>
-  bool guarded(F&& f) {
-    try {
-      return f();
-    } catch (...) {
-      d_.error = std::current_exception();
-      return false;
-    }
-  }
-  Driver& d_;
-  Eigen::VectorXd last_;
+  OptimizerDriver& d_;
 };
 
 Result run_ipopt(Driver& driver) {
-  const Settings& s = driver.settings();
-  Ipopt::SmartPtr<IpoptAdapter> nlp = new IpoptAdapter(driver);
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
-  app->Options()->SetIntegerValue("print_level", 0);
-  app->Options()->SetStringValue("sb", "yes");
-  app->Options()->SetStringValue("hessian_approximation", "limited-memory");
-  app->Options()->SetStringValue("mu_strategy", "adaptive");
-  app->Options()->SetIntegerValue("max_iter", s.max_iterations);
-  app->Options()->SetNumericValue("tol", 1e-8);
-  // The termination of the other optimizers as IPOPT's acceptable level: J changing by less than
-  // ftol_rel over three iterations at a point within the feasibility tolerance.
-  app->Options()->SetNumericValue("acceptable_tol", 1e-4);
-  app->Options()->SetNumericValue("acceptable_obj_change_tol", s.ftol_rel);
-  app->Options()->SetNumericValue("acceptable_constr_viol_tol", s.feasibility);
-  app->Options()->SetIntegerValue("acceptable_iter", 3);
-  if (app->Initialize() != Ipopt::Solve_Succeeded)
-    throw std::runtime_error("optimizer: IPOPT did not initialize");
-  const Ipopt::ApplicationReturnStatus r = app->OptimizeTNLP(nlp);
+  const ipopt_plugin::EntryPoint run_module = ipopt_entry_point();
+  IpoptDriver view(driver);
+  ipopt_plugin::Run r;
+  run_module(view, ipopt_plugin::kInterfaceVersion, &r);
   if (driver.error) std::rethrow_exception(driver.error);
-  switch (r) {
-    case Ipopt::Solve_Succeeded:
+  switch (r.outcome) {
+    case ipopt_plugin::Outcome::optimal:
       return driver.finish(Status::converged, "IPOPT: optimal solution found");
-    case Ipopt::Solved_To_Acceptable_Level:
+    case ipopt_plugin::Outcome::acceptable:
       return driver.finish(Status::converged, "IPOPT: solved to acceptable level");
-    case Ipopt::Maximum_Iterations_Exceeded:
-    case Ipopt::User_Requested_Stop:
+    case ipopt_plugin::Outcome::iteration_limit:
       return driver.finish(Status::iteration_limit, "iteration limit");
-    case Ipopt::Infeasible_Problem_Detected:
+    case ipopt_plugin::Outcome::infeasible:
       return driver.finish(Status::infeasible, "IPOPT: infeasible problem detected");
-    default:
-      return driver.finish(Status::failed, fmt::format("IPOPT: status {}", static_cast<int>(r)));
+    case ipopt_plugin::Outcome::not_initialized:
+      throw std::runtime_error("optimizer: IPOPT did not initialize");
+    case ipopt_plugin::Outcome::other:
+      break;
   }
+  return driver.finish(Status::failed, fmt::format("IPOPT: status {}", r.ipopt_status));
 }
 
 }  // namespace
+
+void require_available(Algorithm a) {
+  if (a == Algorithm::ipopt) ipopt_entry_point();
+}
 
 Result minimize(const Problem& p, const Settings& s) {
   const Eigen::Index n = p.x0.size();

@@ -19,6 +19,9 @@ enum class Algorithm { slsqp, ccsaq, ipopt };
 // "slsqp", "ccsaq", "ipopt"; std::invalid_argument otherwise.
 Algorithm parse_algorithm(const std::string& name);
 std::string algorithm_name(Algorithm a);
+// InputError, one line, if the optimizer cannot run on this installation (IPOPT's module,
+// ipopt_plugin.hpp, missing): checked before a run starts, so that nothing is written.
+void require_available(Algorithm a);
 
 // f, g (and, when asked, their gradients) at one point. ok = false: the point could not be evaluated
 // (for the rotor, an analysis without trim); `failure` says why. The optimizer then backs off.
