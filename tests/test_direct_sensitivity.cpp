@@ -29,7 +29,7 @@ namespace {
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
 // Under AddressSanitizer (the CI's second pass, which looks for memory errors, not for numbers) every
-// fifth variable is differenced: the same code paths at a fifth of the cost. The Release pass checks all.
+// tenth variable is differenced: the same code paths at a tenth of the cost. The Release pass checks all.
 #if defined(__SANITIZE_ADDRESS__)
 constexpr bool kSanitized = true;
 #else
@@ -108,7 +108,7 @@ Check check_direct(input::CaseInput c, const Eigen::VectorXd& D, std::vector<std
   if (functions.empty()) functions = sensitivity::function_names(base, stability);
   std::vector<int> vars;  // indices into the free variables
   if (which.empty())
-    for (int i = 0; i < space.size(); i += kSanitized ? 5 : 1) vars.push_back(i);
+    for (int i = 0; i < space.size(); i += kSanitized ? 10 : 1) vars.push_back(i);
   else
     vars = which;
   std::vector<int> full;

@@ -194,9 +194,12 @@ TEST(FloquetAdjoint, ArticulatedDampedBladeMatchesDirect) {
 TEST(FloquetAdjoint, SeparatePiecesMatchDirect) {
   const auto c = input::read_case(test::source_path("cases/boxbeam.toml"));
   const auto a = pipeline::run(c, {true, false});
+  if (kSanitized) {  // the harmonics' part runs the design's code too; both run separately in Release
+    check_identity(make_case(c, &*a.response, Base::harmonics), 1e-9);
+    return;
+  }
   for (Base which : {Base::none, Base::harmonics, Base::controls})
     check_identity(make_case(c, &*a.response, which), 1e-9);
-  if (kSanitized) return;
   for (Base which : {Base::none, Base::harmonics, Base::controls})
     check_identity(make_case(articulated_case(), nullptr, which), 1e-9);
 }

@@ -62,7 +62,12 @@ const char* inflow_name(input::InflowModel m) {
 // μ = 0 … 0.40 converge directly from the case file's initial trim and balance the vehicle; the
 // analysis at μ = 0.42 ends in "no propulsive trim beyond μ = 0.41x" (exit 3).
 TEST(TrimEnvelope, PropulsiveTrimConvergesToPointFourAndEndsAtAFold) {
+#if defined(__SANITIZE_ADDRESS__)
+  // The sanitizer looks for memory errors: the generic blade's sweep runs the same continuation code.
+  for (const char* name : {"generic.toml"})
+#else
   for (const char* name : {"generic.toml", "boxbeam.toml"})
+#endif
     for (auto inflow : {input::InflowModel::uniform, input::InflowModel::drees}) {
       double theta0_prev = -1.0;
       for (double mu : {0.0, 0.1, 0.2, 0.3, 0.35, 0.4, 0.41}) {
