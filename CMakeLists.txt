@@ -17,6 +17,9 @@ add_compile_options(-Wall -Wextra)
 if(ROTOROPT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # For the tests' lighter sanitized runs, with either compiler (clang does not define
+  # __SANITIZE_ADDRESS__).
+  add_compile_definitions(ROTOROPT_SANITIZED=1)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

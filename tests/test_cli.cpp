@@ -443,7 +443,7 @@ nlohmann::json read_json(const std::filesystem::path& p) {
 // `modes` and `analyze`, satisfies every frequency window, the autorotation bound and the side
 // constraints, with the objective the optimizer reported.
 TEST(CliOptimize, BoxBeamCase2ConvergesToAFeasibleOptimum) {
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(ROTOROPT_SANITIZED)
   // The sanitizer looks for memory errors: KilledRunResumesToTheSameOptimum runs twelve iterations of
   // the same case through the same code, and IterationLimitHasItsExitStatus the report.
   GTEST_SKIP() << "the code paths of KilledRunResumesToTheSameOptimum";

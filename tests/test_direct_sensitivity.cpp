@@ -30,7 +30,7 @@ constexpr double kDeg = 180.0 / std::numbers::pi;
 
 // Under AddressSanitizer (the CI's second pass, which looks for memory errors, not for numbers) every
 // tenth variable is differenced: the same code paths at a tenth of the cost. The Release pass checks all.
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(ROTOROPT_SANITIZED)
 constexpr bool kSanitized = true;
 #else
 constexpr bool kSanitized = false;

@@ -156,7 +156,7 @@ input::CaseInput articulated_case() {
 
 // Under AddressSanitizer (memory errors, not numbers) the blades that share the code paths of others
 // are left out: the generic blade (the box beam's paths) and the articulated pieces one at a time.
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(ROTOROPT_SANITIZED)
 constexpr bool kSanitized = true;
 #else
 constexpr bool kSanitized = false;

@@ -379,7 +379,7 @@ TEST(FloquetSensitivity, OptimizedMatchesReferenceBoxBeam) {
 
 // All 30 variables of the box beam (one batch of 30, the adjoint Fréchet derivatives).
 TEST(FloquetSensitivity, OptimizedMatchesReferenceBoxBeamAllVariables) {
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(ROTOROPT_SANITIZED)
   // The sanitizer looks for memory errors: OptimizedMatchesReferenceBoxBeam runs the same code.
   GTEST_SKIP() << "the code paths of OptimizedMatchesReferenceBoxBeam";
 #endif

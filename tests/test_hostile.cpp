@@ -33,7 +33,7 @@ using namespace std::chrono_literals;
 // the suite and a loaded machine stretches that several times (10 s flaked at load 8), so the limit
 // detects hangs, not slowness. Under AddressSanitizer (.ci/run) the 50-element case alone takes 30 s: there
 // the limit only detects hangs, and the mutations use a subset of the values.
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(ROTOROPT_SANITIZED)
 constexpr auto kTimeout = 120s;
 constexpr bool kSanitized = true;
 #else

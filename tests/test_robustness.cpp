@@ -42,7 +42,7 @@ input::CaseInput shipped(const char* name) {
 // ROTOROPT_TIME_SCALE (scripts/valgrind_subset.sh sets 100), and by 10 under AddressSanitizer, which
 // runs these analyses 5-10 times slower (12 s against a 10 s limit on a loaded machine).
 double time_scale() {
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(ROTOROPT_SANITIZED)
   constexpr double kBuild = 10.0;
 #else
   constexpr double kBuild = 1.0;

@@ -18,7 +18,7 @@ using namespace rotoropt;
 
 namespace {
 
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(ROTOROPT_SANITIZED)
 constexpr int kEvery = 10;         // the sanitizer looks for memory errors: variables 0, 10, 20,
 constexpr bool kSanitized = true;  // at the initial design only
 #else

@@ -20,8 +20,6 @@ using namespace rotoropt;
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-
 pipeline::Analysis analyze(const input::CaseInput& c) {
   return pipeline::run(c, {true, false});
 }

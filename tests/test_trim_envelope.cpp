@@ -62,7 +62,7 @@ const char* inflow_name(input::InflowModel m) {
 // μ = 0 … 0.40 converge directly from the case file's initial trim and balance the vehicle; the
 // analysis at μ = 0.42 ends in "no propulsive trim beyond μ = 0.41x" (exit 3).
 TEST(TrimEnvelope, PropulsiveTrimConvergesToPointFourAndEndsAtAFold) {
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(ROTOROPT_SANITIZED)
   // The sanitizer looks for memory errors: the generic blade's sweep runs the same continuation code.
   for (const char* name : {"generic.toml"})
 #else

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "rotoropt/core/jet.hpp"
+#include "rotoropt/sensitivity/element_rows.hpp"
 
 namespace rotoropt::sensitivity {
 
@@ -54,15 +55,6 @@ SeedVectors seed_vectors(const structure::RotatingModes& md, const StructureAdjo
   v.A.noalias() = md.shapes * alpha;
   v.C.noalias() = md.shapes * gamma;
   return v;
-}
-
-// Rows of the element's free local DOFs in a (free DOFs × s) matrix (zero where constrained).
-Eigen::Matrix<double, kEl, Eigen::Dynamic> element_rows(const Eigen::MatrixXd& X,
-                                                        const std::array<int, kEl>& dofs) {
-  Eigen::Matrix<double, kEl, Eigen::Dynamic> out = Eigen::MatrixXd::Zero(kEl, X.cols());
-  for (int a = 0; a < kEl; ++a)
-    if (dofs[a] >= 0) out.row(a) = X.row(dofs[a]);
-  return out;
 }
 
 }  // namespace

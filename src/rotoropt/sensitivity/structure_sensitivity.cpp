@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "rotoropt/core/jet.hpp"
+#include "rotoropt/sensitivity/element_rows.hpp"
 
 namespace rotoropt::sensitivity {
 
@@ -16,15 +17,6 @@ namespace {
 constexpr int kEl = structure::kElementDofs;
 constexpr int kDir = section::kDesignPerElement + 1;  // the element's six variables, then its tension
 using Block = Eigen::Matrix<double, kEl, kEl>;
-
-// Rows of the element's free local DOFs in a (free DOFs × columns) matrix, zero where constrained.
-Eigen::Matrix<double, kEl, Eigen::Dynamic> element_rows(const Eigen::MatrixXd& X,
-                                                        const std::array<int, kEl>& dofs) {
-  Eigen::Matrix<double, kEl, Eigen::Dynamic> out = Eigen::MatrixXd::Zero(kEl, X.cols());
-  for (int a = 0; a < kEl; ++a)
-    if (dofs[a] >= 0) out.row(a) = X.row(dofs[a]);
-  return out;
-}
 
 // Projections of one element matrix derivative dX (symmetric part): Φᵀ dX Φ_S and diag(Φᵀ dX Φ), from
 // the element's rows of Φ (Pe) and of Φ_S (PeS) only.

@@ -16,7 +16,6 @@ namespace rotoropt::stability {
 
 namespace {
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
-constexpr double kDeg = 180.0 / std::numbers::pi;
 }  // namespace
 
 const StabilityRoot* FloquetResult::find(const std::string& label) const {
