@@ -47,10 +47,8 @@ input::CaseInput cap_modes_to_mesh(const input::CaseInput& c) {
                static_cast<int>(response::select_modes(
                                     modes, kAll, {Motion::lag, Motion::flap, Motion::torsion, Motion::axial})
                                     .size()));
-  out.analysis.stability_modes =
-      std::min(c.analysis.stability_modes,
-               static_cast<int>(
-                   response::select_modes(modes, kAll, {Motion::lag, Motion::flap, Motion::torsion}).size()));
+  out.analysis.stability_modes = std::min(
+      c.analysis.stability_modes, static_cast<int>(stability::stability_mode_selection(modes, kAll).size()));
   return out;
 }
 }  // namespace

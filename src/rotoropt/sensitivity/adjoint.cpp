@@ -28,20 +28,6 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-const std::vector<std::string>& load_names() {
-  static const std::vector<std::string> loads = {"Fx4", "Fy4", "Fz4", "Mx4", "My4", "Mz4"};
-  return loads;
-}
-
-bool is_hub_function(const std::string& name) {
-  const auto& loads = load_names();
-  return name == "objective" || std::find(loads.begin(), loads.end(), name) != loads.end();
-}
-
-bool is_trim_function(const std::string& name) {
-  return name == "theta0" || name == "theta1c" || name == "theta1s" || name == "shaft_tilt";
-}
-
 // b(ψ) = [1, cos ψ, sin ψ, …, cos Nψ, sin Nψ] and its two derivatives: p(ψ) = H b(ψ) for the harmonic
 // content H of PeriodicResponse::harmonics.
 void harmonic_basis(int N, double psi, Eigen::VectorXd& b, Eigen::VectorXd& bd, Eigen::VectorXd& bdd) {
@@ -99,7 +85,7 @@ struct StateSeed {
 // unknowns and the Floquet roots' base state (`extra`, one per function or empty).
 std::vector<BladeModelAdjoint> response_pullback(const pipeline::Problem& problem,
                                                  const pipeline::Analysis& a,
-                                                 const std::vector<std::string>& functions,
+                                                 const std::vector<FunctionId>& functions,
                                                  const std::vector<StateSeed>& extra) {
   if (!a.blade || !a.response || !a.hub)
     throw std::invalid_argument("adjoint sensitivities: the analysis has no periodic response");
@@ -117,21 +103,20 @@ std::vector<BladeModelAdjoint> response_pullback(const pipeline::Problem& proble
   // Explicit parts: the hub-load functions as functionals of d(cos), d(sin) of the N_b/rev loads.
   std::vector<int> hub;
   for (int f = 0; f < nf; ++f)
-    if (is_hub_function(functions[f])) hub.push_back(f);
+    if (is_hub(functions[f])) hub.push_back(f);
   const hubloads::HubLoads& h = *a.hub;
   const double Fn = h.amplitude_Nb.head(3).norm(), Mn = h.amplitude_Nb.tail(3).norm();
   const int nh = static_cast<int>(hub.size());
   Eigen::MatrixXd C = Eigen::MatrixXd::Zero(6, nh), S = C;
   for (int c = 0; c < nh; ++c) {
-    const std::string& name = functions[hub[c]];
-    if (name == "objective") {  // Eq. (22): J = |F| + |M| of the amplitudes
+    const FunctionId& id = functions[hub[c]];
+    if (id.kind == FunctionKind::objective) {  // Eq. (22): J = |F| + |M| of the amplitudes
       for (int i = 0; i < 6; ++i) {
         const double norm = i < 3 ? Fn : Mn;
         if (norm > 0.0) C(i, c) = h.cos_Nb[i] / norm, S(i, c) = h.sin_Nb[i] / norm;
       }
     } else {
-      const int i =
-          static_cast<int>(std::find(load_names().begin(), load_names().end(), name) - load_names().begin());
+      const int i = id.component;
       const double A = h.amplitude_Nb[i];
       if (A > 0.0) C(i, c) = h.cos_Nb[i] / A, S(i, c) = h.sin_Nb[i] / A;
     }
@@ -168,8 +153,9 @@ std::vector<BladeModelAdjoint> response_pullback(const pipeline::Problem& proble
     }
   }
   for (int f = 0; f < nf; ++f)
-    if (is_trim_function(functions[f])) {
-      const auto it = std::find(r.trim_unknowns.begin(), r.trim_unknowns.end(), functions[f]);
+    if (functions[f].kind == FunctionKind::trim) {
+      const auto it =
+          std::find(r.trim_unknowns.begin(), r.trim_unknowns.end(), trim_name(functions[f].component));
       if (it == r.trim_unknowns.end()) continue;  // a trim input held fixed does not move
       gz(nx + (it - r.trim_unknowns.begin()), f) = kDeg;
       solved.push_back(f);
@@ -224,18 +210,18 @@ namespace detail {
 std::vector<BladeModelAdjoint> response_model_adjoints(const pipeline::Problem& problem,
                                                        const pipeline::Analysis& a,
                                                        const std::vector<std::string>& functions) {
-  return response_pullback(problem, a, functions, {});
+  return response_pullback(problem, a, parse_functions(functions), {});
 }
 
 }  // namespace detail
 
 Eigen::MatrixXd adjoint_gradient(const pipeline::Problem& problem, const pipeline::Analysis& a,
-                                 const std::vector<int>& variables, const std::vector<std::string>& functions,
+                                 const std::vector<int>& variables, const std::vector<FunctionId>& functions,
                                  std::vector<std::pair<std::string, double>>& timing_s) {
   const int nf = static_cast<int>(functions.size());
   if (!a.blade || !a.response || !a.hub)
     throw std::invalid_argument("adjoint sensitivities: the analysis has no periodic response");
-  const bool need_stability = std::any_of(functions.begin(), functions.end(), is_stability_function);
+  const bool need_stability = any_root(functions);
   if (need_stability && !a.stability)
     throw std::invalid_argument("adjoint sensitivities: a Floquet root is asked for, the analysis has none");
   const input::CaseInput& c = problem.input;
@@ -248,18 +234,12 @@ Eigen::MatrixXd adjoint_gradient(const pipeline::Problem& problem, const pipelin
   std::optional<stability::PerturbationModel> pm;
   if (need_stability) {
     pm.emplace(*a.blade, a.mesh, a.structure.modes, *a.response, c.analysis.stability_modes);
-    std::vector<std::string> labels;
-    for (const std::string& f : functions)
-      if (is_stability_function(f)) {
-        const std::string label = f.rfind("alpha_", 0) == 0 ? f.substr(6) : f.substr(11);
-        if (std::find(labels.begin(), labels.end(), label) == labels.end()) labels.push_back(label);
-      }
-    const std::vector<RootAdjoint> roots = floquet_root_adjoint(*pm, *a.stability, labels);
+    const std::vector<RootAdjoint> roots = floquet_root_adjoint(*pm, *a.stability, root_labels(functions));
     extra.resize(nf);
     for (int f = 0; f < nf; ++f) {
-      if (!is_stability_function(functions[f])) continue;
-      const bool real = functions[f].rfind("alpha_", 0) == 0;
-      const std::string label = functions[f].substr(real ? 6 : 11);
+      if (!is_root(functions[f])) continue;
+      const bool real = functions[f].kind == FunctionKind::root_damping;
+      const std::string& label = functions[f].label;
       const RootAdjoint& ra =
           *std::find_if(roots.begin(), roots.end(), [&](const RootAdjoint& x) { return x.label == label; });
       stability_adj[f] = real ? ra.model_real : ra.model_imag;
@@ -280,25 +260,24 @@ Eigen::MatrixXd adjoint_gradient(const pipeline::Problem& problem, const pipelin
   const response::ModalBasis& basis = a.blade->basis;
   std::vector<StructureAdjointSeed> seeds(nf);
   for (int f = 0; f < nf; ++f) {
-    const std::string& name = functions[f];
+    const FunctionId& id = functions[f];
     StructureAdjointSeed& seed = seeds[f];
-    if (name == "autorotation") {
+    if (id.kind == FunctionKind::autorotation) {
       seed.dautorotation = 1.0;
       continue;
     }
-    if (name.rfind("omega_", 0) == 0 && !is_stability_function(name)) {
-      const auto it = std::find(basis.labels.begin(), basis.labels.end(), name.substr(6));
+    if (id.kind == FunctionKind::frequency) {
+      const auto it = std::find(basis.labels.begin(), basis.labels.end(), id.label);
       if (it == basis.labels.end())
-        throw std::invalid_argument(fmt::format("adjoint sensitivities: unknown function '{}'", name));
+        throw std::invalid_argument(
+            fmt::format("adjoint sensitivities: unknown function '{}'", function_name(id)));
       seed.modes = {basis.index[it - basis.labels.begin()]};
       seed.dshapes = Eigen::MatrixXd::Zero(a.mesh.free_dofs, 1);
       seed.domega = Eigen::VectorXd::Ones(1);
       continue;
     }
-    if (!is_hub_function(name) && !is_trim_function(name) && !is_stability_function(name))
-      throw std::invalid_argument(fmt::format("adjoint sensitivities: unknown function '{}'", name));
     seed = structure_seed(a.mesh, a.structure, *a.blade, response_adj[f]);
-    if (is_stability_function(name)) {
+    if (is_root(id)) {
       // The perturbation model's own basis (response modes, then extra stability modes): its
       // modes join the seed's list (the eigenproblem adjoint is linear in each mode's weights).
       const StructureAdjointSeed sp = structure_seed(a.mesh, a.structure, pm->model(), stability_adj[f]);
@@ -318,6 +297,12 @@ Eigen::MatrixXd adjoint_gradient(const pipeline::Problem& problem, const pipelin
                                                    problem.baseline_autorotation_inertia, seeds, variables);
   timing_s.emplace_back("sensitivity.structure", seconds_since(t0));
   return out;
+}
+
+Eigen::MatrixXd adjoint_gradient(const pipeline::Problem& problem, const pipeline::Analysis& a,
+                                 const std::vector<int>& variables, const std::vector<std::string>& functions,
+                                 std::vector<std::pair<std::string, double>>& timing_s) {
+  return adjoint_gradient(problem, a, variables, parse_functions(functions), timing_s);
 }
 
 }  // namespace rotoropt::sensitivity

@@ -14,11 +14,15 @@
 #include <vector>
 
 #include "rotoropt/pipeline/analysis.hpp"
+#include "rotoropt/sensitivity/function_id.hpp"
 #include "rotoropt/sensitivity/model_adjoint.hpp"
 
 namespace rotoropt::sensitivity {
 
 // As direct_gradient (direct.hpp): rows follow `functions`, columns `variables` (indices into D).
+Eigen::MatrixXd adjoint_gradient(const pipeline::Problem& problem, const pipeline::Analysis& a,
+                                 const std::vector<int>& variables, const std::vector<FunctionId>& functions,
+                                 std::vector<std::pair<std::string, double>>& timing_s);
 Eigen::MatrixXd adjoint_gradient(const pipeline::Problem& problem, const pipeline::Analysis& a,
                                  const std::vector<int>& variables, const std::vector<std::string>& functions,
                                  std::vector<std::pair<std::string, double>>& timing_s);

@@ -117,10 +117,10 @@ void hub_load_derivative(const response::BladeModel& model, const response::Peri
 }  // namespace
 
 Eigen::MatrixXd direct_gradient(const pipeline::Problem& problem, const pipeline::Analysis& a,
-                                const std::vector<int>& variables, const std::vector<std::string>& functions,
+                                const std::vector<int>& variables, const std::vector<FunctionId>& functions,
                                 std::vector<std::pair<std::string, double>>& timing_s) {
   const int nv = static_cast<int>(variables.size()), nf = static_cast<int>(functions.size());
-  const bool need_stability = std::any_of(functions.begin(), functions.end(), is_stability_function);
+  const bool need_stability = any_root(functions);
   if (!a.blade || !a.response || !a.hub)
     throw std::invalid_argument("direct sensitivities: the analysis has no periodic response");
   if (need_stability && !a.stability)
@@ -129,22 +129,12 @@ Eigen::MatrixXd direct_gradient(const pipeline::Problem& problem, const pipeline
 
   // Structure stage (Eq. 7, mode shapes, Eq. 6/15, Eq. 20-21) and the blade model's derivative.
   auto t0 = Clock::now();
+  // The perturbation model's basis (PerturbationModel::model): the response modes, then any stability
+  // mode not among them; its mode shapes are differentiated with the response's.
   std::optional<stability::PerturbationModel> pm;
-  // The perturbation model's basis: the response modes, then any stability mode not among them (as
-  // PerturbationModel builds it).
-  std::optional<response::BladeModel> pm_blade;
-  if (need_stability) {
+  if (need_stability)
     pm.emplace(*a.blade, a.mesh, a.structure.modes, *a.response, c.analysis.stability_modes);
-    using structure::Motion;
-    std::vector<int> index = a.blade->basis.index;
-    for (int k : response::select_modes(a.structure.modes, c.analysis.stability_modes,
-                                        {Motion::lag, Motion::flap, Motion::torsion}))
-      if (std::find(index.begin(), index.end(), k) == index.end()) index.push_back(k);
-    pm_blade = *a.blade;
-    if (index != a.blade->basis.index)
-      pm_blade->basis = response::make_modal_basis(a.mesh, a.structure.modes, index);
-  }
-  const std::vector<int>& shape_modes = pm_blade ? pm_blade->basis.index : a.blade->basis.index;
+  const std::vector<int>& shape_modes = pm ? pm->model().basis.index : a.blade->basis.index;
   const StructureSensitivity ss =
       structure_sensitivity(a.mesh, a.section_model, a.design, a.structure,
                             problem.baseline_autorotation_inertia, shape_modes, variables);
@@ -184,7 +174,7 @@ Eigen::MatrixXd direct_gradient(const pipeline::Problem& problem, const pipeline
   if (need_stability) {
     t0 = Clock::now();
     const BladeModelSensitivity bs_pm =
-        blade_model_sensitivity(a.mesh, a.section_model, a.design, a.structure, ss, *pm_blade, variables);
+        blade_model_sensitivity(a.mesh, a.section_model, a.design, a.structure, ss, pm->model(), variables);
     std::vector<BaseStateDerivative> dbase(nv);
     for (int k = 0; k < nv; ++k) {
       dbase[k].dharmonics = dharmonics[k];
@@ -196,44 +186,53 @@ Eigen::MatrixXd direct_gradient(const pipeline::Problem& problem, const pipeline
 
   // Assemble the rows.
   Eigen::MatrixXd out = Eigen::MatrixXd::Zero(nf, nv);
-  static const std::vector<std::string> loads = {"Fx4", "Fy4", "Fz4", "Mx4", "My4", "Mz4"};
   for (int f = 0; f < nf; ++f) {
-    const std::string& name = functions[f];
-    if (name == "objective") {
-      out.row(f) = dJ;
-      continue;
-    }
-    if (const auto it = std::find(loads.begin(), loads.end(), name); it != loads.end()) {
-      out.row(f) = damp.row(it - loads.begin());
-      continue;
-    }
-    if (name == "autorotation") {
-      for (int k = 0; k < nv; ++k) out(f, k) = ss.dautorotation_ratio[variables[k]];
-      continue;
-    }
-    if (name == "theta0" || name == "theta1c" || name == "theta1s" || name == "shaft_tilt") {
-      const auto it = std::find(r.trim_unknowns.begin(), r.trim_unknowns.end(), name);
-      if (it != r.trim_unknowns.end()) out.row(f) = kDeg * rd.dtrim.row(it - r.trim_unknowns.begin());
-      continue;  // a trim input held fixed (wind-tunnel shaft tilt) does not move
-    }
-    bool found = false;
-    if (name.rfind("omega_stab_", 0) == 0 || name.rfind("alpha_", 0) == 0) {
-      const bool real = name.rfind("alpha_", 0) == 0;
-      const std::string label = name.substr(real ? 6 : 11);
-      for (const auto& rt : roots)
-        if (rt.label == label) out.row(f) = real ? rt.dreal : rt.dimag, found = true;
-    } else if (name.rfind("omega_", 0) == 0) {
-      const std::string label = name.substr(6);
-      const auto& labels = a.blade->basis.labels;
-      if (const auto it = std::find(labels.begin(), labels.end(), label); it != labels.end()) {
+    const FunctionId& id = functions[f];
+    switch (id.kind) {
+      case FunctionKind::objective:
+        out.row(f) = dJ;
+        break;
+      case FunctionKind::hub_load:
+        out.row(f) = damp.row(id.component);
+        break;
+      case FunctionKind::autorotation:
+        for (int k = 0; k < nv; ++k) out(f, k) = ss.dautorotation_ratio[variables[k]];
+        break;
+      case FunctionKind::trim: {
+        const auto it = std::find(r.trim_unknowns.begin(), r.trim_unknowns.end(), trim_name(id.component));
+        if (it != r.trim_unknowns.end()) out.row(f) = kDeg * rd.dtrim.row(it - r.trim_unknowns.begin());
+        break;  // a trim input held fixed (wind-tunnel shaft tilt) does not move
+      }
+      case FunctionKind::frequency: {
+        const auto& labels = a.blade->basis.labels;
+        const auto it = std::find(labels.begin(), labels.end(), id.label);
+        if (it == labels.end())
+          throw std::invalid_argument(
+              fmt::format("direct sensitivities: unknown function '{}'", function_name(id)));
         const int mode = a.blade->basis.index[it - labels.begin()];
         for (int k = 0; k < nv; ++k) out(f, k) = ss.dfrequency(mode, variables[k]);
-        found = true;
+        break;
+      }
+      case FunctionKind::root_damping:
+      case FunctionKind::root_frequency: {
+        const bool real = id.kind == FunctionKind::root_damping;
+        const auto it = std::find_if(roots.begin(), roots.end(),
+                                     [&](const RootSensitivity& rt) { return rt.label == id.label; });
+        if (it == roots.end())
+          throw std::invalid_argument(
+              fmt::format("direct sensitivities: unknown function '{}'", function_name(id)));
+        out.row(f) = real ? it->dreal : it->dimag;
+        break;
       }
     }
-    if (!found) throw std::invalid_argument(fmt::format("direct sensitivities: unknown function '{}'", name));
   }
   return out;
+}
+
+Eigen::MatrixXd direct_gradient(const pipeline::Problem& problem, const pipeline::Analysis& a,
+                                const std::vector<int>& variables, const std::vector<std::string>& functions,
+                                std::vector<std::pair<std::string, double>>& timing_s) {
+  return direct_gradient(problem, a, variables, parse_functions(functions), timing_s);
 }
 
 }  // namespace rotoropt::sensitivity

@@ -11,12 +11,17 @@
 #include <vector>
 
 #include "rotoropt/pipeline/analysis.hpp"
+#include "rotoropt/sensitivity/function_id.hpp"
 
 namespace rotoropt::sensitivity {
 
 // d(functions)/dD_j for the design indices `variables` (into D), at the analysis `a` of `problem`
 // (run with keep_tangent; with stability if any requested function is a Floquet root). Rows follow
 // `functions`. Stage timings are appended to `timing_s`.
+Eigen::MatrixXd direct_gradient(const pipeline::Problem& problem, const pipeline::Analysis& a,
+                                const std::vector<int>& variables, const std::vector<FunctionId>& functions,
+                                std::vector<std::pair<std::string, double>>& timing_s);
+// The same by name (parse_functions; std::invalid_argument for an unknown one).
 Eigen::MatrixXd direct_gradient(const pipeline::Problem& problem, const pipeline::Analysis& a,
                                 const std::vector<int>& variables, const std::vector<std::string>& functions,
                                 std::vector<std::pair<std::string, double>>& timing_s);

@@ -1,40 +1,35 @@
 #include "rotoropt/sensitivity/functions.hpp"
 
-#include <fmt/format.h>
-
-#include <numbers>
 #include <stdexcept>
-
-#include "rotoropt/response/modal_residual.hpp"
 
 namespace rotoropt::sensitivity {
 
 namespace {
-
-constexpr double kDegrees = 180.0 / std::numbers::pi;
-const char* const kLoads[6] = {"Fx4", "Fy4", "Fz4", "Mx4", "My4", "Mz4"};
 
 void require_response(const pipeline::Analysis& a) {
   if (!a.blade || !a.response || !a.hub)
     throw std::invalid_argument("sensitivity functions: the analysis has no periodic response and hub loads");
 }
 
-// Names in the order of function_values, the roots labelled `roots`.
-std::vector<std::string> names_with(const pipeline::Analysis& a, const std::vector<std::string>& roots) {
-  std::vector<std::string> out = {"objective"};
-  for (const char* l : kLoads) out.emplace_back(l);
-  for (const char* t : {"theta0", "theta1c", "theta1s", "shaft_tilt", "autorotation"}) out.emplace_back(t);
-  for (const std::string& l : a.blade->basis.labels) out.push_back("omega_" + l);
+// Ids in the order of function_values, the roots labelled `roots`.
+std::vector<FunctionId> ids_with(const pipeline::Analysis& a, const std::vector<std::string>& roots) {
+  using K = FunctionKind;
+  std::vector<FunctionId> out = {{K::objective, 0, {}}};
+  for (int i = 0; i < 6; ++i) out.push_back({K::hub_load, i, {}});
+  for (int i = 0; i < 4; ++i) out.push_back({K::trim, i, {}});
+  out.push_back({K::autorotation, 0, {}});
+  for (const std::string& l : a.blade->basis.labels) out.push_back({K::frequency, 0, l});
   for (const std::string& l : roots) {
-    out.push_back("alpha_" + l);
-    out.push_back("omega_stab_" + l);
+    out.push_back({K::root_damping, 0, l});
+    out.push_back({K::root_frequency, 0, l});
   }
   return out;
 }
 
-std::vector<std::string> root_labels(const pipeline::Analysis& a) {
+std::vector<std::string> identified_roots(const pipeline::Analysis& a) {
   std::vector<std::string> out;
-  for (const stability::StabilityRoot& r : a.stability->roots) out.push_back(r.label);
+  if (a.stability)
+    for (const stability::StabilityRoot& r : a.stability->roots) out.push_back(r.label);
   return out;
 }
 
@@ -42,46 +37,43 @@ std::vector<std::string> root_labels(const pipeline::Analysis& a) {
 
 FunctionTable function_values(const pipeline::Analysis& a) {
   require_response(a);
+  const std::vector<FunctionId> ids = ids_with(a, identified_roots(a));
   FunctionTable t;
-  t.names = names_with(a, a.stability ? root_labels(a) : std::vector<std::string>{});
-  t.values.resize(static_cast<Eigen::Index>(t.names.size()));
-  Eigen::Index k = 0;
-  const hubloads::HubLoads& h = *a.hub;
-  const response::TrimVariables& trim = a.response->trim;
-  t.values[k++] = h.objective;
-  for (int j = 0; j < 6; ++j) t.values[k++] = h.amplitude_Nb[j];
-  for (double v : {trim.theta0, trim.theta1c, trim.theta1s, trim.alpha_s}) t.values[k++] = v * kDegrees;
-  t.values[k++] = a.autorotation_ratio;
-  for (int j = 0; j < a.blade->basis.modes; ++j) t.values[k++] = a.blade->basis.omega[j];
-  if (a.stability)
-    for (const stability::StabilityRoot& r : a.stability->roots) {
-      t.values[k++] = r.real;
-      t.values[k++] = r.imag;
-    }
+  t.names = function_names(ids);
+  t.values.resize(static_cast<Eigen::Index>(ids.size()));
+  for (std::size_t k = 0; k < ids.size(); ++k) t.values[static_cast<Eigen::Index>(k)] = *value_of(a, ids[k]);
   return t;
 }
 
-std::vector<std::string> function_names(const pipeline::Analysis& a, bool with_stability) {
+std::vector<FunctionId> function_ids(const pipeline::Analysis& a, bool with_stability) {
   require_response(a);
   if (with_stability && !a.stability)
     throw std::invalid_argument("sensitivity functions: the analysis did not run the stability stage");
-  return names_with(a, with_stability ? root_labels(a) : std::vector<std::string>{});
+  return ids_with(a, with_stability ? identified_roots(a) : std::vector<std::string>{});
+}
+
+std::vector<FunctionId> function_ids(const pipeline::Problem& problem, const pipeline::Analysis& a,
+                                     bool with_stability) {
+  require_response(a);
+  if (!with_stability || a.stability) return function_ids(a, with_stability);
+  std::vector<std::string> roots;
+  for (int k : stability::stability_mode_selection(a.structure.modes, problem.input.analysis.stability_modes))
+    roots.push_back(a.structure.modes.info[k].label);
+  return ids_with(a, roots);
+}
+
+std::vector<std::string> function_names(const pipeline::Analysis& a, bool with_stability) {
+  return function_names(function_ids(a, with_stability));
 }
 
 std::vector<std::string> function_names(const pipeline::Problem& problem, const pipeline::Analysis& a,
                                         bool with_stability) {
-  require_response(a);
-  if (!with_stability || a.stability) return function_names(a, with_stability);
-  using structure::Motion;
-  std::vector<std::string> roots;
-  for (int k : response::select_modes(a.structure.modes, problem.input.analysis.stability_modes,
-                                      {Motion::lag, Motion::flap, Motion::torsion}))
-    roots.push_back(a.structure.modes.info[k].label);
-  return names_with(a, roots);
+  return function_names(function_ids(problem, a, with_stability));
 }
 
 bool is_stability_function(const std::string& name) {
-  return name.starts_with("alpha_") || name.starts_with("omega_stab_");
+  const std::optional<FunctionId> id = parse_function(name);
+  return id && is_root(*id);
 }
 
 }  // namespace rotoropt::sensitivity

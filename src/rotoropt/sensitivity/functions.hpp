@@ -1,5 +1,5 @@
 // The functions the sensitivity stage and the optimizer work on, read from a converged analysis, under
-// stable names (sensitivity.hpp): objective, Fx4 … Mz4, alpha_<label>, omega_stab_<label>,
+// stable names (function_id.hpp): objective, Fx4 … Mz4, alpha_<label>, omega_stab_<label>,
 // omega_<label>, autorotation, theta0, theta1c, theta1s, shaft_tilt.
 #pragma once
 
@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "rotoropt/pipeline/analysis.hpp"
+#include "rotoropt/sensitivity/function_id.hpp"
 
 namespace rotoropt::sensitivity {
 
@@ -22,13 +23,16 @@ struct FunctionTable {
 // the analysis ran the stability stage. std::invalid_argument for an analysis without the response.
 FunctionTable function_values(const pipeline::Analysis& a);
 
-// The names function_values would give for analyses with the basis of `a`, with or
-// without the Floquet roots (with_stability needs an analysis that ran the stability stage:
-// std::invalid_argument otherwise). Used to check --functions.
-std::vector<std::string> function_names(const pipeline::Analysis& a, bool with_stability);
-
+// The ids of function_values's functions, in its order, with or without the Floquet roots
+// (with_stability needs an analysis that ran the stability stage: std::invalid_argument otherwise).
+std::vector<FunctionId> function_ids(const pipeline::Analysis& a, bool with_stability);
 // As above, and with_stability for an analysis that did not run the stability stage: the root labels
-// are then those the stage would identify (one per stability mode of the case, select_modes).
+// are then those the stage would identify (stability::stability_mode_selection of the case).
+std::vector<FunctionId> function_ids(const pipeline::Problem& problem, const pipeline::Analysis& a,
+                                     bool with_stability);
+
+// The names of function_ids (used to check --functions).
+std::vector<std::string> function_names(const pipeline::Analysis& a, bool with_stability);
 std::vector<std::string> function_names(const pipeline::Problem& problem, const pipeline::Analysis& a,
                                         bool with_stability);
 

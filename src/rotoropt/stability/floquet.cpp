@@ -24,13 +24,16 @@ const StabilityRoot* FloquetResult::find(const std::string& label) const {
   return nullptr;
 }
 
+std::vector<int> stability_mode_selection(const structure::RotatingModes& modes, int stability_modes) {
+  using structure::Motion;
+  return response::select_modes(modes, stability_modes, {Motion::lag, Motion::flap, Motion::torsion});
+}
+
 PerturbationModel::PerturbationModel(const response::BladeModel& response_model,
                                      const structure::BladeMesh& mesh, const structure::RotatingModes& modes,
                                      const response::PeriodicResponse& response, int stability_modes)
     : model_(response_model), harmonics_(response.harmonics), controls_(response.trim.controls()) {
-  using structure::Motion;
-  const std::vector<int> wanted =
-      response::select_modes(modes, stability_modes, {Motion::lag, Motion::flap, Motion::torsion});
+  const std::vector<int> wanted = stability_mode_selection(modes, stability_modes);
   std::vector<int> all = response_model.basis.index;
   response_modes_ = static_cast<int>(all.size());
   if (harmonics_.rows() != response_modes_ || harmonics_.cols() < 1)

@@ -85,6 +85,11 @@ class PerturbationModel {
   Eigen::VectorXd omega_;
 };
 
+// The stability modes of a case asking for `stability_modes` of them: the lag, flap and torsion modes in
+// turn (response::select_modes), as indices into `modes`. The one rule the Floquet stage, its
+// sensitivities, the function names and the commands use.
+std::vector<int> stability_mode_selection(const structure::RotatingModes& modes, int stability_modes);
+
 // Φ(2π, 0) of the perturbation equations by magnus_propagate, with every step kept; and Φ alone.
 MagnusPropagation propagate(const PerturbationModel& pm, int steps);
 Eigen::MatrixXd transition_matrix(const PerturbationModel& pm, int steps);
