@@ -12,6 +12,7 @@
 #include "rotoropt/core/errors.hpp"
 #include "rotoropt/pipeline/analysis.hpp"
 #include "rotoropt/section/design_space.hpp"
+#include "rotoropt/sensitivity/design_point.hpp"
 #include "rotoropt/sensitivity/finite_difference.hpp"
 #include "rotoropt/sensitivity/functions.hpp"
 #include "rotoropt/sensitivity/sensitivity.hpp"
@@ -149,11 +150,12 @@ TEST(SensitivityFiniteDifferences, WarmStartedEqualsColdAndForwardAgreesWithCent
   const pipeline::Problem p = pipeline::make_problem(c);
   const section::DesignSpace space(c, p.section_model);
   const Eigen::VectorXd x = space.x0();
-  const pipeline::Analysis base = pipeline::run(p, space.full_design(x), {true, false, true});
+  const sensitivity::DesignPoint base(p, space, x, false);
   const pipeline::Problem tight = sensitivity::finite_difference_problem(p);
   EXPECT_EQ(tight.settings.tolerance, sensitivity::kFiniteDifferenceTolerance);
-  const auto central = sensitivity::finite_difference_gradient(tight, space, x, base, kResponse, true, 1e-4);
-  const auto forward = sensitivity::finite_difference_gradient(tight, space, x, base, kResponse, false, 1e-4);
+  const std::vector<sensitivity::FunctionId> ids = sensitivity::parse_functions(kResponse);
+  const auto central = sensitivity::finite_difference_gradient(tight, base, ids, true, 1e-4);
+  const auto forward = sensitivity::finite_difference_gradient(tight, base, ids, false, 1e-4);
   EXPECT_EQ(central.analyses, 4);
   EXPECT_EQ(forward.analyses, 3);  // one per variable, and the baseline re-converged
   for (int i = 0; i < space.size(); ++i) {
@@ -180,12 +182,10 @@ TEST(SensitivityFiniteDifferences, WarmStartedEqualsColdAndForwardAgreesWithCent
   // I/I_b is linear in the non-structural mass: every difference is exact to round-off.
   EXPECT_NEAR(forward.gradient(5, 0), central.gradient(5, 0), 1e-9 * std::abs(central.gradient(5, 0)));
   // A baseline that already meets the tolerance is not re-converged.
-  const pipeline::Analysis tight_base = pipeline::run(tight, space.full_design(x), {true, false, true});
-  EXPECT_EQ(
-      sensitivity::finite_difference_gradient(tight, space, x, tight_base, kResponse, false, 1e-4).analyses,
-      2);
-  EXPECT_THROW(sensitivity::finite_difference_gradient(tight, space, x, base, kResponse, true, 0.0),
-               std::invalid_argument);
-  EXPECT_THROW(sensitivity::finite_difference_gradient(tight, space, x, base, {"alpha_1L"}, true, 1e-4),
+  const sensitivity::DesignPoint tight_base(tight, space, x, false);
+  EXPECT_EQ(sensitivity::finite_difference_gradient(tight, tight_base, ids, false, 1e-4).analyses, 2);
+  EXPECT_THROW(sensitivity::finite_difference_gradient(tight, base, ids, true, 0.0), std::invalid_argument);
+  EXPECT_THROW(sensitivity::finite_difference_gradient(
+                   tight, base, sensitivity::parse_functions({"alpha_1L"}), true, 1e-4),
                std::invalid_argument);  // a root, but the baseline ran no Floquet stage
 }

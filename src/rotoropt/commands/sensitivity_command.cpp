@@ -12,7 +12,9 @@
 #include "rotoropt/core/errors.hpp"
 #include "rotoropt/pipeline/analysis.hpp"
 #include "rotoropt/section/design_space.hpp"
+#include "rotoropt/sensitivity/design_point.hpp"
 #include "rotoropt/sensitivity/finite_difference.hpp"
+#include "rotoropt/sensitivity/functions.hpp"
 
 namespace rotoropt::commands {
 
@@ -95,7 +97,20 @@ Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& o
   const pipeline::Problem problem = pipeline::make_problem(c);
   const section::DesignSpace space(c, problem.section_model);
   const Eigen::VectorXd x = x_given ? space.free_values(design_of(c, x_given)) : space.x0();
-  sensitivity::Sensitivity s = sensitivity::evaluate(problem, space, x, {o.method, o.functions, o.step});
+  const bool stability = o.functions.empty() || std::any_of(o.functions.begin(), o.functions.end(),
+                                                            sensitivity::is_stability_function);
+  sensitivity::DesignPoint point(problem, space, x, stability);
+  const std::vector<sensitivity::FunctionId> ids = point.function_ids(o.functions);
+  sensitivity::Sensitivity s;
+  s.design_variables = space.names();
+  s.functions = sensitivity::function_names(ids);
+  s.values = point.values(ids);
+  sensitivity::Gradients g = point.gradients(ids, o.method, {o.step});
+  s.method = sensitivity::method_name(g.method);
+  s.method_reason = std::move(g.method_reason);
+  s.gradient = std::move(g.gradient);
+  s.analyses = 1 + g.analyses;
+  s.timing_s = point.take_timing();
   apply_test_perturbation(s);
 
   // --check: the reference shares the baseline analysis (warm start from its solution).
@@ -106,7 +121,7 @@ Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& o
   if (o.check) {
     const Clock::time_point t0 = Clock::now();
     sensitivity::FiniteDifferenceResult fd = sensitivity::finite_difference_gradient(
-        sensitivity::finite_difference_problem(problem), space, x, s.analysis, s.functions, true, o.step);
+        sensitivity::finite_difference_problem(problem), point, ids, true, o.step);
     reference_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     reference = std::move(fd.gradient);
     reference_analyses = fd.analyses;

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "rotoropt/core/errors.hpp"
+#include "rotoropt/sensitivity/design_point.hpp"
 #include "rotoropt/sensitivity/functions.hpp"
 
 namespace rotoropt::optimize {
@@ -85,31 +86,29 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
 
   // The baseline: the constraints' functions are checked against it (labels), J₀ scales the objective.
   // With stability, for the constraints and for the monitored roots.
-  pipeline::Analysis base = pipeline::run(problem, space.full_design(res.x0), {true, true, true});
-  res.constraints = behaviour_constraints(problem.input, base);
+  sensitivity::DesignPoint base(problem, space, res.x0, true);
+  res.constraints = behaviour_constraints(problem.input, base.analysis());
   res.functions = {"objective"};
   for (const auto& b : res.constraints)
     if (std::find(res.functions.begin(), res.functions.end(), b.function) == res.functions.end())
       res.functions.push_back(b.function);
   // The monitored behaviour parameters: those the baseline has and no constraint uses.
-  const sensitivity::FunctionTable table0 = sensitivity::function_values(base);
   for (const char* f :
        {"omega_1L", "omega_1F", "omega_1T", "autorotation", "alpha_1L", "alpha_1F", "alpha_1T"})
-    if (std::find(table0.names.begin(), table0.names.end(), f) != table0.names.end() &&
+    if (sensitivity::value_of(base.analysis(), *sensitivity::parse_function(f)) &&
         std::find(res.functions.begin(), res.functions.end(), f) == res.functions.end())
       res.monitored.push_back(f);
   // The Floquet stage runs at every point if a constraint or a monitored parameter needs it.
   const bool stability =
       has_stability(res.constraints) ||
       std::any_of(res.monitored.begin(), res.monitored.end(), sensitivity::is_stability_function);
+  const std::vector<sensitivity::FunctionId> monitored_ids = sensitivity::parse_functions(res.monitored);
   auto monitored_of = [&](const pipeline::Analysis& a) {
     std::map<std::string, double> out;
     if (res.monitored.empty()) return out;
-    const sensitivity::FunctionTable t = sensitivity::function_values(a);
-    for (const std::string& f : res.monitored) {
-      const auto it = std::find(t.names.begin(), t.names.end(), f);
-      if (it != t.names.end()) out[f] = t.values[it - t.names.begin()];
-    }
+    for (std::size_t k = 0; k < res.monitored.size(); ++k)
+      if (const std::optional<double> v = sensitivity::value_of(a, monitored_ids[k]))
+        out[res.monitored[k]] = *v;
     return out;
   };
   const int nf = static_cast<int>(res.functions.size()), m = static_cast<int>(res.constraints.size());
@@ -118,22 +117,19 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
     row[i] =
         static_cast<int>(std::find(res.functions.begin(), res.functions.end(), res.constraints[i].function) -
                          res.functions.begin());
-  const double J0 = base.hub->objective;
+  const double J0 = base.analysis().hub->objective;
   if (!(J0 > 0.0)) throw ConvergenceError("optimization: the initial design has no 4/rev hub loads (J = 0)");
 
-  // The analysis of the last point evaluated without gradients, for its gradients.
-  std::optional<std::pair<Eigen::VectorXd, pipeline::Analysis>> last;
-  last.emplace(res.x0, std::move(base));
-  sensitivity::SensitivityOptions so;
-  so.method = opt.method;
-  so.functions = res.functions;
-
+  // The last point evaluated without gradients, for its gradients.
+  std::optional<sensitivity::DesignPoint> last;
+  last.emplace(std::move(base));
+  const std::vector<sensitivity::FunctionId> function_ids = sensitivity::parse_functions(res.functions);
   auto values_of = [&](const pipeline::Analysis& a) {
-    const sensitivity::FunctionTable t = sensitivity::function_values(a);
     Eigen::VectorXd v(nf);
     for (int k = 0; k < nf; ++k) {
-      const auto it = std::find(t.names.begin(), t.names.end(), res.functions[k]);
-      v[k] = t.values[it - t.names.begin()];
+      const std::optional<double> f = sensitivity::value_of(a, function_ids[k]);
+      if (!f) throw ConvergenceError(fmt::format("optimization: no {} at this design", res.functions[k]));
+      v[k] = *f;
     }
     return v;
   };
@@ -148,41 +144,33 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
     p.x = x;
     p.functions = res.functions;
     try {
-      const Clock::time_point t0 = Clock::now();
       if (!gradients) {
-        pipeline::Analysis a = pipeline::run(problem, space.full_design(x), {true, stability, true});
-        p.values = values_of(a);
-        p.monitored = monitored_of(a);
-        p.timing_s.emplace_back("analysis", seconds_since(t0));
-        res.analysis_s += seconds_since(t0);
+        sensitivity::DesignPoint point(problem, space, x, stability);
+        p.values = values_of(point.analysis());
+        p.monitored = monitored_of(point.analysis());
+        p.timing_s = point.take_timing();
+        res.analysis_s += point.analysis_seconds();
         ++res.analyses;
-        last.emplace(x, std::move(a));
+        last.emplace(std::move(point));
       } else {
-        sensitivity::Sensitivity s;
-        if (last && last->first == x) {
-          s = sensitivity::evaluate(problem, space, x, so, std::move(last->second));
-          last.reset();
+        // The last point's analysis if it is this x, else a new one (with the stage the monitored
+        // parameters need), then the gradients about it.
+        std::optional<sensitivity::DesignPoint> point;
+        if (last && last->x() == x) {
+          point.swap(last);
         } else {
-          // The analysis with the stage the monitored parameters need, then the sensitivities on it.
-          pipeline::Analysis a = pipeline::run(problem, space.full_design(x), {true, stability, true});
-          const double analysis_s = seconds_since(t0);
-          s = sensitivity::evaluate(problem, space, x, so, std::move(a));
-          s.analyses += 1;
-          for (auto& [stage, sec] : s.timing_s)
-            if (stage == "analysis" || stage == "total") sec += analysis_s;
-          if (std::none_of(s.timing_s.begin(), s.timing_s.end(),
-                           [](const auto& st) { return st.first == "analysis"; }))
-            s.timing_s.insert(s.timing_s.begin(), {"analysis", analysis_s});
+          point.emplace(problem, space, x, stability);
+          ++res.analyses;
+          res.analysis_s += point->analysis_seconds();
         }
-        p.monitored = monitored_of(s.analysis);
-        res.analyses += s.analyses;  // the baseline if it ran one, and any finite-difference analyses
-        p.values = s.values;
-        p.gradient = s.gradient;
-        p.timing_s = s.timing_s;
-        for (const auto& [stage, sec] : s.timing_s) {
-          if (stage == "analysis") res.analysis_s += sec;
+        const sensitivity::Gradients g = point->gradients(function_ids, opt.method);
+        p.monitored = monitored_of(point->analysis());
+        res.analyses += g.analyses;  // any finite-difference analyses
+        p.values = values_of(point->analysis());
+        p.gradient = g.gradient;
+        p.timing_s = point->take_timing();
+        for (const auto& [stage, sec] : p.timing_s)
           if (stage == "sensitivity") res.sensitivity_s += sec;
-        }
         ++res.sensitivities;
       }
     } catch (const ConvergenceError& e) {
@@ -256,8 +244,10 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
   res.D = space.full_design(res.x);
   // The functions at both ends, from their own analyses (the optimum re-checked, not taken from the
   // optimizer's last evaluation).
-  const pipeline::Analysis a0 = pipeline::run(problem, space.full_design(res.x0), {true, stability, false});
-  const pipeline::Analysis a1 = pipeline::run(problem, res.D, {true, stability, false});
+  const sensitivity::DesignPoint p0(problem, space, res.x0, stability, nullptr, false);
+  const sensitivity::DesignPoint p1(problem, space, res.x, stability, nullptr, false);
+  const pipeline::Analysis& a0 = p0.analysis();
+  const pipeline::Analysis& a1 = p1.analysis();
   res.values0 = values_of(a0);
   res.values = values_of(a1);
   res.monitored0 = monitored_of(a0);

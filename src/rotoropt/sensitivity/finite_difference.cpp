@@ -13,39 +13,24 @@ namespace rotoropt::sensitivity {
 
 namespace {
 
-// Where each requested function sits in a function table. The tables of perturbed analyses usually
-// list the same names in the same order, so the last place found is tried first.
-class FunctionLookup {
- public:
-  explicit FunctionLookup(const std::vector<std::string>& functions)
-      : functions_(functions), place_(functions.size(), 0) {}
-
-  // Values of the requested functions in `t`; ConvergenceError naming the function and the variable
-  // if `t` lacks one (a Floquet root not identified at the perturbed design).
-  Eigen::VectorXd values(const FunctionTable& t, const std::string& variable) {
-    Eigen::VectorXd v(static_cast<Eigen::Index>(functions_.size()));
-    for (std::size_t k = 0; k < functions_.size(); ++k) {
-      std::size_t& p = place_[k];
-      if (p >= t.names.size() || t.names[p] != functions_[k]) {
-        const auto it = std::find(t.names.begin(), t.names.end(), functions_[k]);
-        if (it == t.names.end()) {
-          const bool root = is_stability_function(functions_[k]);
-          throw ConvergenceError(
-              fmt::format("finite differences: {} '{}' is missing from the analysis with {} perturbed{}",
-                          root ? "Floquet root function" : "function", functions_[k], variable,
-                          root ? " (the root was not identified there)" : " (its modal basis differs)"));
-        }
-        p = static_cast<std::size_t>(it - t.names.begin());
-      }
-      v[static_cast<Eigen::Index>(k)] = t.values[static_cast<Eigen::Index>(p)];
+// Values of the requested functions at `a`; ConvergenceError naming the function and the variable
+// if `a` lacks one (a Floquet root not identified at the perturbed design).
+Eigen::VectorXd values_of(const pipeline::Analysis& a, const std::vector<FunctionId>& functions,
+                          const std::string& variable) {
+  Eigen::VectorXd v(static_cast<Eigen::Index>(functions.size()));
+  for (std::size_t k = 0; k < functions.size(); ++k) {
+    const std::optional<double> f = value_of(a, functions[k]);
+    if (!f) {
+      const bool root = is_root(functions[k]);
+      throw ConvergenceError(
+          fmt::format("finite differences: {} '{}' is missing from the analysis with {} perturbed{}",
+                      root ? "Floquet root function" : "function", function_name(functions[k]), variable,
+                      root ? " (the root was not identified there)" : " (its modal basis differs)"));
     }
-    return v;
+    v[static_cast<Eigen::Index>(k)] = *f;
   }
-
- private:
-  const std::vector<std::string>& functions_;
-  std::vector<std::size_t> place_;
-};
+  return v;
+}
 
 }  // namespace
 
@@ -57,39 +42,50 @@ pipeline::Problem finite_difference_problem(const pipeline::Problem& problem, do
   return p;
 }
 
-FiniteDifferenceResult finite_difference_gradient(const pipeline::Problem& problem,
-                                                  const section::DesignSpace& space, const Eigen::VectorXd& x,
-                                                  const pipeline::Analysis& base,
-                                                  const std::vector<std::string>& functions, bool central,
+Eigen::VectorXd perturbed_values(const pipeline::Problem& problem, const DesignPoint& base,
+                                 const pipeline::WarmStart& warm, const Eigen::VectorXd& x,
+                                 const std::vector<FunctionId>& ids, const std::string& variable) {
+  const bool stability = base.analysis().stability.has_value() && any_root(ids);
+  auto point = [&]() -> DesignPoint {
+    try {
+      return DesignPoint(problem, base.space(), x, stability, &warm, false);
+    } catch (const std::invalid_argument&) {
+      // A mode crossing within the step reorders the modal basis, which the warm start cannot follow.
+      return DesignPoint(problem, base.space(), x, stability, nullptr, false);
+    }
+  };
+  return values_of(point().analysis(), ids, variable);
+}
+
+FiniteDifferenceResult finite_difference_gradient(const pipeline::Problem& problem, const DesignPoint& base,
+                                                  const std::vector<FunctionId>& functions, bool central,
                                                   double step) {
-  if (x.size() != space.size())
-    throw std::invalid_argument(
-        fmt::format("finite differences: x has {} entries, the design space {}", x.size(), space.size()));
+  const section::DesignSpace& space = base.space();
+  const Eigen::VectorXd& x = base.x();
+  const pipeline::Analysis& a = base.analysis();
   if (!x.allFinite()) throw std::invalid_argument("finite differences: non-finite entries in x");
   if (!(step > 0.0) || !std::isfinite(step))
     throw std::invalid_argument(fmt::format("finite differences: the step must be positive (got {})", step));
-  const bool stability = std::any_of(functions.begin(), functions.end(), is_stability_function);
-  if (stability && !base.stability)
+  const bool stability = any_root(functions);
+  if (stability && !a.stability)
     throw std::invalid_argument("finite differences: Floquet roots asked for, but the baseline has none");
-
-  FunctionLookup lookup(functions);
-  const FunctionTable t0 = function_values(base);
-  for (const std::string& f : functions)
-    if (std::find(t0.names.begin(), t0.names.end(), f) == t0.names.end())
-      throw std::invalid_argument(fmt::format("finite differences: the baseline has no function '{}'", f));
-  // One warm start for all perturbed analyses; they need no tangent at their solution.
-  const pipeline::WarmStart warm = pipeline::warm_start(base);
-  const pipeline::Options options{true, stability, false};
+  for (const FunctionId& f : functions)
+    if (!value_of(a, f))
+      throw std::invalid_argument(
+          fmt::format("finite differences: the baseline has no function '{}'", function_name(f)));
+  // One warm start for all perturbed points; they need no tangent at their solution.
+  const pipeline::WarmStart warm = pipeline::warm_start(a);
   FiniteDifferenceResult out;
   // Forward differences need the baseline values to the perturbed analyses' tolerance: a baseline
   // converged more loosely is re-converged from itself (one modified-Newton step, no new tangent).
   Eigen::VectorXd f0;
   if (!central) {
     const double tol = problem.settings.tolerance;
-    if (base.response->response_residual < tol && base.response->trim_residual < tol) {
-      f0 = lookup.values(t0, "");
+    if (a.response->response_residual < tol && a.response->trim_residual < tol) {
+      f0 = values_of(a, functions, "");
     } else {
-      f0 = lookup.values(function_values(pipeline::run(problem, base.design, options, &warm)), "nothing");
+      f0 =
+          values_of(DesignPoint(problem, space, x, stability, &warm, false).analysis(), functions, "nothing");
       ++out.analyses;
     }
   }
@@ -97,14 +93,6 @@ FiniteDifferenceResult finite_difference_gradient(const pipeline::Problem& probl
 
   out.gradient.resize(static_cast<Eigen::Index>(functions.size()), space.size());
   Eigen::VectorXd xp = x;
-  auto analysis_at = [&]() -> pipeline::Analysis {
-    try {
-      return pipeline::run(problem, space.full_design(xp), options, &warm);
-    } catch (const std::invalid_argument&) {
-      // A mode crossing within the step reorders the modal basis, which the warm start cannot follow.
-      return pipeline::run(problem, space.full_design(xp), options);
-    }
-  };
   // The functions at x with free variable i moved by dx; returns the step actually taken (exactly
   // representable, so that the quotient has no round-off from the step).
   auto values_at = [&](int i, double dx, Eigen::VectorXd& f) {
@@ -113,10 +101,9 @@ FiniteDifferenceResult finite_difference_gradient(const pipeline::Problem& probl
     if (taken == 0.0)
       throw std::invalid_argument(fmt::format("finite differences: the step {} vanishes against {} = {}", dx,
                                               names[static_cast<std::size_t>(i)], x[i]));
-    const pipeline::Analysis a = analysis_at();
+    f = perturbed_values(problem, base, warm, xp, functions, names[static_cast<std::size_t>(i)]);
     ++out.analyses;
     xp[i] = x[i];
-    f = lookup.values(function_values(a), names[static_cast<std::size_t>(i)]);
     return taken;
   };
   const Eigen::VectorXd scale = space.scale();

@@ -10,6 +10,8 @@
 
 #include "rotoropt/pipeline/analysis.hpp"
 #include "rotoropt/section/design_space.hpp"
+#include "rotoropt/sensitivity/design_point.hpp"
+#include "rotoropt/sensitivity/function_id.hpp"
 
 namespace rotoropt::sensitivity {
 
@@ -28,15 +30,22 @@ inline constexpr double kFiniteDifferenceTolerance = 1e-12;
 pipeline::Problem finite_difference_problem(const pipeline::Problem& problem,
                                             double tolerance = kFiniteDifferenceTolerance);
 
+// The functions `ids` at free values x near the point `base`, as the finite differences take them: a
+// design point of `problem` (a finite_difference_problem) warm-started from `warm` (pipeline::warm_start
+// of base's analysis; from rest if the modal basis reorders within the step), without a tangent.
+// ConvergenceError naming `variable` if a function is missing there (a root not identified).
+Eigen::VectorXd perturbed_values(const pipeline::Problem& problem, const DesignPoint& base,
+                                 const pipeline::WarmStart& warm, const Eigen::VectorXd& x,
+                                 const std::vector<FunctionId>& ids, const std::string& variable);
+
 // Forward (central = false) or central differences with step h_i = step × scale_i of free variable i,
-// about the baseline analysis `base` at free values x (run with keep_tangent). Rows follow `functions`.
-// The perturbed analyses converge to problem.settings.tolerance: pass a finite_difference_problem. For
-// forward differences a baseline that does not meet it is re-converged first (one more analysis,
-// warm-started from itself), so that `base` may be the case-tolerance analysis the direct method uses.
-FiniteDifferenceResult finite_difference_gradient(const pipeline::Problem& problem,
-                                                  const section::DesignSpace& space, const Eigen::VectorXd& x,
-                                                  const pipeline::Analysis& base,
-                                                  const std::vector<std::string>& functions, bool central,
+// about the design point `base` (whose analysis kept its tangent). Rows follow `functions`. The
+// perturbed points are design points of `problem` and converge to problem.settings.tolerance: pass a
+// finite_difference_problem. For forward differences a baseline that does not meet it is re-converged
+// first (one more analysis, warm-started from itself), so that `base` may be the case-tolerance point
+// the direct method uses.
+FiniteDifferenceResult finite_difference_gradient(const pipeline::Problem& problem, const DesignPoint& base,
+                                                  const std::vector<FunctionId>& functions, bool central,
                                                   double step);
 
 }  // namespace rotoropt::sensitivity

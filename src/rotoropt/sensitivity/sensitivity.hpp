@@ -17,6 +17,7 @@
 
 #include "rotoropt/pipeline/analysis.hpp"
 #include "rotoropt/section/design_space.hpp"
+#include "rotoropt/sensitivity/function_id.hpp"
 
 namespace rotoropt::sensitivity {
 
@@ -57,17 +58,14 @@ struct Sensitivity {
 
 // The cheaper of direct and adjoint for these functions and `variables` free variables, by the cost
 // model of docs/performance.md (in units of one analysis); `reason` says what it estimated.
+Method choose_method(const std::vector<FunctionId>& functions, int variables, std::string& reason);
 Method choose_method(const std::vector<std::string>& functions, int variables, std::string& reason);
 
-// Values and gradients at free values x (space.full_design(x)). Throws as pipeline::run (InputError,
-// ConvergenceError) and std::invalid_argument for an x of the wrong size.
+// Values and gradients at free values x (space.full_design(x)): a thin wrapper over the design-point
+// evaluator (design_point.hpp), one DesignPoint and its gradients. Throws as pipeline::run (InputError,
+// ConvergenceError), InputError for a function named twice or unknown, and std::invalid_argument for an
+// x of the wrong size.
 Sensitivity evaluate(const pipeline::Problem& problem, const section::DesignSpace& space,
                      const Eigen::VectorXd& x, const SensitivityOptions& options);
-// The same about an analysis of x already run (Options::keep_tangent, and the stability stage if a
-// Floquet root is asked for; std::invalid_argument otherwise), as the optimizer has it from a point
-// it evaluated first without gradients. `analyses` counts only the finite differences' analyses.
-Sensitivity evaluate(const pipeline::Problem& problem, const section::DesignSpace& space,
-                     const Eigen::VectorXd& x, const SensitivityOptions& options,
-                     pipeline::Analysis analysis);
 
 }  // namespace rotoropt::sensitivity
