@@ -9,6 +9,7 @@
 #include "rotoropt/commands/commands.hpp"
 #include "rotoropt/core/errors.hpp"
 #include "rotoropt/core/output.hpp"
+#include "rotoropt/core/test_hooks.hpp"
 #include "rotoropt/input/case_writer.hpp"
 #include "rotoropt/optimize/rotor_optimization.hpp"
 #include "rotoropt/pipeline/analysis.hpp"
@@ -112,10 +113,9 @@ int optimize(const input::CaseInput& c, const OptimizeCommandOptions& o, std::os
     replay.pop_front();
     return p;
   };
-  // TEST-ONLY: ROTOROPT_TEST_KILL_AFTER_ANALYSES=N kills the process (SIGKILL) once N new analyses
-  // are recorded, so that a test can resume an interrupted run.
-  const char* kill_env = std::getenv("ROTOROPT_TEST_KILL_AFTER_ANALYSES");
-  const int kill_after = kill_env ? std::atoi(kill_env) : -1;
+  // TEST-ONLY (core/test_hooks.hpp): ROTOROPT_TEST_KILL_AFTER_ANALYSES=N kills the process (SIGKILL)
+  // once N new analyses are recorded, so that a test can resume an interrupted run.
+  const int kill_after = test_hooks().kill_after_analyses;
   int new_points = 0;
   const auto start = std::chrono::steady_clock::now();
   log << fmt::format("optimize {}: {} over {} variables, sensitivities by {}\n", c.path,

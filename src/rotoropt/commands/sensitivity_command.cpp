@@ -3,13 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 
 #include "rotoropt/commands/commands.hpp"
 #include "rotoropt/core/errors.hpp"
+#include "rotoropt/core/test_hooks.hpp"
 #include "rotoropt/pipeline/analysis.hpp"
 #include "rotoropt/section/design_space.hpp"
 #include "rotoropt/sensitivity/design_point.hpp"
@@ -38,25 +39,15 @@ nlohmann::ordered_json row_json(const Eigen::MatrixXd& m, Eigen::Index r) {
   return j;
 }
 
-// TEST-ONLY hook (docs/sensitivity.md): ROTOROPT_TEST_PERTURB_GRADIENT=<function>:<relative> multiplies
-// that function's gradient by 1 + relative, so that the tests can make --check fail on purpose.
+// TEST-ONLY (core/test_hooks.hpp): ROTOROPT_TEST_PERTURB_GRADIENT multiplies a function's gradient.
 void apply_test_perturbation(sensitivity::Sensitivity& s) {
-  const char* env = std::getenv("ROTOROPT_TEST_PERTURB_GRADIENT");
-  if (!env || !*env) return;
-  const std::string text(env);
-  const std::size_t colon = text.rfind(':');
-  char* end = nullptr;
-  const std::string number = colon == std::string::npos ? "" : text.substr(colon + 1);
-  const double relative = std::strtod(number.c_str(), &end);
-  if (number.empty() || end != number.c_str() + number.size() || !std::isfinite(relative))
-    throw std::invalid_argument(fmt::format(
-        "ROTOROPT_TEST_PERTURB_GRADIENT: expected <function>:<relative>, got \"{}\" (test-only hook)", text));
-  const std::string function = text.substr(0, colon);
-  const auto it = std::find(s.functions.begin(), s.functions.end(), function);
+  const std::optional<GradientPerturbation>& p = test_hooks().perturb_gradient;
+  if (!p) return;
+  const auto it = std::find(s.functions.begin(), s.functions.end(), p->function);
   if (it == s.functions.end())
     throw std::invalid_argument(fmt::format(
-        "ROTOROPT_TEST_PERTURB_GRADIENT: function '{}' was not computed (test-only hook)", function));
-  s.gradient.row(it - s.functions.begin()) *= 1.0 + relative;
+        "ROTOROPT_TEST_PERTURB_GRADIENT: function '{}' was not computed (test-only hook)", p->function));
+  s.gradient.row(it - s.functions.begin()) *= 1.0 + p->relative;
 }
 
 // The comparison of one function's gradient with the reference.
