@@ -226,6 +226,9 @@ TEST(GradientCheck, MismatchedSizesThrow) {
   o = {};
   o.variable_names = {"a", "b"};
   EXPECT_THROW(check_gradient(smooth, x, unit_scale(), g, o), std::invalid_argument);
+  o = {};
+  o.absolute_floor = Eigen::VectorXd::Ones(2);  // three functions
+  EXPECT_THROW(check_gradient(smooth, x, unit_scale(), g, o), std::invalid_argument);
 }
 
 TEST(GradientCheck, NonFiniteValueThrowsNamingVariableAndStep) {

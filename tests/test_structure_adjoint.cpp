@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "gradient_checker.hpp"
 #include "rotoropt/input/case_input.hpp"
 #include "rotoropt/response/modal_residual.hpp"
 #include "rotoropt/section/design.hpp"
@@ -200,6 +201,42 @@ TEST(StructureAdjoint, FrequencyFunctionsMatchDirect) {
 }
 
 // A subset of variables gives the same columns as all of them.
+// The adjoint gradients of the first ten frequencies, of a weighted sum of a response mode's shape
+// and of I/I_b against the step-choosing central differences of the structure analysis itself.
+TEST(StructureAdjoint, FunctionsMatchCentralDifferences) {
+  for (const char* file : {"generic.toml", "boxbeam.toml"}) {
+    SCOPED_TRACE(file);
+    const Blade s = case_file(file);
+    std::vector<sensitivity::StructureAdjointSeed> seeds(12);
+    for (int i = 0; i < 10; ++i) {
+      seeds[i].modes = {i};
+      seeds[i].domega = Eigen::VectorXd::Ones(1);
+    }
+    const int k = s.model.basis.index[1];  // a response mode
+    std::mt19937 rng(3);
+    const Eigen::MatrixXd weights = random_matrix(rng, static_cast<int>(s.st.modes.shapes.rows()), 1);
+    seeds[10].modes = {k};
+    seeds[10].dshapes = weights;
+    seeds[11].dautorotation = 1.0;
+    const Eigen::MatrixXd g = sensitivity::structure_adjoint_gradient(s.mesh, s.sm, s.D, s.st, s.Ib, seeds);
+    const Eigen::MatrixXd& M = s.st.matrices.M;
+    const Eigen::VectorXd phi = s.st.modes.shapes.col(k);
+    const auto f = [&](const Eigen::VectorXd& y) {
+      const auto st = structure::analyze_structure(s.mesh, section::element_sections<double>(s.sm, y));
+      Eigen::VectorXd v(12);
+      v.head(10) = st.modes.omega2.head(10).cwiseSqrt();
+      const Eigen::VectorXd w = st.modes.shapes.col(k);
+      v[10] = weights.col(0).dot(w.dot(M * phi) < 0 ? -w : w);  // the sign aligned with the base shape
+      v[11] = st.autorotation_inertia / s.Ib;
+      return v;
+    };
+    sensitivity::GradientCheckOptions options;
+    options.tolerance = 1e-5;
+    options.variable_names = section::design_names(s.sm);
+    EXPECT_GRADIENT_MATCHES_WITH(f, s.D, test::unit_or_magnitude(s.D), g, options);
+  }
+}
+
 TEST(StructureAdjoint, SubsetOfVariables) {
   const Blade s = case_file("generic.toml");
   std::mt19937 rng(11);

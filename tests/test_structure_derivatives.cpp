@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "gradient_checker.hpp"
 #include "rotoropt/core/jet.hpp"
 #include "rotoropt/section/design.hpp"
 #include "rotoropt/structure/blade_structure.hpp"
@@ -35,6 +36,13 @@ double fd_tolerance(const Eigen::MatrixXd& dA_fd, const Eigen::MatrixXd& A, doub
   return 1e-6 * std::max(1.0, max_abs(dA_fd)) + 50 * 2.2e-16 * max_abs(A) / h;
 }
 
+// K and M side by side, as one vector of functions for the gradient checker.
+Eigen::VectorXd flatten(const Eigen::MatrixXd& K, const Eigen::MatrixXd& M) {
+  Eigen::VectorXd v(K.size() + M.size());
+  v << K.reshaped(), M.reshaped();
+  return v;
+}
+
 template <int R, int C>
 Eigen::MatrixXd value_part(const Eigen::Matrix<J1, R, C>& A) {
   Eigen::MatrixXd out(A.rows(), A.cols());
@@ -58,6 +66,7 @@ TEST(ElementDerivatives, EverySectionPropertyMatchesCentralDifferences) {
   const auto g = twisted_element();
   const double T0 = 0.3;
   const auto base = coupled_section();
+  Eigen::MatrixXd analytic;
   for (int p = 0; p <= section::SectionProperties<double>::size; ++p) {  // last: the tension
     auto sj = base.cast<J1>();
     J1 Tj(T0);
@@ -81,12 +90,29 @@ TEST(ElementDerivatives, EverySectionPropertyMatchesCentralDifferences) {
     const Eigen::MatrixXd dK_fd = (ep.K - emn.K) / (2 * h), dM_fd = (ep.M - emn.M) / (2 * h);
     const std::string name = p < base.size ? std::string(base.names[p]) : "tension";
     const Eigen::MatrixXd dK = derivative_part(em.K), dM = derivative_part(em.M);
+    if (p == 0) analytic.resize(dK.size() + dM.size(), base.size + 1);
     EXPECT_LE(max_abs(dK - dK_fd), fd_tolerance(dK_fd, ep.K, h)) << name;
     EXPECT_LE(max_abs(dM - dM_fd), fd_tolerance(dM_fd, ep.M, h)) << name;
     EXPECT_GT(max_abs(dK) + max_abs(dM), 0.0) << name << " has no effect on the element";
     EXPECT_LT(max_abs(value_part(em.K) - structure::beam_element_matrices<double>(g, rotor, base, T0).K),
               1e-12);
+    analytic.col(p) = flatten(dK, dM);
   }
+  // The same derivatives through the step-choosing checker, entry by entry, every property at once.
+  Eigen::VectorXd x(base.size + 1);
+  for (int p = 0; p < base.size; ++p) x[p] = base[p];
+  x[base.size] = T0;
+  const auto f = [&](const Eigen::VectorXd& y) {
+    auto s = base;
+    for (int p = 0; p < base.size; ++p) s[p] = y[p];
+    const auto e = structure::beam_element_matrices<double>(g, rotor, s, y[base.size]);
+    return flatten(e.K, e.M);
+  };
+  // Each entry to 1e-6 of max(1, the largest entry of its matrix's derivatives), as above, or better.
+  sensitivity::GradientCheckOptions options;
+  options.tolerance = 1e-6;
+  options.absolute_floor = test::block_floor(analytic, {analytic.rows() / 2, analytic.rows() / 2});
+  EXPECT_GRADIENT_MATCHES_WITH(f, x, test::unit_or_magnitude(x), analytic, options);
 }
 
 // Assembled dK/dD and dM/dD for every design variable, generic and box-beam (chain rule Eq. 20-21).
@@ -97,10 +123,13 @@ TEST(AssembledDerivatives, EveryDesignVariableMatchesCentralDifferences) {
     const auto mesh = structure::make_blade_mesh(c);
     const auto model = section::make_section_model(c);
     const Eigen::VectorXd D = section::initial_design(c);
+    Eigen::MatrixXd analytic;
     for (int j = 0; j < D.size(); ++j) {
       Eigen::Matrix<J1, Eigen::Dynamic, 1> Dj = D.cast<J1>();
       Dj[j] = J1(D[j], 0);
       const auto sm = structure::assemble_structure<J1>(mesh, section::element_sections<J1>(model, Dj));
+      if (j == 0) analytic.resize(sm.K.size() + sm.M.size(), D.size());
+      analytic.col(j) = flatten(derivative_part(sm.K), derivative_part(sm.M));
       const double h = 1e-6 * std::max(std::abs(D[j]), 1.0);
       auto eval = [&](double delta) {
         Eigen::VectorXd Dd = D;
@@ -114,6 +143,16 @@ TEST(AssembledDerivatives, EveryDesignVariableMatchesCentralDifferences) {
       EXPECT_LE(max_abs(derivative_part(sm.M) - dM_fd), fd_tolerance(dM_fd, sp.M, h)) << name;
       EXPECT_GT(max_abs(dK_fd) + max_abs(dM_fd), 0.0) << name << " has no effect";
     }
+    // The same through the step-choosing checker, entry by entry.
+    const auto f = [&](const Eigen::VectorXd& y) {
+      const auto s = structure::assemble_structure<double>(mesh, section::element_sections<double>(model, y));
+      return flatten(s.K, s.M);
+    };
+    sensitivity::GradientCheckOptions options;
+    options.tolerance = 1e-6;
+    options.absolute_floor = test::block_floor(analytic, {analytic.rows() / 2, analytic.rows() / 2});
+    options.variable_names = section::design_names(model);
+    EXPECT_GRADIENT_MATCHES_WITH(f, D, test::unit_or_magnitude(D), analytic, options);
   }
 }
 

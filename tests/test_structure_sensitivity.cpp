@@ -4,7 +4,9 @@
 #include <algorithm>
 
 #include <cmath>
+#include <map>
 
+#include "gradient_checker.hpp"
 #include "rotoropt/input/case_input.hpp"
 #include "rotoropt/response/modal_residual.hpp"
 #include "rotoropt/section/design.hpp"
@@ -88,6 +90,55 @@ void check_case(const char* file) {
         stencil([](const StructureAt& a) { return Eigen::Matrix<double, 1, 1>(a.ratio); })[0];
     EXPECT_NEAR(s.dautorotation_ratio[j], fd_ratio, 1e-8 * std::max(1.0, std::abs(fd_ratio))) << names[j];
   }
+
+  // The same through the step-choosing checker, every variable at once, with the tolerances above:
+  // ω² and ω of the first ten modes (1e-5), the response mode shapes (1e-5), I/I_b (1e-8). The
+  // analyses are shared between the three checks, which visit the same points.
+  std::map<std::vector<double>, StructureAt> cache;
+  const auto at = [&](const Eigen::VectorXd& y) -> const StructureAt& {
+    const std::vector<double> key(y.data(), y.data() + y.size());
+    auto it = cache.find(key);
+    if (it == cache.end()) it = cache.emplace(key, analyze(mesh, model, y, Ib)).first;
+    return it->second;
+  };
+  sensitivity::GradientCheckOptions options;
+  options.variable_names = names;
+  const Eigen::VectorXd scale = test::unit_or_magnitude(D);
+  const auto frequencies = [&](const Eigen::VectorXd& y) {
+    const Eigen::VectorXd w2 = at(y).st.modes.omega2.head(10);
+    Eigen::VectorXd v(20);
+    v << w2, w2.cwiseSqrt();
+    return v;
+  };
+  Eigen::MatrixXd dfreq(20, D.size());
+  dfreq << s.domega2.topRows(10), s.dfrequency.topRows(10);
+  options.tolerance = 1e-5;
+  EXPECT_GRADIENT_MATCHES_WITH(frequencies, D, scale, dfreq, options);
+  const Eigen::Index n = M.rows();
+  const auto mode_shapes = [&](const Eigen::VectorXd& y) {
+    Eigen::VectorXd v(n * static_cast<Eigen::Index>(shapes.size()));
+    for (std::size_t c2 = 0; c2 < shapes.size(); ++c2) {
+      const Eigen::VectorXd phi = base.st.modes.shapes.col(shapes[c2]);
+      const Eigen::VectorXd w = at(y).st.modes.shapes.col(shapes[c2]);
+      v.segment(static_cast<Eigen::Index>(c2) * n, n) = w.dot(M * phi) < 0 ? -w : w;
+    }
+    return v;
+  };
+  Eigen::MatrixXd dshape(n * static_cast<Eigen::Index>(shapes.size()), D.size());
+  for (int j = 0; j < D.size(); ++j) dshape.col(j) = s.dshapes[j].reshaped();
+  // Each shape's entries against the larger of |φ| and |∂φ/∂D| over the shape, as above.
+  options.absolute_floor.resize(dshape.rows());
+  for (std::size_t c2 = 0; c2 < shapes.size(); ++c2) {
+    const auto rows = Eigen::seqN(static_cast<Eigen::Index>(c2) * n, n);
+    options.absolute_floor(rows).setConstant(
+        std::max(dshape(rows, Eigen::all).cwiseAbs().maxCoeff(),
+                 base.st.modes.shapes.col(shapes[c2]).cwiseAbs().maxCoeff()));
+  }
+  EXPECT_GRADIENT_MATCHES_WITH(mode_shapes, D, scale, dshape, options);
+  options.absolute_floor.resize(0);
+  const auto ratio = [&](const Eigen::VectorXd& y) { return Eigen::VectorXd::Constant(1, at(y).ratio); };
+  options.tolerance = 1e-8;
+  EXPECT_GRADIENT_MATCHES_WITH(ratio, D, scale, Eigen::MatrixXd(s.dautorotation_ratio), options);
 }
 
 }  // namespace

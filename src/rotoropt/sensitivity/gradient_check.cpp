@@ -32,6 +32,11 @@ void validate(const Eigen::VectorXd& x, const Eigen::VectorXd& scale, const Eige
   if (!options.variable_names.empty() && options.variable_names.size() != static_cast<std::size_t>(x.size()))
     throw std::invalid_argument(fmt::format("gradient check: {} variable names for {} variables",
                                             options.variable_names.size(), x.size()));
+  if (options.absolute_floor.size() > 0 && options.absolute_floor.size() != analytic.rows())
+    throw std::invalid_argument(fmt::format("gradient check: {} absolute floors for {} functions",
+                                            options.absolute_floor.size(), analytic.rows()));
+  if (options.absolute_floor.size() > 0 && !(options.absolute_floor.array() >= 0.0).all())
+    throw std::invalid_argument("gradient check: an absolute floor is negative or not a number");
   if (options.steps.empty()) throw std::invalid_argument("gradient check: the step ladder is empty");
   for (std::size_t k = 0; k < options.steps.size(); ++k) {
     const double s = options.steps[k];
@@ -163,6 +168,7 @@ GradientCheck check_gradient(const std::function<Eigen::VectorXd(const Eigen::Ve
   // floor_i: the absolute scale of an entry of function i too small to compare relatively.
   Eigen::VectorXd floor_i = Eigen::VectorXd::Zero(m);
   if (n > 0) floor_i = options.floor * analytic.cwiseAbs().rowwise().maxCoeff();
+  if (options.absolute_floor.size() > 0) floor_i = floor_i.cwiseMax(options.absolute_floor);
 
   const auto evaluate = [&](const Eigen::VectorXd& point, Eigen::Index j, double h) {
     Eigen::VectorXd v = f(point);

@@ -26,6 +26,10 @@ struct GradientCheckOptions {
   // Entries smaller than this fraction of their function's largest analytical gradient entry are
   // compared absolutely against floor_i = floor × (that largest entry).
   double floor = 1e-6;
+  // Optional absolute floor per function (empty: none), for functions whose entries are to be judged
+  // against a scale of their own, e.g. the entries of one matrix against that matrix's largest:
+  // floor_i = max(floor × largest entry, absolute_floor[i]).
+  Eigen::VectorXd absolute_floor;
   // Stop descending the ladder for a variable once every function's extrapolated estimate has settled
   // (two neighbouring rungs agree within tolerance / 10 of max(|estimate|, floor_i)): fewer analyses on
   // smooth functions.
