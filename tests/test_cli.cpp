@@ -300,10 +300,17 @@ TEST(CliSensitivity, CheckComparesTheMethodWithCentralDifferences) {
   const auto j = nlohmann::json::parse(ok.out);
   EXPECT_TRUE(j["check"]["passed"].get<bool>());
   EXPECT_EQ(j["check"]["reference"], "fd-central");
-  EXPECT_EQ(j["check"]["analyses"], 8);
+  // Central differences on a ladder of steps per variable (docs/sensitivity.md, "Check mode"): a pair
+  // of analyses per rung tried, at least three rungs and at most the seven of the ladder, 4 variables.
+  const int analyses = j["check"]["analyses"].get<int>();
+  EXPECT_EQ(analyses % 2, 0);
+  EXPECT_GE(analyses, 2 * 3 * 4);
+  EXPECT_LE(analyses, 2 * 7 * 4);
   for (const auto& [name, f] : j["check"]["functions"].items()) {
     EXPECT_LE(f["worst_relative_error"].get<double>(), 5e-2) << name;
     EXPECT_TRUE(f["variable"].is_string()) << name;
+    EXPECT_GT(f["step"].get<double>(), 0.0) << name;
+    EXPECT_GE(f["noise"].get<double>(), 0.0) << name;
   }
   const CliRun bad =
       run("sensitivity " + path + " --method fd --check --tolerance 5e-2 --functions objective,Fx4",
@@ -354,6 +361,49 @@ TEST(CliSensitivity, CheckFailsForAPerturbedDirectGradient) {
   EXPECT_EQ(err.rfind("error: --check: 1 of 3 functions disagree", 0), 0u) << err;
   EXPECT_NE(err.find("alpha_1L"), std::string::npos) << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+}
+
+// The rotating frequencies of an articulated, twisted, offset blade with Drees inflow and wind-tunnel
+// trim: their central differences drown in the eigen-solution's round-off at a fixed small step
+// (3e-3 of omega_1L's largest entry), so the check chooses its step per function and per variable and
+// passes within the noise it estimates there; a gradient off by 1e-3 of its largest entry still fails,
+// and the failing entries carry the step used and the noise estimated.
+TEST(CliSensitivity, CheckChoosesItsStepPerEntryAndStillFailsAPerturbedGradient) {
+  const std::string path = rotoropt::test::source_path("tests/golden/articulated.toml");
+  const std::string args = "sensitivity " + path + " --check --functions omega_1L,omega_1F,omega_2F,omega_2L";
+  const CliRun ok = run(args + " --json -");
+  ASSERT_EQ(ok.status, 0) << stderr_text();
+  const auto j = nlohmann::json::parse(ok.out);
+  EXPECT_TRUE(j["check"]["passed"].get<bool>());
+  EXPECT_EQ(j["check"]["tolerance"], 1e-4);
+  for (const auto& [name, f] : j["check"]["functions"].items()) {
+    EXPECT_TRUE(f["passed"].get<bool>()) << name;
+    EXPECT_EQ(f["steps"].size(), j["design_variables"].size()) << name;
+    EXPECT_EQ(f["noise_estimates"].size(), j["design_variables"].size()) << name;
+    EXPECT_TRUE(f["failed_entries"].empty()) << name;
+  }
+
+  const auto out = scratch() / "articulated_check.json";
+  std::filesystem::remove(out);
+  const CliRun bad = run(args + " --json " + out.string(), "ROTOROPT_TEST_PERTURB_GRADIENT=omega_1L:1e-3");
+  EXPECT_EQ(bad.status, 1);
+  const std::string err = stderr_text();
+  EXPECT_EQ(err.rfind("error: --check: 1 of 4 functions disagree", 0), 0u) << err;
+  EXPECT_NE(err.find("omega_1L"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  std::ifstream in(out);
+  ASSERT_TRUE(in.good());
+  const auto written = nlohmann::json::parse(in);
+  const auto& f = written["check"]["functions"];
+  EXPECT_FALSE(f["omega_1L"]["passed"].get<bool>());
+  ASSERT_FALSE(f["omega_1L"]["failed_entries"].empty());
+  for (const auto& e : f["omega_1L"]["failed_entries"]) {
+    EXPECT_GT(e["step"].get<double>(), 0.0);
+    // Failed beyond the tolerance and beyond the noise estimated at that step.
+    EXPECT_GT(e["relative_error"].get<double>(), 1e-4);
+    EXPECT_GT(std::abs(e["gradient"].get<double>() - e["reference"].get<double>()), e["noise"].get<double>());
+  }
+  for (const char* g : {"omega_1F", "omega_2F", "omega_2L"}) EXPECT_TRUE(f[g]["passed"].get<bool>()) << g;
 }
 
 TEST(CliSensitivity, BadFlagsExitTwoWithOneLineNamingTheFlag) {

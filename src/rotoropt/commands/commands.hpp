@@ -51,15 +51,16 @@ struct SensitivityCommandOptions {
   sensitivity::Method method = sensitivity::Method::direct;
   std::vector<std::string> functions;  // empty: all
   double step = 1e-4;                  // finite-difference step × each variable's scale factor
-  // --check: compare `method` with fd-central (in the manner of OpenMDAO's check_partials); the check
-  // fails if a function's worst relative error exceeds `tolerance`.
+  // --check: compare `method` with central differences at a step chosen per entry (in the manner of
+  // OpenMDAO's check_partials; sensitivity/gradient_check.hpp, the ladder scaled by `step` / 1e-4); an
+  // entry fails if it disagrees beyond `tolerance` and beyond the noise estimated for its difference.
   bool check = false;
   double tolerance = 1e-4;
 };
 
 // `rotoropt sensitivity` (docs/sensitivity.md): every function's value and gradient with respect to
 // the free design variables of the case's [design_variables] table.
-// TEST-ONLY: the environment variable ROTOROPT_TEST_PERTURB_GRADIENT=<function>:<relative> multiplies
+// TEST-ONLY (core/test_hooks.hpp): ROTOROPT_TEST_PERTURB_GRADIENT=<function>:<relative> multiplies
 // that function's gradient (of `method`) by 1 + relative, so that tests can make --check fail.
 // `x`: the free values to differentiate at (default: the initial design), checked as in design_of.
 Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& options,

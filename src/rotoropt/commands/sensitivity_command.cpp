@@ -16,6 +16,7 @@
 #include "rotoropt/sensitivity/design_point.hpp"
 #include "rotoropt/sensitivity/finite_difference.hpp"
 #include "rotoropt/sensitivity/functions.hpp"
+#include "rotoropt/sensitivity/gradient_check.hpp"
 
 namespace rotoropt::commands {
 
@@ -50,22 +51,40 @@ void apply_test_perturbation(sensitivity::Sensitivity& s) {
   s.gradient.row(it - s.functions.begin()) *= 1.0 + p->relative;
 }
 
-// The comparison of one function's gradient with the reference.
+// The worst entry of one function's row of a gradient check: the failing entry with the largest
+// relative error if any fails, else the entry with the largest relative error.
 struct Agreement {
-  double worst = 0.0;  // max_j |g_j - g_ref_j| / max(max_j |g_ref_j|, tiny)
-  int variable = 0;    // where it occurs
+  double worst = 0.0;  // max_j |g_j − d_j| / max(max_j |d_j|, tiny), d the chosen difference
+  int variable = 0;    // the reported entry
+  bool passed = true;
 };
-Agreement agreement(const Eigen::RowVectorXd& g, const Eigen::RowVectorXd& ref) {
+Agreement agreement(const sensitivity::GradientCheck& chk, Eigen::Index k) {
   Agreement a;
-  const double norm = std::max(ref.cwiseAbs().maxCoeff(), std::numeric_limits<double>::min());
+  const Eigen::RowVectorXd g = chk.analytic.row(k), d = chk.difference.row(k);
+  const double norm = std::max(d.cwiseAbs().maxCoeff(), std::numeric_limits<double>::min());
+  bool reported_failed = false;
+  double reported = -1.0;
   for (Eigen::Index j = 0; j < g.size(); ++j) {
-    const double e = std::abs(g[j] - ref[j]) / norm;
-    if (e > a.worst || !std::isfinite(e)) {
-      a.worst = e, a.variable = static_cast<int>(j);
-      if (!std::isfinite(e)) break;
+    const double e =
+        std::isfinite(g[j]) ? std::abs(g[j] - d[j]) / norm : std::numeric_limits<double>::infinity();
+    const bool failed = chk.failed(k, j) || !std::isfinite(e);
+    if (failed) a.passed = false;
+    a.worst = std::max(a.worst, e);
+    if ((failed && !reported_failed) || (failed == reported_failed && e > reported)) {
+      reported = e, reported_failed = failed, a.variable = static_cast<int>(j);
     }
   }
   return a;
+}
+
+double finite_or_max(double v) {
+  return std::isfinite(v) ? v : std::numeric_limits<double>::max();
+}
+
+nlohmann::ordered_json finite_row_json(const Eigen::MatrixXd& m, Eigen::Index r) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::array();
+  for (Eigen::Index k = 0; k < m.cols(); ++k) j.push_back(finite_or_max(m(r, k)));
+  return j;
 }
 
 nlohmann::ordered_json timing_json(const std::vector<std::pair<std::string, double>>& timing) {
@@ -104,20 +123,30 @@ Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& o
   s.timing_s = point.take_timing();
   apply_test_perturbation(s);
 
-  // --check: the reference shares the baseline analysis (warm start from its solution).
-  Eigen::MatrixXd reference;
+  // --check (docs/sensitivity.md, "Check mode"): central differences at a step chosen per function and
+  // per variable (gradient_check.hpp), of the functions of design points warm-started from this one and
+  // converged as the finite differences' are.
+  std::optional<sensitivity::GradientCheck> chk;
   std::vector<Agreement> agree;
-  int reference_analyses = 0;
   double reference_seconds = 0.0;
+  sensitivity::GradientCheckOptions co;
+  co.tolerance = o.tolerance;
+  co.variable_names = space.names();
+  for (double& h : co.steps) h *= o.step / 1e-4;  // --step: the ladder's last rung but one
   if (o.check) {
     const Clock::time_point t0 = Clock::now();
-    sensitivity::FiniteDifferenceResult fd = sensitivity::finite_difference_gradient(
-        sensitivity::finite_difference_problem(problem), point, ids, true, o.step);
+    const pipeline::Problem fd_problem = sensitivity::finite_difference_problem(problem);
+    const pipeline::WarmStart warm = pipeline::warm_start(point.analysis());
+    const std::vector<std::string> names = space.names();
+    auto f = [&](const Eigen::VectorXd& xp) {
+      std::string moved = "nothing";
+      for (Eigen::Index i = 0; i < xp.size(); ++i)
+        if (xp[i] != x[i]) moved = names[static_cast<std::size_t>(i)];
+      return sensitivity::perturbed_values(fd_problem, point, warm, xp, ids, moved);
+    };
+    chk = sensitivity::check_gradient(f, x, space.scale(), s.gradient, co);
     reference_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-    reference = std::move(fd.gradient);
-    reference_analyses = fd.analyses;
-    for (Eigen::Index k = 0; k < reference.rows(); ++k)
-      agree.push_back(agreement(s.gradient.row(k), reference.row(k)));
+    for (Eigen::Index k = 0; k < chk->analytic.rows(); ++k) agree.push_back(agreement(*chk, k));
   }
 
   const int n = static_cast<int>(s.design_variables.size());
@@ -163,40 +192,67 @@ Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& o
     std::vector<std::string> failed;
     nlohmann::ordered_json cf = nlohmann::ordered_json::object();
     t += fmt::format(
-        "check of {} against fd-central (step {:g} x scale, {} analyses, {:.3f} s), tolerance {:g}\n",
-        s.method, o.step, reference_analyses, reference_seconds, o.tolerance);
-    t += fmt::format("  {:<16} {:>16}   {}\n", "function", "worst rel. error", "at variable");
+        "check of {} against fd-central (steps {:g} to {:g} x scale chosen per entry, {} analyses, {:.3f} "
+        "s), "
+        "tolerance {:g}\n",
+        s.method, co.steps.front(), co.steps.back(), chk->evaluations, reference_seconds, o.tolerance);
+    t += fmt::format("  {:<16} {:>16}   {:<12} {:>10} {:>10}\n", "function", "worst rel. error",
+                     "at variable", "step", "noise");
     for (std::size_t k = 0; k < s.functions.size(); ++k) {
+      const Eigen::Index r = static_cast<Eigen::Index>(k);
       const Agreement& a = agree[k];
-      const bool ok = a.worst <= o.tolerance;
       const std::string& where = s.design_variables[static_cast<std::size_t>(a.variable)];
-      if (!ok)
-        failed.push_back(fmt::format("{} ({} at {})", s.functions[k],
-                                     std::isfinite(a.worst) ? entry(a.worst) : "non-finite", where));
+      const double step = chk->step(r, a.variable), noise = chk->noise(r, a.variable);
+      const std::string worst = std::isfinite(a.worst) ? entry(a.worst) : "non-finite";
+      if (!a.passed) failed.push_back(fmt::format("{} ({} at {})", s.functions[k], worst, where));
+      // The failing entries, each with the step it used and the noise estimated there.
+      nlohmann::ordered_json entries = nlohmann::ordered_json::array();
+      for (Eigen::Index jv = 0; jv < chk->analytic.cols(); ++jv)
+        if (chk->failed(r, jv) || !std::isfinite(chk->analytic(r, jv)))
+          entries.push_back({{"variable", s.design_variables[static_cast<std::size_t>(jv)]},
+                             {"gradient", finite_or_max(chk->analytic(r, jv))},
+                             {"reference", chk->difference(r, jv)},
+                             {"relative_error", finite_or_max(chk->error(r, jv))},
+                             {"step", chk->step(r, jv)},
+                             {"noise", finite_or_max(chk->noise(r, jv))}});
       // A non-finite error (a non-finite gradient) is reported as failed, and written as null-free JSON.
-      cf[s.functions[k]] = {
-          {"worst_relative_error", std::isfinite(a.worst) ? a.worst : std::numeric_limits<double>::max()},
-          {"variable", where},
-          {"passed", ok},
-          {"reference_gradient", row_json(reference, static_cast<Eigen::Index>(k))}};
-      t += fmt::format("  {:<16} {:>16}   {}{}\n", s.functions[k],
-                       std::isfinite(a.worst) ? entry(a.worst) : "non-finite", where, ok ? "" : "   FAILED");
+      cf[s.functions[k]] = {{"worst_relative_error", finite_or_max(a.worst)},
+                            {"variable", where},
+                            {"passed", a.passed},
+                            {"step", step},
+                            {"noise", finite_or_max(noise)},
+                            {"reference_gradient", row_json(chk->difference, r)},
+                            {"steps", row_json(chk->step, r)},
+                            {"noise_estimates", finite_row_json(chk->noise, r)},
+                            {"failed_entries", entries}};
+      t +=
+          fmt::format("  {:<16} {:>16}   {:<12} {:>10} {:>10}{}\n", s.functions[k], worst, where, entry(step),
+                      std::isfinite(noise) ? entry(noise) : "non-finite", a.passed ? "" : "   FAILED");
+      for (Eigen::Index jv = 0; jv < chk->analytic.cols(); ++jv)
+        if (chk->failed(r, jv) && jv != a.variable)
+          t += fmt::format("  {:<16} {:>16}   {:<12} {:>10} {:>10}   FAILED\n", "",
+                           entry(finite_or_max(chk->error(r, jv))),
+                           s.design_variables[static_cast<std::size_t>(jv)], entry(chk->step(r, jv)),
+                           entry(finite_or_max(chk->noise(r, jv))));
     }
+    nlohmann::ordered_json ladder = nlohmann::ordered_json::array();
+    for (double h : co.steps) ladder.push_back(h);
     j["check"] = {{"reference", "fd-central"},
                   {"step", o.step},
+                  {"steps", ladder},
                   {"tolerance", o.tolerance},
                   {"passed", failed.empty()},
-                  {"analyses", reference_analyses},
+                  {"analyses", chk->evaluations},
                   {"timing_s", {{"sensitivity", reference_seconds}}},
                   {"functions", cf}};
     if (failed.empty()) {
-      t += "  passed: every function within the tolerance\n";
+      t += "  passed: every function within the tolerance or the estimated noise of its differences\n";
     } else {
       std::string list;
       for (const std::string& f : failed) list += (list.empty() ? "" : ", ") + f;
-      rep.failure =
-          fmt::format("--check: {} of {} functions disagree with fd-central beyond the tolerance {:g}: {}",
-                      failed.size(), s.functions.size(), o.tolerance, list);
+      rep.failure = fmt::format(
+          "--check: {} of {} functions disagree with fd-central beyond the tolerance {:g} and the noise: {}",
+          failed.size(), s.functions.size(), o.tolerance, list);
       t += "  FAILED: " + list + "\n";
     }
   }
