@@ -5,13 +5,12 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "rotoropt/core/angles.hpp"
 #include "rotoropt/core/errors.hpp"
 
 namespace rotoropt::pipeline {
 
 namespace {
-
-constexpr double kDeg = 180.0 / 3.14159265358979323846;
 
 struct State {
   Eigen::VectorXd z;  // nodes (modes × time nodes, column-major), then θ0, θ1c, θ1s, α_s, φ_s, λ
@@ -182,7 +181,7 @@ TrimContinuation continue_propulsive_trim(const response::BladeModel& model_in,
           "deg, "
           "theta0 {:.1f} deg: the forward tilt needed against the fuselage drag grows so fast that the "
           "hub-plane mu = mu_V cos(alpha_s) peaks{}",
-          out.at_limit.trim.alpha_s * kDeg, out.at_limit.trim.theta0 * kDeg,
+          out.at_limit.trim.alpha_s * kDegreesPerRadian, out.at_limit.trim.theta0 * kDegreesPerRadian,
           last.flight_mu > out.at_limit.flight_mu
               ? fmt::format(" while the flight speed mu_V still rises ({:.3f} to {:.3f})",
                             out.at_limit.flight_mu, last.flight_mu)

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "rotoropt/core/angles.hpp"
 #include "rotoropt/core/errors.hpp"
 #include "rotoropt/core/jet.hpp"
 #include "rotoropt/core/quadrature.hpp"
@@ -17,7 +18,6 @@ namespace rotoropt::response {
 
 namespace {
 constexpr double kPi = std::numbers::pi;
-constexpr double kDeg = kPi / 180.0;
 
 // Trim unknowns of each trim type, as indices into (θ0, θ1c, θ1s, α_s, φ_s, λ).
 std::vector<int> trim_unknown_indices(input::TrimType type) {
@@ -126,10 +126,10 @@ VehicleModel make_vehicle_model(const input::CaseInput& c) {
 TrimVariables initial_trim(const input::CaseInput& c) {
   TrimVariables t;
   if (!c.trim) return t;
-  t.theta0 = c.trim->theta0_deg * kDeg;
-  t.theta1c = c.trim->theta1c_deg * kDeg;
-  t.theta1s = c.trim->theta1s_deg * kDeg;
-  t.alpha_s = c.trim->shaft_tilt_deg * kDeg;
+  t.theta0 = c.trim->theta0_deg * kRadiansPerDegree;
+  t.theta1c = c.trim->theta1c_deg * kRadiansPerDegree;
+  t.theta1s = c.trim->theta1s_deg * kRadiansPerDegree;
+  t.alpha_s = c.trim->shaft_tilt_deg * kRadiansPerDegree;
   t.phi_s = 0.0;
   t.lambda = c.trim->inflow_ratio;
   return t;

@@ -7,13 +7,13 @@
 #include <stdexcept>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "rotoropt/core/angles.hpp"
 #include "rotoropt/core/errors.hpp"
 
 namespace rotoropt::stability {
 
 namespace {
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
-constexpr double kDeg = 180.0 / std::numbers::pi;
 const double kMagnusCommutator = std::sqrt(3.0) / 12.0;
 }  // namespace
 
@@ -39,7 +39,7 @@ MagnusPropagation magnus_propagate(const std::function<Eigen::MatrixXd(double)>&
     if (!s.Omega.allFinite())  // a singular M(ψ) or a non-finite base state
       throw ConvergenceError(
           fmt::format("Floquet stability: non-finite state matrix A(psi) at psi = {:.1f} deg",
-                      (j + 0.5) * prop.h * kDeg));
+                      (j + 0.5) * prop.h * kDegreesPerRadian));
     s.E = s.Omega.exp();
     if (j == 0)
       prop.transition = s.E;
@@ -48,7 +48,7 @@ MagnusPropagation magnus_propagate(const std::function<Eigen::MatrixXd(double)>&
     if (!prop.transition.allFinite())
       throw ConvergenceError(
           fmt::format("Floquet stability: non-finite transition matrix (overflow at psi = {:.1f} deg)",
-                      (j + 1) * prop.h * kDeg));
+                      (j + 1) * prop.h * kDegreesPerRadian));
     prop.steps.push_back(std::move(s));
   }
   return prop;
