@@ -18,4 +18,11 @@ class ConvergenceError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A broken precondition inside rotoropt (ROTOROPT_DEMAND, core/contract.hpp): a bug in rotoropt,
+// never bad input. Exit status 1.
+class ContractError : public std::logic_error {
+ public:
+  using std::logic_error::logic_error;
+};
+
 }  // namespace rotoropt

@@ -5,6 +5,8 @@
 #include <mutex>
 #include <numbers>
 
+#include "rotoropt/core/contract.hpp"
+
 namespace rotoropt {
 
 namespace {
@@ -37,6 +39,7 @@ GaussRule compute_rule(int n) {
 }  // namespace
 
 const GaussRule& gauss_legendre_01(int n) {
+  ROTOROPT_DEMAND_MSG(n >= 1, "a Gauss-Legendre rule of {} points", n);
   static std::mutex mutex;
   static std::map<int, GaussRule> cache;
   std::lock_guard<std::mutex> lock(mutex);

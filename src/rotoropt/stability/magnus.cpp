@@ -8,6 +8,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "rotoropt/core/angles.hpp"
+#include "rotoropt/core/contract.hpp"
 #include "rotoropt/core/errors.hpp"
 
 namespace rotoropt::stability {
@@ -26,7 +27,7 @@ Eigen::MatrixXd magnus_exponent(const Eigen::MatrixXd& A1, const Eigen::MatrixXd
 }
 
 MagnusPropagation magnus_propagate(const std::function<Eigen::MatrixXd(double)>& state_matrix, int steps) {
-  if (steps < 1) throw std::invalid_argument("magnus_propagate: steps must be positive");
+  ROTOROPT_DEMAND(steps >= 1);
   MagnusPropagation prop;
   prop.h = kTwoPi / steps;
   prop.steps.reserve(steps);

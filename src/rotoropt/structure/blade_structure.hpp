@@ -6,6 +6,7 @@
 #include <array>
 #include <vector>
 
+#include "rotoropt/core/contract.hpp"
 #include "rotoropt/input/case_input.hpp"
 #include "rotoropt/section/section_properties.hpp"
 #include "rotoropt/structure/beam_element.hpp"
@@ -51,6 +52,8 @@ struct StructuralMatrices {
 template <class T>
 StructuralMatrices<T> assemble_structure(const BladeMesh& mesh,
                                          const std::vector<section::SectionProperties<T>>& sec) {
+  ROTOROPT_DEMAND_MSG(sec.size() == mesh.elements.size(), "{} sections for {} elements", sec.size(),
+                      mesh.elements.size());
   const int n = mesh.free_dofs;
   StructuralMatrices<T> out;
   out.K = MatrixX<T>::Zero(n, n);
@@ -79,6 +82,8 @@ StructuralMatrices<T> assemble_structure(const BladeMesh& mesh,
 // Autorotational inertia about the shaft, ∫ m r² dx, and Eq. (6) (corrected sign, docs/model.md §2).
 template <class T>
 T autorotation_inertia(const BladeMesh& mesh, const std::vector<section::SectionProperties<T>>& sec) {
+  ROTOROPT_DEMAND_MSG(sec.size() == mesh.elements.size(), "{} sections for {} elements", sec.size(),
+                      mesh.elements.size());
   const double cb = std::cos(mesh.rotor.precone);
   T I(0.0);
   for (int e = 0; e < mesh.num_elements(); ++e) {
