@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 
@@ -159,6 +160,8 @@ TEST(GradientCheck, TinyEntryDrownedByRoundOffPassesOnItsNoise) {
   g << std::cos(0.2), 9e-9, -std::sin(0.2), 10.0 * std::exp(1.0);
   const auto c = check_gradient(f, y, Eigen::VectorXd::Ones(2), g);
   EXPECT_TRUE(c.ok()) << "error\n" << c.error << "\nnoise\n" << c.noise << "\nstep\n" << c.step;
+  std::printf("tiny entry: difference %.2e, noise %.2e, step %.0e; curved: step %.0e, error %.1e\n",
+              c.difference(0, 1), c.noise(0, 1), c.step(0, 1), c.step(1, 1), c.error(1, 1));
   EXPECT_GE(c.step(0, 1), 1e-2);  // the large steps for the noisy entry
   EXPECT_LE(c.step(1, 1), 3e-3);  // the small ones for the curved function
   EXPECT_LT(c.error(1, 1), 1e-8);
