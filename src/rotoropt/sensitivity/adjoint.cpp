@@ -9,6 +9,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "rotoropt/core/angles.hpp"
 #include "rotoropt/core/quadrature.hpp"
 #include "rotoropt/sensitivity/floquet_adjoint.hpp"
 #include "rotoropt/sensitivity/functions.hpp"
@@ -21,7 +22,6 @@ namespace rotoropt::sensitivity {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kDeg = 180.0 / kPi;
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
@@ -157,7 +157,7 @@ std::vector<BladeModelAdjoint> response_pullback(const pipeline::Problem& proble
       const auto it =
           std::find(r.trim_unknowns.begin(), r.trim_unknowns.end(), trim_name(functions[f].component));
       if (it == r.trim_unknowns.end()) continue;  // a trim input held fixed does not move
-      gz(nx + (it - r.trim_unknowns.begin()), f) = kDeg;
+      gz(nx + (it - r.trim_unknowns.begin()), f) = kDegreesPerRadian;
       solved.push_back(f);
     }
   if (solved.empty()) return out;

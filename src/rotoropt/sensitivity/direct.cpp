@@ -9,6 +9,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "rotoropt/core/angles.hpp"
 #include "rotoropt/core/quadrature.hpp"
 #include "rotoropt/sensitivity/floquet_sensitivity.hpp"
 #include "rotoropt/sensitivity/functions.hpp"
@@ -21,7 +22,6 @@ namespace rotoropt::sensitivity {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kDeg = 180.0 / kPi;
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
@@ -200,7 +200,8 @@ Eigen::MatrixXd direct_gradient(const pipeline::Problem& problem, const pipeline
         break;
       case FunctionKind::trim: {
         const auto it = std::find(r.trim_unknowns.begin(), r.trim_unknowns.end(), trim_name(id.component));
-        if (it != r.trim_unknowns.end()) out.row(f) = kDeg * rd.dtrim.row(it - r.trim_unknowns.begin());
+        if (it != r.trim_unknowns.end())
+          out.row(f) = kDegreesPerRadian * rd.dtrim.row(it - r.trim_unknowns.begin());
         break;  // a trim input held fixed (wind-tunnel shaft tilt) does not move
       }
       case FunctionKind::frequency: {

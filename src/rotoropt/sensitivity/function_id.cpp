@@ -5,11 +5,12 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "rotoropt/core/angles.hpp"
+
 namespace rotoropt::sensitivity {
 
 namespace {
 
-constexpr double kDegrees = 180.0 / std::numbers::pi;
 const std::array<std::string, 6> kLoads = {"Fx4", "Fy4", "Fz4", "Mx4", "My4", "Mz4"};
 const std::array<std::string, 4> kTrim = {"theta0", "theta1c", "theta1s", "shaft_tilt"};
 const std::string kDamping = "alpha_", kRootFrequency = "omega_stab_", kFrequency = "omega_";
@@ -102,7 +103,7 @@ std::optional<double> value_of(const pipeline::Analysis& a, const FunctionId& id
       return a.hub->amplitude_Nb[id.component];
     case FunctionKind::trim: {
       const double v[4] = {trim.theta0, trim.theta1c, trim.theta1s, trim.alpha_s};
-      return v[id.component] * kDegrees;
+      return v[id.component] * kDegreesPerRadian;
     }
     case FunctionKind::autorotation:
       return a.autorotation_ratio;
