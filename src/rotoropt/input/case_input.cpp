@@ -1,365 +1,35 @@
-// Case input: the TOML case file, parsed and validated into plain data. Every key is documented in
-// docs/input.md. Each error is one line "<file>:<line>: <dotted.key>: <problem>" (":<line>" omitted
-// when toml++ does not know it), thrown as rotoropt::InputError.
+// Case input: the case schema of [rotor], [blade], [design] and [design_variables], and the case file
+// as a whole (docs/input.md). The tables are read with the generic TOML reader (toml_reader.hpp),
+// whose errors are one line "<file>:<line>: <dotted.key>: <problem>", thrown as rotoropt::InputError;
+// [aero], [flight], [trim], [analysis] and [optimization] are in case_schema_analysis.cpp.
 #include "rotoropt/input/case_input.hpp"
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
 
 #include <algorithm>
-#include <cerrno>
-#include <climits>
-#include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <filesystem>
-#include <fstream>
-#include <iterator>
-#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
-#include <system_error>
 #include <vector>
 
 #include "rotoropt/core/errors.hpp"
+#include "rotoropt/input/case_schema.hpp"
 #include "rotoropt/input/plausibility.hpp"
 
 namespace rotoropt::input {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using namespace schema;
+
 constexpr int kMaxElements = kMaxBladeElements;
 constexpr double kMaxChord = kChordRange.second;
-
-// ---------------------------------------------------------------------------------------------
-// Messages
-
-std::string one_line(std::string s) {
-  std::replace_if(
-      s.begin(), s.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
-  return s;
-}
-
-std::string_view type_name(const toml::node& node) {
-  switch (node.type()) {
-    case toml::node_type::table:
-      return "a table";
-    case toml::node_type::array:
-      return "an array";
-    case toml::node_type::string:
-      return "a string";
-    case toml::node_type::integer:
-      return "an integer";
-    case toml::node_type::floating_point:
-      return "a float";
-    case toml::node_type::boolean:
-      return "a boolean";
-    case toml::node_type::date:
-      return "a date";
-    case toml::node_type::time:
-      return "a time";
-    case toml::node_type::date_time:
-      return "a date-time";
-    case toml::node_type::none:
-      break;
-  }
-  return "nothing";
-}
-
-// A read-only view of one TOML table with its dotted name ("" for the document root).
-struct TableView {
-  std::string_view file;
-  const toml::table* table = nullptr;
-  std::string name;
-
-  const toml::node* find(std::string_view key) const { return table->get(key); }
-  std::string path(std::string_view key) const {
-    return name.empty() ? std::string(key) : fmt::format("{}.{}", name, key);
-  }
-  // The node whose line locates a problem with the table as a whole (none for the root).
-  const toml::node* where() const { return name.empty() ? nullptr : table; }
-
-  [[noreturn]] void fail(const toml::node* at, std::string_view dotted_key, std::string_view problem) const {
-    const auto line = at != nullptr ? at->source().begin.line : 0u;
-    std::string msg = line > 0 ? fmt::format("{}:{}: ", file, line) : fmt::format("{}: ", file);
-    // A key is named in full unless it is absurdly long (a hostile file): then its start is enough.
-    constexpr std::size_t kMaxKeyShown = 100;
-    if (dotted_key.size() > kMaxKeyShown)
-      msg += fmt::format("{}... ({} characters): ", dotted_key.substr(0, kMaxKeyShown), dotted_key.size());
-    else if (!dotted_key.empty())
-      msg += fmt::format("{}: ", dotted_key);
-    msg += problem;
-    throw InputError(one_line(std::move(msg)));
-  }
-  [[noreturn]] void missing(std::string_view key, std::string_view why = {}) const {
-    fail(where(), path(key),
-         why.empty() ? "missing required key" : fmt::format("missing required key ({})", why));
-  }
-};
-
-// ---------------------------------------------------------------------------------------------
-// Value ranges
-
-// An interval of allowed real values; an infinite bound is no bound.
-struct Range {
-  double lo = -kInf;
-  double hi = kInf;
-  bool lo_closed = false;
-  bool hi_closed = false;
-
-  bool contains(double v) const { return (lo_closed ? v >= lo : v > lo) && (hi_closed ? v <= hi : v < hi); }
-  std::string describe() const {
-    if (std::isinf(hi)) {
-      if (lo == 0.0 && !lo_closed) return "must be positive";
-      return fmt::format("must be {} {}", lo_closed ? ">=" : ">", lo);
-    }
-    if (std::isinf(lo)) return fmt::format("must be {} {}", hi_closed ? "<=" : "<", hi);
-    return fmt::format("must be in {}{}, {}{}", lo_closed ? '[' : '(', lo, hi, hi_closed ? ']' : ')');
-  }
-};
-
-constexpr Range kAny{};
-// A closed interval [lo, hi]; (lo, hi] with `lo_open`.
-constexpr Range closed(double lo, double hi) {
-  return {lo, hi, true, true};
-}
-constexpr Range open_closed(double lo, double hi) {
-  return {lo, hi, false, true};
-}
-
-// A closed interval of allowed integers.
-struct IntRange {
-  std::int64_t lo = 1;
-  std::int64_t hi = INT_MAX;
-
-  std::string describe(std::int64_t v) const {
-    if (hi == INT_MAX && v < lo) return fmt::format("must be >= {}", lo);
-    return fmt::format("must be between {} and {}", lo, hi);
-  }
-};
-
-// ---------------------------------------------------------------------------------------------
-// Helpers: one key of one table
-
-// The number in `node` (TOML integer or float), finite and within `range`.
-double as_number(const TableView& t, const toml::node& node, std::string_view key, Range range) {
-  double v = 0.0;
-  if (const auto* i = node.as_integer()) {
-    v = static_cast<double>(i->get());
-  } else if (const auto* f = node.as_floating_point()) {
-    v = f->get();
-  } else {
-    t.fail(&node, key, fmt::format("expected a number, got {}", type_name(node)));
-  }
-  if (!std::isfinite(v)) t.fail(&node, key, fmt::format("must be finite (got {})", v));
-  if (!range.contains(v)) t.fail(&node, key, fmt::format("{} (got {})", range.describe(), v));
-  return v;
-}
-
-std::optional<double> find_number(const TableView& t, std::string_view key, Range range) {
-  const toml::node* node = t.find(key);
-  if (node == nullptr) return std::nullopt;
-  return as_number(t, *node, t.path(key), range);
-}
-
-// An optional number with its default.
-double get_number(const TableView& t, std::string_view key, Range range, double fallback) {
-  return find_number(t, key, range).value_or(fallback);
-}
-
-double require_number(const TableView& t, std::string_view key, Range range) {
-  if (auto v = find_number(t, key, range)) return *v;
-  t.missing(key);
-}
-
-std::optional<int> find_int(const TableView& t, std::string_view key, IntRange range) {
-  const toml::node* node = t.find(key);
-  if (node == nullptr) return std::nullopt;
-  const auto* i = node->as_integer();
-  if (i == nullptr) t.fail(node, t.path(key), fmt::format("expected an integer, got {}", type_name(*node)));
-  const std::int64_t v = i->get();
-  if (v < range.lo || v > range.hi)
-    t.fail(node, t.path(key), fmt::format("{} (got {})", range.describe(v), v));
-  return static_cast<int>(v);
-}
-
-int get_int(const TableView& t, std::string_view key, IntRange range, int fallback) {
-  return find_int(t, key, range).value_or(fallback);
-}
-
-int require_int(const TableView& t, std::string_view key, IntRange range) {
-  if (auto v = find_int(t, key, range)) return *v;
-  t.missing(key);
-}
-
-template <class E>
-struct EnumName {
-  std::string_view name;
-  E value;
-};
-
-template <class E, std::size_t N>
-std::optional<E> get_string_enum(const TableView& t, std::string_view key, const EnumName<E> (&names)[N]) {
-  const toml::node* node = t.find(key);
-  if (node == nullptr) return std::nullopt;
-  const auto* s = node->as_string();
-  if (s == nullptr) t.fail(node, t.path(key), fmt::format("expected a string, got {}", type_name(*node)));
-  std::string choices;
-  for (const auto& n : names) {
-    if (n.name == s->get()) return n.value;
-    choices += fmt::format("{}\"{}\"", choices.empty() ? "" : ", ", n.name);
-  }
-  t.fail(node, t.path(key), fmt::format("must be one of {} (got \"{}\")", choices, s->get()));
-}
-
-template <class E, std::size_t N>
-E require_string_enum(const TableView& t, std::string_view key, const EnumName<E> (&names)[N]) {
-  if (auto v = get_string_enum(t, key, names)) return *v;
-  t.missing(key);
-}
-
-// A number or an array of numbers, with the node of each value (for messages).
-struct Numbers {
-  std::string key;  // dotted
-  std::vector<double> values;
-  std::vector<const toml::node*> nodes;
-  bool is_array = false;
-
-  std::string key_at(std::size_t i) const { return is_array ? fmt::format("{}[{}]", key, i) : key; }
-};
-
-Numbers read_numbers(const TableView& t, const toml::node& node, std::string key, Range range,
-                     bool allow_scalar) {
-  Numbers out{std::move(key), {}, {}, node.is_array()};
-  if (const auto* arr = node.as_array()) {
-    for (std::size_t i = 0; i < arr->size(); ++i) {
-      const toml::node& e = (*arr)[i];
-      out.values.push_back(as_number(t, e, out.key_at(i), range));
-      out.nodes.push_back(&e);
-    }
-  } else if (allow_scalar && node.is_number()) {
-    out.values.push_back(as_number(t, node, out.key, range));
-    out.nodes.push_back(&node);
-  } else {
-    t.fail(&node, out.key,
-           fmt::format("expected {}an array of numbers, got {}", allow_scalar ? "a number or " : "",
-                       type_name(node)));
-  }
-  return out;
-}
-
-// A strictly increasing array of numbers from exactly 0 to exactly 1 (station, element_edges).
-std::vector<double> read_grid(const TableView& t, std::string_view key) {
-  const Numbers g = read_numbers(t, *t.find(key), t.path(key), kAny, false);
-  const auto& v = g.values;
-  const auto where = [&](std::size_t i) { return i < g.nodes.size() ? g.nodes[i] : t.find(key); };
-  if (v.size() < 2) t.fail(where(0), g.key, fmt::format("must have at least 2 values (got {})", v.size()));
-  if (v.front() != 0.0) t.fail(where(0), g.key_at(0), fmt::format("must be 0 (got {})", v.front()));
-  for (std::size_t i = 1; i < v.size(); ++i) {
-    if (!(v[i] > v[i - 1]))
-      t.fail(where(i), g.key_at(i),
-             fmt::format("must be strictly increasing (got {} after {})", v[i], v[i - 1]));
-  }
-  if (v.back() != 1.0)
-    t.fail(where(v.size() - 1), g.key_at(v.size() - 1), fmt::format("must be 1 (got {})", v.back()));
-  return v;
-}
-
-// A number (uniform) or an array of values at the `n_station` stations.
-std::optional<Distribution> get_distribution(const TableView& t, std::string_view key, Range range,
-                                             std::size_t n_station) {
-  const toml::node* node = t.find(key);
-  if (node == nullptr) return std::nullopt;
-  Numbers d = read_numbers(t, *node, t.path(key), range, true);
-  if (d.is_array && d.values.size() != n_station)
-    t.fail(node, d.key,
-           fmt::format("expected {} values (one per station), got {}", n_station, d.values.size()));
-  return Distribution{std::move(d.values)};
-}
-
-// A number (every element) or an array of one value per element; broadcast to `elements` values.
-std::optional<Numbers> get_per_element(const TableView& t, std::string_view key, Range range, int elements) {
-  const toml::node* node = t.find(key);
-  if (node == nullptr) return std::nullopt;
-  Numbers p = read_numbers(t, *node, t.path(key), range, true);
-  const auto n = static_cast<std::size_t>(elements);
-  if (p.is_array && p.values.size() != n)
-    t.fail(node, p.key, fmt::format("expected {} values (one per element), got {}", n, p.values.size()));
-  if (!p.is_array) {
-    p.values.assign(n, p.values.front());
-    p.nodes.assign(n, p.nodes.front());
-  }
-  return p;
-}
-
-Numbers require_per_element(const TableView& t, std::string_view key, Range range, int elements) {
-  if (auto p = get_per_element(t, key, range, elements)) return std::move(*p);
-  t.missing(key);
-}
-
-void check_unknown_keys(const TableView& t, const std::vector<std::string_view>& known) {
-  for (auto&& [k, node] : *t.table) {
-    if (std::find(known.begin(), known.end(), k.str()) != known.end()) continue;
-    std::string list;
-    for (auto name : known) list += fmt::format("{}{}", list.empty() ? "" : ", ", name);
-    t.fail(&node, t.path(k.str()),
-           fmt::format("unknown {} (known keys: {})", node.is_table() ? "table" : "key", list));
-  }
-}
-
-std::optional<TableView> find_table(const TableView& parent, std::string_view key) {
-  const toml::node* node = parent.find(key);
-  if (node == nullptr) return std::nullopt;
-  const auto* tbl = node->as_table();
-  if (tbl == nullptr)
-    parent.fail(node, parent.path(key), fmt::format("expected a table, got {}", type_name(*node)));
-  return TableView{parent.file, tbl, parent.path(key)};
-}
-
-TableView require_table(const TableView& parent, std::string_view key, std::string_view why = {}) {
-  if (auto t = find_table(parent, key)) return *t;
-  parent.fail(parent.where(), parent.path(key),
-              why.empty() ? "missing required table" : fmt::format("missing required table ({})", why));
-}
-
-// Optional keys whose defaults are the struct's own member initializers.
-template <class S>
-struct RealKey {
-  std::string_view key;
-  Range range;
-  double S::*field;
-};
-template <class S>
-struct IntKey {
-  std::string_view key;
-  IntRange range;
-  int S::*field;
-};
-
-template <class S, std::size_t N>
-void read_optional(const TableView& t, S& s, const RealKey<S> (&keys)[N]) {
-  for (const auto& k : keys) s.*k.field = get_number(t, k.key, k.range, s.*k.field);
-}
-template <class S, std::size_t N>
-void read_optional(const TableView& t, S& s, const IntKey<S> (&keys)[N]) {
-  for (const auto& k : keys) s.*k.field = get_int(t, k.key, k.range, s.*k.field);
-}
-
-// ---------------------------------------------------------------------------------------------
-// The schema
 
 constexpr EnumName<RootType> kRootNames[] = {{"hingeless", RootType::hingeless},
                                              {"articulated", RootType::articulated}};
 constexpr EnumName<SectionKind> kSectionNames[] = {{"generic", SectionKind::generic},
                                                    {"boxbeam", SectionKind::boxbeam}};
-constexpr EnumName<InflowModel> kInflowNames[] = {{"uniform", InflowModel::uniform},
-                                                  {"drees", InflowModel::drees}};
-constexpr EnumName<ReverseFlowModel> kReverseFlowNames[] = {{"linear", ReverseFlowModel::linear},
-                                                            {"sign", ReverseFlowModel::sign}};
-constexpr EnumName<TrimType> kTrimNames[] = {{"propulsive", TrimType::propulsive},
-                                             {"wind_tunnel", TrimType::wind_tunnel},
-                                             {"prescribed", TrimType::prescribed}};
 
 RotorInput read_rotor(const TableView& t) {
   check_unknown_keys(
@@ -441,9 +111,9 @@ BladeProperties read_properties(const TableView& t, SectionKind section) {
   for (const auto& p : kProperties) {
     const Need need = section == SectionKind::generic ? p.generic : p.boxbeam;
     if (need == Need::forbidden) continue;  // left empty: the structural code derives it
-    auto d = get_distribution(t, p.key, p.range, out.station.size());
+    auto d = get_at_stations(t, p.key, p.range, out.station.size());
     if (!d && need == Need::required) t.missing(p.key);
-    out.*p.field = d ? std::move(*d) : Distribution{{p.fallback}};
+    out.*p.field = Distribution{d ? std::move(*d) : std::vector<double>{p.fallback}};
   }
   if (first_array == nullptr) out.station.clear();  // all uniform: stations play no part
   return out;
@@ -698,182 +368,6 @@ DesignVariablesInput read_design_variables(const std::optional<TableView>& t, co
   return dv;
 }
 
-AeroInput read_aero(const TableView& t) {
-  check_unknown_keys(
-      t, {"lock_number", "solidity", "chord", "cl_alpha", "cd0", "cm0", "inflow", "reverse_flow"});
-  AeroInput a;
-  a.lock_number = require_number(t, "lock_number", closed(kLockRange.first, kLockRange.second));
-  a.solidity = require_number(t, "solidity", closed(0.01, 0.3));
-  a.chord = require_number(t, "chord", closed(0.01, kMaxChord));
-  constexpr RealKey<AeroInput> kOptional[] = {{"cl_alpha", closed(1.0, 10.0), &AeroInput::cl_alpha},
-                                              {"cd0", closed(0.0, 0.1), &AeroInput::cd0},
-                                              {"cm0", closed(-0.2, 0.2), &AeroInput::cm0}};
-  read_optional(t, a, kOptional);
-  a.inflow = get_string_enum(t, "inflow", kInflowNames).value_or(a.inflow);
-  a.reverse_flow = get_string_enum(t, "reverse_flow", kReverseFlowNames).value_or(a.reverse_flow);
-  return a;
-}
-
-FlightInput read_flight(const TableView& t) {
-  check_unknown_keys(t, {"advance_ratio"});
-  FlightInput f;
-  f.advance_ratio = require_number(t, "advance_ratio", closed(0.0, 0.5));
-  return f;
-}
-
-TrimInput read_trim(const TableView& t) {
-  check_unknown_keys(t, {"type", "CW_over_sigma", "CT_over_sigma", "fuselage_drag", "cg_below_hub",
-                         "theta0_deg", "theta1c_deg", "theta1s_deg", "shaft_tilt_deg", "inflow_ratio"});
-  TrimInput tr;
-  tr.type = require_string_enum(t, "type", kTrimNames);
-  const std::optional<double> cw = find_number(t, "CW_over_sigma", open_closed(0.0, 0.2));
-  const std::optional<double> ct = find_number(t, "CT_over_sigma", open_closed(0.0, 0.2));
-  // The target each trim type needs, and the one that would contradict it.
-  const auto need = [&](const std::optional<double>& v, std::string_view key, std::string_view type) {
-    if (!v) t.missing(key, fmt::format("type = \"{}\"", type));
-  };
-  const auto forbid = [&](const std::optional<double>& v, std::string_view key, std::string_view type) {
-    if (v) t.fail(t.find(key), t.path(key), fmt::format("not allowed with type = \"{}\"", type));
-  };
-  if (tr.type == TrimType::propulsive) {
-    need(cw, "CW_over_sigma", "propulsive");
-    forbid(ct, "CT_over_sigma", "propulsive");
-  } else if (tr.type == TrimType::wind_tunnel) {
-    need(ct, "CT_over_sigma", "wind_tunnel");
-    forbid(cw, "CW_over_sigma", "wind_tunnel");
-  }
-  tr.CW_over_sigma = cw.value_or(tr.CW_over_sigma);
-  tr.CT_over_sigma = ct.value_or(tr.CT_over_sigma);
-  constexpr RealKey<TrimInput> kOptional[] = {
-      {"fuselage_drag", closed(0.0, 0.1), &TrimInput::fuselage_drag},
-      {"cg_below_hub", closed(-0.5, 1.0), &TrimInput::cg_below_hub},
-      {"theta0_deg", closed(-20.0, 40.0), &TrimInput::theta0_deg},
-      {"theta1c_deg", closed(-30.0, 30.0), &TrimInput::theta1c_deg},
-      {"theta1s_deg", closed(-30.0, 30.0), &TrimInput::theta1s_deg},
-      {"shaft_tilt_deg", closed(-30.0, 30.0), &TrimInput::shaft_tilt_deg},
-      {"inflow_ratio", closed(-0.5, 0.5), &TrimInput::inflow_ratio}};
-  read_optional(t, tr, kOptional);
-  return tr;
-}
-
-AnalysisInput read_analysis(const TableView& t) {
-  check_unknown_keys(t, {"modes", "time_elements", "time_order", "stability_modes", "floquet_steps",
-                         "structural_damping", "tolerance", "max_iterations", "max_run_seconds"});
-  AnalysisInput a;
-  constexpr IntKey<AnalysisInput> kInts[] = {{"modes", {1, 40}, &AnalysisInput::modes},
-                                             {"time_elements", {1, 100}, &AnalysisInput::time_elements},
-                                             {"time_order", {1, 8}, &AnalysisInput::time_order},
-                                             {"floquet_steps", {4, 1024}, &AnalysisInput::floquet_steps},
-                                             {"stability_modes", {1, 40}, &AnalysisInput::stability_modes},
-                                             {"max_iterations", {1, 200}, &AnalysisInput::max_iterations}};
-  constexpr RealKey<AnalysisInput> kReals[] = {
-      {"structural_damping", closed(0.0, 0.5), &AnalysisInput::structural_damping},
-      {"tolerance", closed(1e-13, 1e-3), &AnalysisInput::tolerance},
-      {"max_run_seconds", closed(0.1, 86400.0), &AnalysisInput::max_run_seconds}};
-  read_optional(t, a, kInts);
-  read_optional(t, a, kReals);
-  return a;
-}
-
-// "file:line: key" of a node, for problems found after reading (OptimizationInput::at).
-std::string where_of(const TableView& t, const toml::node* n, const std::string& key) {
-  const auto line = n != nullptr ? n->source().begin.line : 0u;
-  return line > 0 ? fmt::format("{}:{}: {}", t.file, line, key) : fmt::format("{}: {}", t.file, key);
-}
-
-OptimizationInput read_optimization(const TableView& t) {
-  check_unknown_keys(t, {"optimizer", "sensitivity", "max_iterations", "ftol_rel", "ftol_abs", "stability",
-                         "frequencies", "autorotation"});
-  OptimizationInput o;
-  o.given = true;
-  const auto one_of = [&](std::string_view key, std::vector<std::string_view> names, std::string& out) {
-    const toml::node* n = t.find(key);
-    if (n == nullptr) return;
-    const auto* s = n->as_string();
-    if (s == nullptr) t.fail(n, t.path(key), fmt::format("expected a string, got {}", type_name(*n)));
-    if (std::find(names.begin(), names.end(), s->get()) == names.end()) {
-      std::string list;
-      for (auto v : names) list += fmt::format("{}\"{}\"", list.empty() ? "" : ", ", v);
-      t.fail(n, t.path(key), fmt::format("unknown value \"{}\" (known: {})", s->get(), list));
-    }
-    out = s->get();
-  };
-  one_of("optimizer", {"slsqp", "ccsaq", "ipopt"}, o.optimizer);
-  one_of("sensitivity", {"direct", "adjoint", "auto", "fd"}, o.sensitivity);
-  o.max_iterations = get_int(t, "max_iterations", {1, 500}, o.max_iterations);
-  o.ftol_rel = get_number(t, "ftol_rel", closed(1e-12, 0.5), o.ftol_rel);
-  o.ftol_abs = get_number(t, "ftol_abs", closed(0.0, 1.0), o.ftol_abs);
-
-  // A label: a rotating mode's name, 1L, 2F, 3T, 1A ... (the analysis checks that it exists).
-  const auto label_of = [&](const TableView& v, const toml::node* n, const std::string& key,
-                            std::string_view text) {
-    const bool ok = text.size() >= 2 && std::all_of(text.begin(), text.end() - 1, ::isdigit) &&
-                    text.front() != '0' &&
-                    std::string_view("LFTA").find(text.back()) != std::string_view::npos;
-    if (!ok) v.fail(n, key, fmt::format("\"{}\" is not a mode label (e.g. 1L, 1F, 2T, 1A)", text));
-    return std::string(text);
-  };
-  if (const std::optional<TableView> st = find_table(t, "stability")) {
-    check_unknown_keys(*st, {"roots", "margin"});
-    const toml::node* rn = st->find("roots");
-    if (rn == nullptr) st->missing("roots");
-    const auto* roots = rn->as_array();
-    if (roots == nullptr || roots->empty())
-      st->fail(rn, st->path("roots"), "expected a non-empty array of root labels");
-    for (std::size_t i = 0; i < roots->size(); ++i) {
-      const toml::node& n = (*roots)[i];
-      const std::string key = fmt::format("{}[{}]", st->path("roots"), i);
-      const auto* s = n.as_string();
-      if (s == nullptr) st->fail(&n, key, fmt::format("expected a string, got {}", type_name(n)));
-      const std::string label = label_of(*st, &n, key, s->get());
-      for (const auto& prev : o.stability)
-        if (prev.label == label) st->fail(&n, key, fmt::format("root {} is listed twice", label));
-      o.stability.push_back({label, 0.0, where_of(*st, &n, key)});
-    }
-    if (const toml::node* mn = st->find("margin")) {
-      const Numbers m = read_numbers(*st, *mn, st->path("margin"), closed(0.0, 0.5), true);
-      if (m.is_array && m.values.size() != o.stability.size())
-        st->fail(
-            mn, st->path("margin"),
-            fmt::format("expected one margin per root ({}), got {}", o.stability.size(), m.values.size()));
-      for (std::size_t i = 0; i < o.stability.size(); ++i)
-        o.stability[i].margin = m.is_array ? m.values[i] : m.values[0];
-    }
-  }
-  if (const std::optional<TableView> fr = find_table(t, "frequencies")) {
-    for (auto&& [k, node] : *fr->table) {
-      const std::string key = fr->path(k.str());
-      const std::string label = label_of(*fr, &node, key, k.str());
-      const Numbers w = read_numbers(*fr, node, key, open_closed(0.0, 100.0), false);
-      if (w.values.size() != 2)
-        fr->fail(&node, key,
-                 fmt::format("expected [lower, upper] per rev, 2 numbers (got {})", w.values.size()));
-      if (!(w.values[0] < w.values[1]))
-        fr->fail(&node, key,
-                 fmt::format("lower bound {} must be below the upper bound {}", w.values[0], w.values[1]));
-      o.frequencies.push_back({label, w.values[0], w.values[1], where_of(*fr, &node, key)});
-    }
-  }
-  if (const std::optional<TableView> ar = find_table(t, "autorotation")) {
-    check_unknown_keys(*ar, {"minimum"});
-    const toml::node* mn = ar->find("minimum");
-    if (mn == nullptr) ar->missing("minimum", "I/I_b >= minimum");
-    o.autorotation_minimum = as_number(*ar, *mn, ar->path("minimum"), open_closed(0.0, 2.0));
-    o.autorotation_at = where_of(*ar, mn, ar->path("minimum"));
-  }
-  return o;
-}
-
-// The node that `dotted_key` ("a.b", "a.b[2]") names, or the nearest enclosing one that exists.
-const toml::node* locate(const toml::table& root, std::string key) {
-  while (!key.empty()) {
-    if (const toml::node* n = root.at_path(key).node()) return n;
-    const auto cut = key.find_last_of(".[");
-    key.resize(cut == std::string::npos ? 0 : cut);
-  }
-  return nullptr;
-}
-
 }  // namespace
 
 const DesignVariableNames& design_variable_names(SectionKind kind) {
@@ -917,15 +411,7 @@ std::vector<int> free_elements(const CaseInput& c) {
 }
 
 CaseInput parse_case(const std::string& toml_text, const std::string& name) {
-  toml::table root;
-  try {
-    root = toml::parse(std::string_view{toml_text}, std::string_view{name});
-  } catch (const toml::parse_error& e) {
-    const auto line = e.source().begin.line;
-    const std::string where = line > 0 ? fmt::format("{}:{}", name, line) : name;
-    throw InputError(one_line(fmt::format("{}: {}", where, e.description())));
-  }
-
+  const toml::table root = parse_document(toml_text, name);
   const TableView top{name, &root, ""};
   check_unknown_keys(top, {"rotor", "blade", "design", "design_variables", "aero", "flight", "trim",
                            "analysis", "optimization"});
@@ -945,30 +431,8 @@ CaseInput parse_case(const std::string& toml_text, const std::string& name) {
 }
 
 CaseInput read_case(const std::string& path) {
-  const auto cannot_read = [&](const std::string& why) {
-    return InputError(one_line(fmt::format("{}: cannot read file ({})", path, why)));
-  };
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw cannot_read("it is a directory");
-  // Only regular files: a FIFO or a device (/dev/zero) would block or never end.
-  const auto status = std::filesystem::status(path, ec);
-  if (!ec && status.type() != std::filesystem::file_type::regular) throw cannot_read("not a regular file");
-  constexpr std::uintmax_t kMaxBytes = 100u << 20;
-  if (!ec) {
-    const std::uintmax_t size = std::filesystem::file_size(path, ec);
-    if (!ec && size > kMaxBytes)
-      throw cannot_read(
-          fmt::format("{} bytes, more than the {} MiB a case file may have", size, kMaxBytes >> 20));
-  }
-  errno = 0;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    const int err = errno;
-    throw cannot_read(err != 0 ? std::generic_category().message(err) : "cannot open");
-  }
-  std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  if (in.bad()) throw cannot_read("read error");
-  return parse_case(text, path);
+  constexpr std::uintmax_t kMaxCaseFileBytes = 100u << 20;
+  return parse_case(read_text_file(path, kMaxCaseFileBytes), path);
 }
 
 }  // namespace rotoropt::input

@@ -6,30 +6,20 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <string_view>
 #include <vector>
 
 #include "rotoropt/core/errors.hpp"
-#include "rotoropt/section/design.hpp"
 
 namespace rotoropt::input {
 namespace {
 
-constexpr double kDefaultChord = 0.055;     // c/R used without [aero] (section::SectionModel)
+SectionCheck section_check = nullptr;  // registered by section/design.cpp
+
 constexpr double kMinLagFrequency2 = 1e-3;  // (0.032/rev)²: below this the lag hinge carries no torque
 
-bool within(double v, std::pair<double, double> r) {
-  return v >= r.first && v <= r.second;
-}
-
-std::string range_text(std::pair<double, double> r) {
-  return fmt::format("[{}, {}]", r.first, r.second);
-}
-
-// "key" or "key[i]" for per-element data given as an array.
-std::string element_key(std::string_view key, std::size_t n, int e) {
-  return n > 1 ? fmt::format("{}[{}]", key, e) : std::string(key);
-}
+// "key" or "key[i]" for a distribution given as an array.
 std::string dist_key(std::string_view key, const Distribution& d, std::size_t i) {
   return d.values.size() > 1 ? fmt::format("{}[{}]", key, i) : std::string(key);
 }
@@ -60,118 +50,6 @@ std::optional<Implausible> check_against_chord(const CaseInput& c, double chord)
                                      "trailing edge 0.75c behind and the leading edge 0.25c ahead of the "
                                      "elastic axis at the quarter chord (aero.chord = {})",
                                      -0.75 * chord, 0.25 * chord, v, chord)};
-    }
-  }
-  return std::nullopt;
-}
-
-// The section each element ends up with: inertia consistent with the c.g. offset, mass and stiffness
-// within the schema's ranges (a product of a property and a design scale, or a box beam's result).
-std::optional<Implausible> check_element_sections(const CaseInput& c, double chord) {
-  const section::SectionModel model = section::make_section_model(c);
-  const Eigen::VectorXd D = section::initial_design(c);
-  const auto sections = section::element_sections<double>(model, D);
-  const bool generic = c.blade.section == SectionKind::generic;
-  const auto n = static_cast<std::size_t>(c.blade.elements);
-  const DesignInput& d = c.design;
-  // Uniform design values are written as one number; otherwise name the element.
-  const auto uniform = [](const std::vector<double>& v) {
-    return std::all_of(v.begin(), v.end(), [&](double x) { return x == v.front(); });
-  };
-  const auto dkey = [&](std::string_view key, const std::vector<double>& v, int e) {
-    return element_key(key, uniform(v) ? 1 : n, e);
-  };
-  for (int e = 0; e < c.blade.elements; ++e) {
-    const section::SectionProperties<double>& b = model.baseline[e];
-    const section::SectionProperties<double>& s = sections[e];
-    // The structural c.g. and its chordwise radius of gyration: km2² = ∫ρη²/m ≥ (∫ρη/m)² = eg².
-    const double y0 = generic ? d.y0[e] : 0.0;
-    const double eg_s = b.eg + y0 * chord;
-    const std::string eg_key = y0 != 0.0 ? dkey("design.y0", d.y0, e) : std::string("blade.properties.eg");
-    if (eg_s < -0.75 * chord || eg_s > 0.25 * chord)
-      return Implausible{eg_key, fmt::format("element {}: the c.g. offset eg + y0*c = {:.6g} must lie on the "
-                                             "chord, in [{}, {}] (elastic axis at the quarter chord)",
-                                             e, eg_s, -0.75 * chord, 0.25 * chord)};
-    if (!(std::abs(eg_s) < b.km2))
-      return Implausible{
-          eg_key,
-          fmt::format("element {}: the c.g. offset eg + y0*c = {:.6g} must be smaller in size than the "
-                      "chordwise radius of gyration km2 = {:.6g} (km2 >= |eg| for any mass "
-                      "distribution; equal only for all mass at one point)",
-                      e, eg_s, b.km2)};
-    const double km = std::hypot(b.km1, b.km2);
-    if (km < 0.05 * chord)
-      return Implausible{"blade.properties.km2",
-                         fmt::format("element {}: the polar radius of gyration sqrt(km1^2 + km2^2) = {:.6g} "
-                                     "must be at least 5% of the chord ({:.6g}): a blade section's mass "
-                                     "spreads over its chord",
-                                     e, km, 0.05 * chord)};
-    struct Stiff {
-      std::string_view name, key, scale_key;
-      double value;
-      std::pair<double, double> range;
-      const std::vector<double>* scale;
-    };
-    const Stiff stiff[] = {
-        {"mass m/m0", "blade.properties.mass", "design.m_ns", s.mass, kMassRange, &d.m_ns},
-        {"flap stiffness EIy", "blade.properties.EIy", "design.EIy_scale", s.EIy, kBendingRange,
-         &d.EIy_scale},
-        {"lag stiffness EIz", "blade.properties.EIz", "design.EIz_scale", s.EIz, kBendingRange, &d.EIz_scale},
-        {"torsional stiffness GJ", "blade.properties.GJ", "design.GJ_scale", s.GJ, kBendingRange,
-         &d.GJ_scale},
-        {"axial stiffness EA", "blade.properties.EA", "", s.EA, kAxialRange, nullptr}};
-    for (const Stiff& k : stiff) {
-      if (within(k.value, k.range)) continue;
-      if (!generic)
-        return Implausible{
-            "blade.boxbeam",
-            fmt::format("element {}: the box beam gives a nondimensional {} of {:.6g}, outside "
-                        "{} (from E, G, weight_density, rpm, radius and the element's b_s, "
-                        "h_s, t_b, t_h)",
-                        e, k.name, k.value, range_text(k.range))};
-      const bool scaled = k.scale != nullptr && (*k.scale)[e] != (k.scale == &d.m_ns ? 0.0 : 1.0);
-      return Implausible{scaled ? dkey(k.scale_key, *k.scale, e) : std::string(k.key),
-                         fmt::format("element {}: the {} of the design is {:.6g}, outside {}", e, k.name,
-                                     k.value, range_text(k.range))};
-    }
-    if (!generic && s.kA > chord)
-      return Implausible{"blade.boxbeam", fmt::format("element {}: the box's radius of gyration kA = {:.6g} "
-                                                      "exceeds the chord {} (the spar does not fit)",
-                                                      e, s.kA, chord)};
-  }
-  // The Lock number is defined with I0 = m0 R³/3 (docs/model.md §1): the blade's own flap inertia sets the
-  // Lock number it actually has.
-  if (c.aero) {
-    double Ib = 0.0;
-    const double e0 = c.rotor.hub_offset, len = 1.0 - e0;
-    for (int e = 0; e < c.blade.elements; ++e) {
-      const double r0 = e0 + len * c.blade.element_edges[e], r1 = e0 + len * c.blade.element_edges[e + 1];
-      Ib += sections[e].mass * (r1 * r1 * r1 - r0 * r0 * r0) / 3.0;
-    }
-    const double effective = c.aero->lock_number * (1.0 / 3.0) / Ib;
-    if (effective < kLockRange.first || effective > kLockRange.second)
-      return Implausible{
-          "aero.lock_number",
-          fmt::format("the blade's flap inertia is {:.4g} times m0 R^3/3, so its effective Lock number is "
-                      "{} x {:.4g} = {:.4g}, outside {} (the blade's mass does not match the m0 of the Lock "
-                      "number)",
-                      3.0 * Ib, c.aero->lock_number, 1.0 / (3.0 * Ib), effective, range_text(kLockRange))};
-  }
-  if (!generic) {
-    const BoxBeamInput& bx = *c.blade.boxbeam;
-    const double c_in = chord * bx.radius_in;
-    for (std::size_t e = 0; e < n; ++e) {
-      if (bx.b_s[e] > c_in)
-        return Implausible{element_key("blade.boxbeam.b_s", uniform(bx.b_s) ? 1 : n, static_cast<int>(e)),
-                           fmt::format("must fit in the chord, aero.chord * blade.boxbeam.radius = {:.6g} in "
-                                       "(got {})",
-                                       c_in, bx.b_s[e])};
-      if (bx.h_s[e] > 0.25 * c_in)
-        return Implausible{
-            element_key("blade.boxbeam.h_s", uniform(bx.h_s) ? 1 : n, static_cast<int>(e)),
-            fmt::format("must fit in the airfoil's thickness, at most 25% of the chord = {:.6g} "
-                        "in (got {})",
-                        0.25 * c_in, bx.h_s[e])};
     }
   }
   return std::nullopt;
@@ -236,20 +114,9 @@ std::optional<Implausible> check_size(const CaseInput& c, double memory_budget) 
   return std::nullopt;
 }
 
-// The per-element values of design variable j (0..5) in case `c` ([design] or [blade.boxbeam]).
-std::vector<double>& values_of(CaseInput& c, int j) {
-  DesignInput& d = c.design;
-  if (j < 2 || c.blade.section == SectionKind::generic) {
-    std::vector<double>* v[] = {&d.m_ns, &d.y_ns, &d.y0, &d.EIy_scale, &d.EIz_scale, &d.GJ_scale};
-    return *v[j];
-  }
-  BoxBeamInput& b = *c.blade.boxbeam;
-  std::vector<double>* v[] = {&b.b_s, &b.h_s, &b.t_b, &b.t_h};
-  return *v[j - 2];
-}
 }  // namespace
 
-std::optional<Implausible> find_bad_design_variable(const CaseInput& c) {
+std::optional<Implausible> find_bad_design_selection(const CaseInput& c) {
   const DesignVariablesInput dv = design_variables_of(c);
   const int n = c.blade.elements;
   if (dv.elements_given && dv.mesh_elements != n)
@@ -320,36 +187,11 @@ std::optional<Implausible> find_bad_design_variable(const CaseInput& c) {
       }
     }
   }
-  // The sections the bounds allow must be plausible too: the element checks of the initial design
-  // (check_element_sections) at each bound of each free variable (the others at their initial value),
-  // and with every free variable at its lower, then at its upper bound (the box's mass and
-  // stiffnesses grow with each dimension, so these corners hold their extremes).
-  const double chord = c.aero ? c.aero->chord : kDefaultChord;
-  const auto section_at = [&](const std::vector<int>& which, bool upper) {
-    CaseInput at = c;
-    for (int j : which) {
-      std::vector<double>& v = values_of(at, j);
-      for (int e1 : elements) v[static_cast<std::size_t>(e1 - 1)] = upper ? dv.upper[j] : dv.lower[j];
-    }
-    return check_element_sections(at, chord);
-  };
-  for (int j : dv.variables) {
-    for (bool upper : {false, true}) {
-      if (auto p = section_at({j}, upper))
-        return Implausible{
-            fmt::format("design_variables.bounds.{}", names[j]),
-            fmt::format("the {} bound {} makes the section implausible: {}: {}", upper ? "upper" : "lower",
-                        upper ? dv.upper[j] : dv.lower[j], p->key, p->problem)};
-    }
-  }
-  for (bool upper : {false, true}) {
-    if (auto p = section_at(dv.variables, upper))
-      return Implausible{
-          "design_variables.bounds",
-          fmt::format("every free variable at its {} bound makes the section implausible: {}: {}",
-                      upper ? "upper" : "lower", p->key, p->problem)};
-  }
   return std::nullopt;
+}
+
+void register_section_check(SectionCheck check) {
+  section_check = check;
 }
 
 ProblemSize estimate_size(const CaseInput& c) {
@@ -387,9 +229,11 @@ std::optional<Implausible> find_implausible(const CaseInput& c, double memory_bu
   if (auto p = check_root(c)) return p;
   if (auto p = check_solidity(c)) return p;
   if (auto p = check_against_chord(c, chord)) return p;
-  if (auto p = check_element_sections(c, chord)) return p;
-  if (c.design_variables.given) return find_bad_design_variable(c);
-  return std::nullopt;
+  // The sections of the elements, and (with [design_variables]) the designs the bounds allow.
+  if (section_check == nullptr)
+    throw std::logic_error(
+        "input::find_implausible: no section check registered (section/section_checks.hpp is not linked)");
+  return section_check(c);
 }
 
 std::optional<Implausible> find_implausible(const CaseInput& c) {

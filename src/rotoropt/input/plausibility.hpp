@@ -1,7 +1,9 @@
 // Plausibility of a parsed case: the checks that involve more than one key (offsets and radii of
-// gyration against the chord, the section properties each element ends up with, a degenerate
-// articulated root) and the size of the problem (memory and work). The single-key ranges are in the
-// schema (case_input.cpp); docs/input.md gives every range with its reason.
+// gyration against the chord, a degenerate articulated root, the design-variable selection) and the
+// size of the problem (memory and work). The single-key ranges are in the schema (case_input.cpp,
+// case_schema_analysis.cpp); the checks of the section properties each element ends up with need the
+// section model and are in section/section_checks.hpp, registered here (register_section_check).
+// docs/input.md gives every range with its reason.
 #pragma once
 
 #include <cstddef>
@@ -20,6 +22,7 @@ inline constexpr std::pair<double, double> kAxialRange{1.0, 1e7};     // EA/(m0 
 inline constexpr std::pair<double, double> kChordRange{0.01, 0.25};   // c/R
 inline constexpr std::pair<double, double> kLockRange{1.0, 20.0};     // γ
 inline constexpr int kMaxBladeElements = 50;
+inline constexpr double kDefaultChord = 0.055;  // c/R used without [aero] (section::SectionModel)
 
 // One implausible value: the dotted key (with "[i]" for an array element) and the problem.
 struct Implausible {
@@ -41,15 +44,25 @@ ProblemSize estimate_size(const CaseInput& c);
 // The memory a case may use: half the machine's physical memory, at most 16 GiB.
 double memory_budget_bytes();
 
-// The first implausible value of the case, or nothing (`memory_budget` in bytes).
+// The checks that need the section model (section/section_checks.hpp). The section stage registers
+// its function before main (section/design.cpp), so that the input stage runs it without depending
+// on the section stage; without one, find_implausible throws std::logic_error (a program that reads
+// cases without linking the section stage is a bug, never a case admitted unchecked).
+using SectionCheck = std::optional<Implausible> (*)(const CaseInput&);
+void register_section_check(SectionCheck check);
+
+// The first implausible value of the case, or nothing (`memory_budget` in bytes): the problem size,
+// the articulated root, the solidity, the offsets and radii against the chord, then the registered
+// section check (the sections of the elements and, with a [design_variables] table, the designs its
+// bounds allow: section::find_implausible_sections).
 std::optional<Implausible> find_implausible(const CaseInput& c, double memory_budget);
 std::optional<Implausible> find_implausible(const CaseInput& c);
 
-// The first problem of the design-variable selection given the rest of the case: a selection of
+// The first problem of the design-variable selection that the case alone decides: a selection of
 // elements made for another mesh (`--elements`), an initial value of a free variable outside its
-// bounds, box-beam wall bounds that allow 2 t_b >= h_s or 2 t_h >= b_s. find_implausible includes it
-// when the case has a [design_variables] table; section::DesignSpace always checks it.
-std::optional<Implausible> find_bad_design_variable(const CaseInput& c);
+// bounds, box-beam wall bounds that allow 2 t_b >= h_s or 2 t_h >= b_s. section::find_bad_design_variable
+// adds the sections the bounds allow.
+std::optional<Implausible> find_bad_design_selection(const CaseInput& c);
 
 // Throws InputError "<file>: <key>: <problem>" for the first implausible value.
 void check_plausible(const CaseInput& c);

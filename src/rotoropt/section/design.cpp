@@ -6,11 +6,20 @@
 #include <cmath>
 #include <numbers>
 
+#include "rotoropt/input/plausibility.hpp"
 #include "rotoropt/section/distribution.hpp"
+#include "rotoropt/section/section_checks.hpp"
 
 namespace rotoropt::section {
 
 namespace {
+
+// The checks of input::find_implausible that need section models (section_checks.hpp), registered
+// with the input stage before main, from the file that every program building sections links.
+[[maybe_unused]] const bool kSectionChecksRegistered = [] {
+  input::register_section_check(&find_implausible_sections);
+  return true;
+}();
 
 SectionProperties<double> element_mean_properties(const input::BladeInput& blade, int e) {
   const auto& p = blade.properties;

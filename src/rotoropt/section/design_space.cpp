@@ -5,7 +5,7 @@
 #include <stdexcept>
 
 #include "rotoropt/core/errors.hpp"
-#include "rotoropt/input/plausibility.hpp"
+#include "rotoropt/section/section_checks.hpp"
 
 namespace rotoropt::section {
 
@@ -23,7 +23,7 @@ DesignSpace::DesignSpace(const input::CaseInput& c, const SectionModel& model) {
     throw std::invalid_argument(
         fmt::format("DesignSpace: the section model ({} elements) is not that of the case {} ({} elements)",
                     model.elements, c.path, c.blade.elements));
-  if (auto p = input::find_bad_design_variable(c))
+  if (auto p = find_bad_design_variable(c))
     throw InputError(fmt::format("{}: {}: {}", c.path, p->key, p->problem));
   const input::DesignVariablesInput dv = input::design_variables_of(c);
   const input::DesignVariableNames& names = input::design_variable_names(model.kind);

@@ -39,7 +39,7 @@ double design_scale_factor(input::SectionKind kind, int which);
 
 class DesignSpace {
  public:
-  // Throws InputError if the selection does not fit the case (input::find_bad_design_variable), and
+  // Throws InputError if the selection does not fit the case (section::find_bad_design_variable), and
   // std::invalid_argument if `model` is not that of the case.
   DesignSpace(const input::CaseInput& c, const SectionModel& model);
 

@@ -1,0 +1,20 @@
+// The case schema, table by table (docs/input.md): each reader checks one table of the case file with
+// the generic TOML reader and returns its part of CaseInput. Internal to the library (toml++ is a
+// private dependency). [rotor], [blade], [design] and [design_variables] are read in case_input.cpp,
+// the rest in case_schema_analysis.cpp.
+#pragma once
+
+#include "rotoropt/input/case_input.hpp"
+#include "rotoropt/input/toml_reader.hpp"
+
+namespace rotoropt::input::schema {
+
+using namespace rotoropt::input::reader;
+
+AeroInput read_aero(const TableView& t);
+FlightInput read_flight(const TableView& t);
+TrimInput read_trim(const TableView& t);
+AnalysisInput read_analysis(const TableView& t);
+OptimizationInput read_optimization(const TableView& t);
+
+}  // namespace rotoropt::input::schema

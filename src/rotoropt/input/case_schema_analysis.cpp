@@ -1,0 +1,190 @@
+// The case schema of [aero], [flight], [trim], [analysis] and [optimization] (docs/input.md), read
+// with the generic TOML reader (toml_reader.hpp). The rotor and blade tables are in case_input.cpp.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cctype>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "rotoropt/input/case_schema.hpp"
+#include "rotoropt/input/plausibility.hpp"
+
+namespace rotoropt::input::schema {
+namespace {
+
+constexpr double kMaxChord = kChordRange.second;
+
+constexpr EnumName<InflowModel> kInflowNames[] = {{"uniform", InflowModel::uniform},
+                                                  {"drees", InflowModel::drees}};
+constexpr EnumName<ReverseFlowModel> kReverseFlowNames[] = {{"linear", ReverseFlowModel::linear},
+                                                            {"sign", ReverseFlowModel::sign}};
+constexpr EnumName<TrimType> kTrimNames[] = {{"propulsive", TrimType::propulsive},
+                                             {"wind_tunnel", TrimType::wind_tunnel},
+                                             {"prescribed", TrimType::prescribed}};
+
+}  // namespace
+
+AeroInput read_aero(const TableView& t) {
+  check_unknown_keys(
+      t, {"lock_number", "solidity", "chord", "cl_alpha", "cd0", "cm0", "inflow", "reverse_flow"});
+  AeroInput a;
+  a.lock_number = require_number(t, "lock_number", closed(kLockRange.first, kLockRange.second));
+  a.solidity = require_number(t, "solidity", closed(0.01, 0.3));
+  a.chord = require_number(t, "chord", closed(0.01, kMaxChord));
+  constexpr RealKey<AeroInput> kOptional[] = {{"cl_alpha", closed(1.0, 10.0), &AeroInput::cl_alpha},
+                                              {"cd0", closed(0.0, 0.1), &AeroInput::cd0},
+                                              {"cm0", closed(-0.2, 0.2), &AeroInput::cm0}};
+  read_optional(t, a, kOptional);
+  a.inflow = get_string_enum(t, "inflow", kInflowNames).value_or(a.inflow);
+  a.reverse_flow = get_string_enum(t, "reverse_flow", kReverseFlowNames).value_or(a.reverse_flow);
+  return a;
+}
+
+FlightInput read_flight(const TableView& t) {
+  check_unknown_keys(t, {"advance_ratio"});
+  FlightInput f;
+  f.advance_ratio = require_number(t, "advance_ratio", closed(0.0, 0.5));
+  return f;
+}
+
+TrimInput read_trim(const TableView& t) {
+  check_unknown_keys(t, {"type", "CW_over_sigma", "CT_over_sigma", "fuselage_drag", "cg_below_hub",
+                         "theta0_deg", "theta1c_deg", "theta1s_deg", "shaft_tilt_deg", "inflow_ratio"});
+  TrimInput tr;
+  tr.type = require_string_enum(t, "type", kTrimNames);
+  const std::optional<double> cw = find_number(t, "CW_over_sigma", open_closed(0.0, 0.2));
+  const std::optional<double> ct = find_number(t, "CT_over_sigma", open_closed(0.0, 0.2));
+  // The target each trim type needs, and the one that would contradict it.
+  const auto need = [&](const std::optional<double>& v, std::string_view key, std::string_view type) {
+    if (!v) t.missing(key, fmt::format("type = \"{}\"", type));
+  };
+  const auto forbid = [&](const std::optional<double>& v, std::string_view key, std::string_view type) {
+    if (v) t.fail(t.find(key), t.path(key), fmt::format("not allowed with type = \"{}\"", type));
+  };
+  if (tr.type == TrimType::propulsive) {
+    need(cw, "CW_over_sigma", "propulsive");
+    forbid(ct, "CT_over_sigma", "propulsive");
+  } else if (tr.type == TrimType::wind_tunnel) {
+    need(ct, "CT_over_sigma", "wind_tunnel");
+    forbid(cw, "CW_over_sigma", "wind_tunnel");
+  }
+  tr.CW_over_sigma = cw.value_or(tr.CW_over_sigma);
+  tr.CT_over_sigma = ct.value_or(tr.CT_over_sigma);
+  constexpr RealKey<TrimInput> kOptional[] = {
+      {"fuselage_drag", closed(0.0, 0.1), &TrimInput::fuselage_drag},
+      {"cg_below_hub", closed(-0.5, 1.0), &TrimInput::cg_below_hub},
+      {"theta0_deg", closed(-20.0, 40.0), &TrimInput::theta0_deg},
+      {"theta1c_deg", closed(-30.0, 30.0), &TrimInput::theta1c_deg},
+      {"theta1s_deg", closed(-30.0, 30.0), &TrimInput::theta1s_deg},
+      {"shaft_tilt_deg", closed(-30.0, 30.0), &TrimInput::shaft_tilt_deg},
+      {"inflow_ratio", closed(-0.5, 0.5), &TrimInput::inflow_ratio}};
+  read_optional(t, tr, kOptional);
+  return tr;
+}
+
+AnalysisInput read_analysis(const TableView& t) {
+  check_unknown_keys(t, {"modes", "time_elements", "time_order", "stability_modes", "floquet_steps",
+                         "structural_damping", "tolerance", "max_iterations", "max_run_seconds"});
+  AnalysisInput a;
+  constexpr IntKey<AnalysisInput> kInts[] = {{"modes", {1, 40}, &AnalysisInput::modes},
+                                             {"time_elements", {1, 100}, &AnalysisInput::time_elements},
+                                             {"time_order", {1, 8}, &AnalysisInput::time_order},
+                                             {"floquet_steps", {4, 1024}, &AnalysisInput::floquet_steps},
+                                             {"stability_modes", {1, 40}, &AnalysisInput::stability_modes},
+                                             {"max_iterations", {1, 200}, &AnalysisInput::max_iterations}};
+  constexpr RealKey<AnalysisInput> kReals[] = {
+      {"structural_damping", closed(0.0, 0.5), &AnalysisInput::structural_damping},
+      {"tolerance", closed(1e-13, 1e-3), &AnalysisInput::tolerance},
+      {"max_run_seconds", closed(0.1, 86400.0), &AnalysisInput::max_run_seconds}};
+  read_optional(t, a, kInts);
+  read_optional(t, a, kReals);
+  return a;
+}
+
+OptimizationInput read_optimization(const TableView& t) {
+  check_unknown_keys(t, {"optimizer", "sensitivity", "max_iterations", "ftol_rel", "ftol_abs", "stability",
+                         "frequencies", "autorotation"});
+  OptimizationInput o;
+  o.given = true;
+  const auto one_of = [&](std::string_view key, std::vector<std::string_view> names, std::string& out) {
+    const toml::node* n = t.find(key);
+    if (n == nullptr) return;
+    const auto* s = n->as_string();
+    if (s == nullptr) t.fail(n, t.path(key), fmt::format("expected a string, got {}", type_name(*n)));
+    if (std::find(names.begin(), names.end(), s->get()) == names.end()) {
+      std::string list;
+      for (auto v : names) list += fmt::format("{}\"{}\"", list.empty() ? "" : ", ", v);
+      t.fail(n, t.path(key), fmt::format("unknown value \"{}\" (known: {})", s->get(), list));
+    }
+    out = s->get();
+  };
+  one_of("optimizer", {"slsqp", "ccsaq", "ipopt"}, o.optimizer);
+  one_of("sensitivity", {"direct", "adjoint", "auto", "fd"}, o.sensitivity);
+  o.max_iterations = get_int(t, "max_iterations", {1, 500}, o.max_iterations);
+  o.ftol_rel = get_number(t, "ftol_rel", closed(1e-12, 0.5), o.ftol_rel);
+  o.ftol_abs = get_number(t, "ftol_abs", closed(0.0, 1.0), o.ftol_abs);
+
+  // A label: a rotating mode's name, 1L, 2F, 3T, 1A ... (the analysis checks that it exists).
+  const auto label_of = [&](const TableView& v, const toml::node* n, const std::string& key,
+                            std::string_view text) {
+    const bool ok = text.size() >= 2 && std::all_of(text.begin(), text.end() - 1, ::isdigit) &&
+                    text.front() != '0' &&
+                    std::string_view("LFTA").find(text.back()) != std::string_view::npos;
+    if (!ok) v.fail(n, key, fmt::format("\"{}\" is not a mode label (e.g. 1L, 1F, 2T, 1A)", text));
+    return std::string(text);
+  };
+  if (const std::optional<TableView> st = find_table(t, "stability")) {
+    check_unknown_keys(*st, {"roots", "margin"});
+    const toml::node* rn = st->find("roots");
+    if (rn == nullptr) st->missing("roots");
+    const auto* roots = rn->as_array();
+    if (roots == nullptr || roots->empty())
+      st->fail(rn, st->path("roots"), "expected a non-empty array of root labels");
+    for (std::size_t i = 0; i < roots->size(); ++i) {
+      const toml::node& n = (*roots)[i];
+      const std::string key = fmt::format("{}[{}]", st->path("roots"), i);
+      const auto* s = n.as_string();
+      if (s == nullptr) st->fail(&n, key, fmt::format("expected a string, got {}", type_name(n)));
+      const std::string label = label_of(*st, &n, key, s->get());
+      for (const auto& prev : o.stability)
+        if (prev.label == label) st->fail(&n, key, fmt::format("root {} is listed twice", label));
+      o.stability.push_back({label, 0.0, where_of(*st, &n, key)});
+    }
+    if (const toml::node* mn = st->find("margin")) {
+      const Numbers m = read_numbers(*st, *mn, st->path("margin"), closed(0.0, 0.5), true);
+      if (m.is_array && m.values.size() != o.stability.size())
+        st->fail(
+            mn, st->path("margin"),
+            fmt::format("expected one margin per root ({}), got {}", o.stability.size(), m.values.size()));
+      for (std::size_t i = 0; i < o.stability.size(); ++i)
+        o.stability[i].margin = m.is_array ? m.values[i] : m.values[0];
+    }
+  }
+  if (const std::optional<TableView> fr = find_table(t, "frequencies")) {
+    for (auto&& [k, node] : *fr->table) {
+      const std::string key = fr->path(k.str());
+      const std::string label = label_of(*fr, &node, key, k.str());
+      const Numbers w = read_numbers(*fr, node, key, open_closed(0.0, 100.0), false);
+      if (w.values.size() != 2)
+        fr->fail(&node, key,
+                 fmt::format("expected [lower, upper] per rev, 2 numbers (got {})", w.values.size()));
+      if (!(w.values[0] < w.values[1]))
+        fr->fail(&node, key,
+                 fmt::format("lower bound {} must be below the upper bound {}", w.values[0], w.values[1]));
+      o.frequencies.push_back({label, w.values[0], w.values[1], where_of(*fr, &node, key)});
+    }
+  }
+  if (const std::optional<TableView> ar = find_table(t, "autorotation")) {
+    check_unknown_keys(*ar, {"minimum"});
+    const toml::node* mn = ar->find("minimum");
+    if (mn == nullptr) ar->missing("minimum", "I/I_b >= minimum");
+    o.autorotation_minimum = as_number(*ar, *mn, ar->path("minimum"), open_closed(0.0, 2.0));
+    o.autorotation_at = where_of(*ar, mn, ar->path("minimum"));
+  }
+  return o;
+}
+
+}  // namespace rotoropt::input::schema
