@@ -22,6 +22,8 @@
 #include <thread>
 #include <vector>
 
+#include "rotoropt/input/case_input.hpp"
+#include "rotoropt/input/plausibility.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -116,12 +118,26 @@ bool has_nan(const std::string& s) {
   return false;
 }
 
+// The one line that says a case's ranges are widened (input::plausibility_notice): output the program
+// may give on any outcome, so it is taken out before the checks below.
+void remove_plausibility_notice(std::string& s) {
+  rotoropt::input::CaseInput c;
+  c.analysis.plausibility = rotoropt::input::Plausibility::idealized;
+  const std::string line = *rotoropt::input::plausibility_notice(c) + "\n";
+  if (const auto at = s.find(line); at != std::string::npos) s.erase(at, line.size());
+}
+
 // Runs `command` on `case_path` and checks everything the issue asks of hostile input. Returns a
-// failure description, or "" when the run was well-behaved.
-std::string check_case(const std::string& command, const std::string& case_path, const fs::path& dir) {
+// failure description, or "" when the run was well-behaved. Gives the run's outcome in `*outcome` if
+// asked.
+std::string check_case(const std::string& command, const std::string& case_path, const fs::path& dir,
+                       Outcome* outcome = nullptr) {
   const fs::path json = dir / "result.json";
   fs::remove(json);
-  const Outcome r = run_cli({command, case_path, "--json", json.string()}, dir);
+  Outcome r = run_cli({command, case_path, "--json", json.string()}, dir);
+  if (outcome != nullptr) *outcome = r;
+  remove_plausibility_notice(r.out);
+  remove_plausibility_notice(r.err);
   const std::string what = command + " " + case_path;
   if (r.timed_out) return what + ": no answer within the time limit (killed)";
   if (r.status != 0 && r.status != 2 && r.status != 3)
@@ -250,6 +266,75 @@ std::vector<Mutation> mutations() {
 
 INSTANTIATE_TEST_SUITE_P(Values, HostileMutations, ::testing::ValuesIn(mutations()),
                          [](const ::testing::TestParamInfo<Mutation>& info) { return info.param.label; });
+
+// [analysis] plausibility = "idealized" (docs/input.md) widens the stiffness and hinge ranges to 1e3:
+// each widened key at the new extreme, alone and all together, on the generic blade (an articulated
+// root with a 0.05 hinge offset for the hinge keys), must still finish in seconds, with an analysis
+// or a clean exit 3. The same values without the setting are refused (exit 2).
+struct Widened {
+  std::string label;
+  std::vector<std::pair<std::string, std::string>> edits;  // "key = value" of cases/generic.toml -> new
+};
+
+void PrintTo(const Widened& w, std::ostream* os) {
+  *os << w.label;
+}
+
+std::vector<Widened> widened() {
+  const std::pair<std::string, std::string> articulated[] = {
+      {"hub_offset = 0.0", "hub_offset = 0.05"}, {"root = \"hingeless\"", "root = \"articulated\""}};
+  const std::pair<std::string, std::string> stiff[] = {
+      {"EIy = 0.0108", "EIy = 1000"}, {"EIz = 0.0268", "EIz = 1000"}, {"GJ = 0.00615", "GJ = 1000"}};
+  const std::string hinge[] = {"flap_spring", "lag_spring", "lag_damper"};
+  std::vector<Widened> out;
+  for (const auto& s : stiff) out.push_back({s.second.substr(0, s.second.find(' ')), {s}});
+  out.push_back({"all_stiffnesses", {stiff[0], stiff[1], stiff[2]}});
+  for (const auto& h : hinge)
+    out.push_back({h,
+                   {articulated[0],
+                    articulated[1],
+                    {"root = \"articulated\"", "root = \"articulated\"\n" + h + " = 1000"}}});
+  Widened all{"everything", {articulated[0], articulated[1], stiff[0], stiff[1], stiff[2]}};
+  std::string springs = "root = \"articulated\"";
+  for (const auto& h : hinge) springs += "\n" + h + " = 1000";
+  all.edits.push_back({"root = \"articulated\"", springs});
+  out.push_back(all);
+  // The stiff blade on an articulated root with no hinge springs (lag stiffness from the offset alone).
+  out.push_back({"stiff_articulated", {articulated[0], articulated[1], stiff[0], stiff[1], stiff[2]}});
+  return out;
+}
+
+class HostileIdealized : public ::testing::TestWithParam<Widened> {};
+
+TEST_P(HostileIdealized, WidenedExtremesFinishInSeconds) {
+  std::string text = slurp(rotoropt::test::source_path("cases/generic.toml"));
+  for (const auto& [from, to] : GetParam().edits) {
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+  }
+  const fs::path dir = scratch("run");
+  const fs::path real = dir / "real.toml", ideal = dir / "idealized.toml";
+  std::ofstream(real, std::ios::binary) << text;
+  const std::string analysis = "[analysis]\n";
+  ASSERT_NE(text.find(analysis), std::string::npos);
+  text.replace(text.find(analysis), analysis.size(), analysis + "plausibility = \"idealized\"\n");
+  std::ofstream(ideal, std::ios::binary) << text;
+  // Refused with the default ranges ...
+  const Outcome refused = run_cli({"analyze", real.string()}, dir);
+  EXPECT_EQ(refused.status, 2) << refused.err;
+  // ... admitted and finished with the widened ones: an analysis, or a clean exit 3.
+  for (const char* command : {"analyze", "modes"}) {
+    Outcome r;
+    EXPECT_EQ(check_case(command, ideal.string(), dir, &r), "");
+    EXPECT_TRUE(r.status == 0 || r.status == 3) << command << ": exit " << r.status << ": " << r.err;
+    std::printf("%s: %s exit %d in %.2f s\n", GetParam().label.c_str(), command, r.status, r.seconds);
+  }
+  fs::remove_all(dir.parent_path());
+}
+
+INSTANTIATE_TEST_SUITE_P(Values, HostileIdealized, ::testing::ValuesIn(widened()),
+                         [](const ::testing::TestParamInfo<Widened>& info) { return info.param.label; });
 
 // The checks above rely on this detector: it must see what printf prints for non-finite doubles and
 // nothing else.

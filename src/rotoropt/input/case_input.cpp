@@ -31,7 +31,7 @@ constexpr EnumName<RootType> kRootNames[] = {{"hingeless", RootType::hingeless},
 constexpr EnumName<SectionKind> kSectionNames[] = {{"generic", SectionKind::generic},
                                                    {"boxbeam", SectionKind::boxbeam}};
 
-RotorInput read_rotor(const TableView& t) {
+RotorInput read_rotor(const TableView& t, Plausibility plausibility) {
   check_unknown_keys(
       t, {"blades", "hub_offset", "precone_deg", "root", "flap_spring", "lag_spring", "lag_damper"});
   RotorInput r;
@@ -40,9 +40,12 @@ RotorInput read_rotor(const TableView& t) {
   r.hub_offset = get_number(t, "hub_offset", closed(0.0, 0.25), r.hub_offset);
   r.precone_deg = get_number(t, "precone_deg", closed(-10.0, 10.0), r.precone_deg);
   r.root = require_string_enum(t, "root", kRootNames);
-  constexpr RealKey<RotorInput> kHinge[] = {{"flap_spring", closed(0.0, 10.0), &RotorInput::flap_spring},
-                                            {"lag_spring", closed(0.0, 10.0), &RotorInput::lag_spring},
-                                            {"lag_damper", closed(0.0, 1.0), &RotorInput::lag_damper}};
+  const auto [spring_lo, spring_hi] = hinge_spring_range(plausibility);
+  const auto [damper_lo, damper_hi] = lag_damper_range(plausibility);
+  const RealKey<RotorInput> kHinge[] = {
+      {"flap_spring", closed(spring_lo, spring_hi), &RotorInput::flap_spring},
+      {"lag_spring", closed(spring_lo, spring_hi), &RotorInput::lag_spring},
+      {"lag_damper", closed(damper_lo, damper_hi), &RotorInput::lag_damper}};
   read_optional(t, r, kHinge);
   if (r.root == RootType::hingeless) {
     for (const auto& k : kHinge) {
@@ -85,7 +88,15 @@ constexpr PropertyKey kProperties[] = {
     {"twist_deg", closed(-45.0, 45.0), Need::optional, Need::optional, 0.0, &BladeProperties::twist_deg},
 };
 
-BladeProperties read_properties(const TableView& t, SectionKind section) {
+// The range of property `p`: bending and torsion stiffnesses follow the plausibility setting.
+Range property_range(const PropertyKey& p, Plausibility plausibility) {
+  if (p.field != &BladeProperties::EIy && p.field != &BladeProperties::EIz && p.field != &BladeProperties::GJ)
+    return p.range;
+  const auto [lo, hi] = bending_range(plausibility);
+  return closed(lo, hi);
+}
+
+BladeProperties read_properties(const TableView& t, SectionKind section, Plausibility plausibility) {
   std::vector<std::string_view> known{"station"};
   for (const auto& p : kProperties) known.push_back(p.key);
   check_unknown_keys(t, known);
@@ -111,7 +122,7 @@ BladeProperties read_properties(const TableView& t, SectionKind section) {
   for (const auto& p : kProperties) {
     const Need need = section == SectionKind::generic ? p.generic : p.boxbeam;
     if (need == Need::forbidden) continue;  // left empty: the structural code derives it
-    auto d = get_at_stations(t, p.key, p.range, out.station.size());
+    auto d = get_at_stations(t, p.key, property_range(p, plausibility), out.station.size());
     if (!d && need == Need::required) t.missing(p.key);
     out.*p.field = Distribution{d ? std::move(*d) : std::vector<double>{p.fallback}};
   }
@@ -176,7 +187,7 @@ BoxBeamInput read_boxbeam(const TableView& t, int elements) {
   return bb;
 }
 
-BladeInput read_blade(const TableView& t) {
+BladeInput read_blade(const TableView& t, Plausibility plausibility) {
   check_unknown_keys(t, {"elements", "element_edges", "section", "properties", "boxbeam"});
   BladeInput b;
   b.section = get_string_enum(t, "section", kSectionNames).value_or(SectionKind::generic);
@@ -204,7 +215,7 @@ BladeInput read_blade(const TableView& t) {
   if (box && b.section != SectionKind::boxbeam)
     t.fail(box->table, box->name, "only allowed with section = \"boxbeam\" (the section is \"generic\")");
 
-  b.properties = read_properties(require_table(t, "properties"), b.section);
+  b.properties = read_properties(require_table(t, "properties"), b.section, plausibility);
   if (b.section == SectionKind::boxbeam)
     b.boxbeam = read_boxbeam(box ? *box : require_table(t, "boxbeam", "section = \"boxbeam\""), b.elements);
   return b;
@@ -415,10 +426,18 @@ CaseInput parse_case(const std::string& toml_text, const std::string& name) {
   const TableView top{name, &root, ""};
   check_unknown_keys(top, {"rotor", "blade", "design", "design_variables", "aero", "flight", "trim",
                            "analysis", "optimization"});
+  // analysis.plausibility sets the ranges of the tables before it, so it is read first (a wrong
+  // [analysis] table itself is reported in its turn, below).
+  const toml::node* analysis = top.find("analysis");
+  const Plausibility plausibility =
+      analysis != nullptr && analysis->is_table()
+          ? read_plausibility(TableView{top.file, analysis->as_table(), "analysis"})
+                .value_or(Plausibility::real)
+          : Plausibility::real;
   CaseInput c;
   c.path = name;
-  c.rotor = read_rotor(require_table(top, "rotor"));
-  c.blade = read_blade(require_table(top, "blade"));
+  c.rotor = read_rotor(require_table(top, "rotor"), plausibility);
+  c.blade = read_blade(require_table(top, "blade"), plausibility);
   c.design = read_design(find_table(top, "design"), c.blade);
   c.design_variables = read_design_variables(find_table(top, "design_variables"), c.blade);
   if (auto t = find_table(top, "aero")) c.aero = read_aero(*t);

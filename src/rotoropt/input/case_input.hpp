@@ -15,6 +15,10 @@ enum class SectionKind { generic, boxbeam };
 enum class InflowModel { uniform, drees };
 enum class ReverseFlowModel { linear, sign };
 enum class TrimType { propulsive, wind_tunnel, prescribed };
+// Which plausibility ranges apply (docs/input.md, "Plausibility"): those of real rotors, or, for the
+// idealised blades of verification studies (a near-rigid articulated blade), widened stiffness and
+// hinge ranges (input/plausibility.hpp).
+enum class Plausibility { real, idealized };
 
 // A spanwise distribution: one value (uniform) or values at the blade's `station`s, linear in between.
 struct Distribution {
@@ -128,6 +132,9 @@ struct AnalysisInput {
   // A case whose estimated run time (input/plausibility.hpp) exceeds this is refused: the default keeps
   // the hundreds of analyses of an optimization practical; raise it for one large analysis.
   double max_run_seconds = 5.0;
+  // "idealized" widens the bending, torsion and hinge ranges to 1e3; the output then says so in one
+  // line (input::plausibility_notice).
+  Plausibility plausibility = Plausibility::real;
 };
 
 // [optimization] (docs/input.md, docs/optimization.md): the paper's problem (MODEL.md §9), minimise J

@@ -4,6 +4,8 @@
 // the rest in case_schema_analysis.cpp.
 #pragma once
 
+#include <optional>
+
 #include "rotoropt/input/case_input.hpp"
 #include "rotoropt/input/toml_reader.hpp"
 
@@ -15,6 +17,8 @@ AeroInput read_aero(const TableView& t);
 FlightInput read_flight(const TableView& t);
 TrimInput read_trim(const TableView& t);
 AnalysisInput read_analysis(const TableView& t);
+// analysis.plausibility of the [analysis] table `t`, if given (parse_case reads it before the rest).
+std::optional<Plausibility> read_plausibility(const TableView& t);
 OptimizationInput read_optimization(const TableView& t);
 
 }  // namespace rotoropt::input::schema

@@ -24,6 +24,8 @@ constexpr EnumName<ReverseFlowModel> kReverseFlowNames[] = {{"linear", ReverseFl
 constexpr EnumName<TrimType> kTrimNames[] = {{"propulsive", TrimType::propulsive},
                                              {"wind_tunnel", TrimType::wind_tunnel},
                                              {"prescribed", TrimType::prescribed}};
+constexpr EnumName<Plausibility> kPlausibilityNames[] = {{"real", Plausibility::real},
+                                                         {"idealized", Plausibility::idealized}};
 
 }  // namespace
 
@@ -85,9 +87,14 @@ TrimInput read_trim(const TableView& t) {
   return tr;
 }
 
+std::optional<Plausibility> read_plausibility(const TableView& t) {
+  return get_string_enum(t, "plausibility", kPlausibilityNames);
+}
+
 AnalysisInput read_analysis(const TableView& t) {
-  check_unknown_keys(t, {"modes", "time_elements", "time_order", "stability_modes", "floquet_steps",
-                         "structural_damping", "tolerance", "max_iterations", "max_run_seconds"});
+  check_unknown_keys(
+      t, {"modes", "time_elements", "time_order", "stability_modes", "floquet_steps", "structural_damping",
+          "tolerance", "max_iterations", "max_run_seconds", "plausibility"});
   AnalysisInput a;
   constexpr IntKey<AnalysisInput> kInts[] = {{"modes", {1, 40}, &AnalysisInput::modes},
                                              {"time_elements", {1, 100}, &AnalysisInput::time_elements},
@@ -101,6 +108,7 @@ AnalysisInput read_analysis(const TableView& t) {
       {"max_run_seconds", closed(0.1, 86400.0), &AnalysisInput::max_run_seconds}};
   read_optional(t, a, kInts);
   read_optional(t, a, kReals);
+  a.plausibility = read_plausibility(t).value_or(a.plausibility);
   return a;
 }
 

@@ -190,6 +190,22 @@ std::optional<Implausible> find_bad_design_selection(const CaseInput& c) {
   return std::nullopt;
 }
 
+std::pair<double, double> bending_range(Plausibility p) {
+  return p == Plausibility::idealized ? std::pair{kBendingRange.first, kIdealizedMax} : kBendingRange;
+}
+std::pair<double, double> hinge_spring_range(Plausibility p) {
+  return p == Plausibility::idealized ? std::pair{kHingeSpringRange.first, kIdealizedMax} : kHingeSpringRange;
+}
+std::pair<double, double> lag_damper_range(Plausibility p) {
+  return p == Plausibility::idealized ? std::pair{kLagDamperRange.first, kIdealizedMax} : kLagDamperRange;
+}
+
+std::optional<std::string> plausibility_notice(const CaseInput& c) {
+  if (c.analysis.plausibility != Plausibility::idealized) return std::nullopt;
+  static_assert(kIdealizedMax == 1e3, "the notice names the widened bound");
+  return "plausibility: idealized (stiffness and hinge ranges widened to 1e3; docs/input.md)";
+}
+
 void register_section_check(SectionCheck check) {
   section_check = check;
 }

@@ -16,13 +16,29 @@
 namespace rotoropt::input {
 
 // Ranges shared by the schema and the element checks (nondimensional, docs/model.md §1).
-inline constexpr std::pair<double, double> kMassRange{0.01, 100.0};   // m / m0
-inline constexpr std::pair<double, double> kBendingRange{1e-5, 1.0};  // EI/(m0 Ω² R⁴), GJ likewise
-inline constexpr std::pair<double, double> kAxialRange{1.0, 1e7};     // EA/(m0 Ω² R²)
-inline constexpr std::pair<double, double> kChordRange{0.01, 0.25};   // c/R
-inline constexpr std::pair<double, double> kLockRange{1.0, 20.0};     // γ
+inline constexpr std::pair<double, double> kMassRange{0.01, 100.0};       // m / m0
+inline constexpr std::pair<double, double> kBendingRange{1e-5, 1.0};      // EI/(m0 Ω² R⁴), GJ likewise
+inline constexpr std::pair<double, double> kHingeSpringRange{0.0, 10.0};  // per rad / (m0 Ω² R³)
+inline constexpr std::pair<double, double> kLagDamperRange{0.0, 1.0};     // per rad/s / (m0 Ω R³)
+// With [analysis] plausibility = "idealized": the upper end of the bending, torsion, hinge-spring and
+// lag-damper ranges (a near-rigid blade, EI = 100 and a lag spring of 50, is how a rigid-blade
+// theory is checked against the elastic code).
+inline constexpr double kIdealizedMax = 1e3;
+inline constexpr std::pair<double, double> kAxialRange{1.0, 1e7};    // EA/(m0 Ω² R²)
+inline constexpr std::pair<double, double> kChordRange{0.01, 0.25};  // c/R
+inline constexpr std::pair<double, double> kLockRange{1.0, 20.0};    // γ
 inline constexpr int kMaxBladeElements = 50;
 inline constexpr double kDefaultChord = 0.055;  // c/R used without [aero] (section::SectionModel)
+
+// The ranges in effect for a plausibility setting: EIy, EIz, GJ (also as products with the design
+// scales, and a box beam's results); flap_spring and lag_spring; lag_damper.
+std::pair<double, double> bending_range(Plausibility p);
+std::pair<double, double> hinge_spring_range(Plausibility p);
+std::pair<double, double> lag_damper_range(Plausibility p);
+
+// The one line the output gives for a case whose ranges are widened, or nothing (the default).
+// "plausibility: idealized (stiffness and hinge ranges widened to 1e3; docs/input.md)"
+std::optional<std::string> plausibility_notice(const CaseInput& c);
 
 // One implausible value: the dotted key (with "[i]" for an array element) and the problem.
 struct Implausible {

@@ -89,13 +89,12 @@ std::optional<Implausible> find_implausible_section(const CaseInput& c, double c
       std::pair<double, double> range;
       const std::vector<double>* scale;
     };
+    const std::pair<double, double> bending = bending_range(c.analysis.plausibility);
     const Stiff stiff[] = {
         {"mass m/m0", "blade.properties.mass", "design.m_ns", s.mass, kMassRange, &d.m_ns},
-        {"flap stiffness EIy", "blade.properties.EIy", "design.EIy_scale", s.EIy, kBendingRange,
-         &d.EIy_scale},
-        {"lag stiffness EIz", "blade.properties.EIz", "design.EIz_scale", s.EIz, kBendingRange, &d.EIz_scale},
-        {"torsional stiffness GJ", "blade.properties.GJ", "design.GJ_scale", s.GJ, kBendingRange,
-         &d.GJ_scale},
+        {"flap stiffness EIy", "blade.properties.EIy", "design.EIy_scale", s.EIy, bending, &d.EIy_scale},
+        {"lag stiffness EIz", "blade.properties.EIz", "design.EIz_scale", s.EIz, bending, &d.EIz_scale},
+        {"torsional stiffness GJ", "blade.properties.GJ", "design.GJ_scale", s.GJ, bending, &d.GJ_scale},
         {"axial stiffness EA", "blade.properties.EA", "", s.EA, kAxialRange, nullptr}};
     for (const Stiff& k : stiff) {
       if (within(k.value, k.range)) continue;
