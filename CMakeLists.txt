@@ -61,8 +61,24 @@ set_target_properties(rotoropt_ipopt PROPERTIES OUTPUT_NAME rotoropt_ipopt LIBRA
                                                                          ${CMAKE_BINARY_DIR})
 add_dependencies(rotoropt_lib rotoropt_ipopt)
 
+# The version and commit of `rotoropt --version` (cmake/version.cmake), regenerated at every build so
+# that a new commit needs no re-run of cmake; the header changes, and main.cpp recompiles, only when the
+# commit does. ROTOROPT_COMMIT names the commit of sources built outside git (default: git, else
+# "unknown").
+set(ROTOROPT_COMMIT "" CACHE STRING "commit of `rotoropt --version` for sources built outside git")
+find_package(Git QUIET)
+add_custom_target(
+  rotoropt_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUTPUT=${ROTOROPT_GENERATED}/rotoropt/version.hpp
+          -DVERSION=${PROJECT_VERSION} -DCOMMIT=${ROTOROPT_COMMIT} -DGIT=${GIT_EXECUTABLE}
+          -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${ROTOROPT_GENERATED}/rotoropt/version.hpp
+  COMMENT "Version header (cmake/version.cmake)")
+
 add_executable(rotoropt app/main.cpp)
 target_link_libraries(rotoropt PRIVATE rotoropt_lib CLI11::CLI11)
+target_include_directories(rotoropt PRIVATE ${ROTOROPT_GENERATED})
+add_dependencies(rotoropt rotoropt_version)
 
 # The Python module `rotoropt` (python/rotoropt_module.cpp) for the system interpreter, into
 # build/python (PYTHONPATH). Not under the sanitizers: the interpreter is not instrumented.

@@ -6,8 +6,10 @@
 //                        [--elements N] [--check] [--tolerance T] [--step S]
 //   rotoropt optimize CASE.toml --out DIR [--optimizer ...] [--sensitivity ...] [--resume]
 //   rotoropt report DIR [DIR...] [--out OUT]
+//   rotoropt --version
 // Exit status: 0 success, 2 bad input (case file or command line), 3 analysis did not converge,
-// 1 anything else (a bug) or a failed `sensitivity --check`. Every error is one line on standard error.
+// 4 and 5 `optimize` stopped at its iteration limit or infeasible, 6 a failed `sensitivity --check`,
+// 1 anything else (a bug). Every error is one line on standard error.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -26,6 +28,7 @@
 #include "rotoropt/core/errors.hpp"
 #include "rotoropt/input/plausibility.hpp"
 #include "rotoropt/input/remesh.hpp"
+#include "rotoropt/version.hpp"
 
 namespace {
 
@@ -93,6 +96,73 @@ void check_json_path(const std::string& path) {
     throw rotoropt::InputError(fmt::format("--json: {}: folder {} does not exist", path, dir.string()));
 }
 
+// Levenshtein distance of two option names.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+bool is_number(const std::string& s) {
+  char* end = nullptr;
+  std::strtod(s.c_str(), &end);
+  return !s.empty() && end == s.c_str() + s.size();
+}
+
+// The first argument that looks like an option but is none of the options of the (sub)command it
+// follows, as one line naming it and the closest known option, e.g. "optimize: unknown option
+// --ouput (did you mean --out?)"; nothing if every option is known. CLI11 reports a missing required
+// option before an unknown one (`optimize CASE --ouput X` would say only "--out is required"), so a
+// failed parse is explained by this first.
+std::optional<std::string> unknown_option(const CLI::App& app, int argc, char** argv) {
+  const CLI::App* scope = &app;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--") return std::nullopt;
+    if (arg.size() < 2 || arg[0] != '-' || is_number(arg)) {
+      if (scope == &app) {
+        const auto subs = app.get_subcommands([&](const CLI::App* s) { return s->get_name() == arg; });
+        if (!subs.empty()) scope = subs.front();
+      }
+      continue;
+    }
+    const std::string name = arg.substr(0, arg.find('='));
+    const CLI::Option* known = nullptr;
+    std::string closest;
+    std::size_t closest_distance = std::string::npos;
+    for (const CLI::Option* o : scope->get_options()) {
+      std::vector<std::string> names;
+      for (const std::string& l : o->get_lnames()) names.push_back("--" + l);
+      for (const std::string& s : o->get_snames()) names.push_back("-" + s);
+      for (const std::string& n : names) {
+        if (n == name) known = o;
+        // A prefix (--no-stab) counts as one edit.
+        const std::size_t d = n.rfind(name, 0) == 0 ? 1 : edit_distance(name, n);
+        if (n.size() > 2 && d < closest_distance) closest = n, closest_distance = d;
+      }
+    }
+    if (known) {
+      if (known->get_items_expected_max() > 0 && name.size() == arg.size()) ++i;  // its value
+      continue;
+    }
+    const std::string where = scope == &app ? "rotoropt" : scope->get_name();
+    std::string message = fmt::format("{}: unknown option {}", where, one_line(name));
+    if (closest_distance <= std::max<std::size_t>(2, name.size() / 3))
+      message += fmt::format(" (did you mean {}?)", closest);
+    return message;
+  }
+  return std::nullopt;
+}
+
 rotoropt::input::CaseInput load(const std::string& path, std::optional<int> elements) {
   auto c = rotoropt::input::read_case(path);
   if (elements) c = rotoropt::input::with_elements(c, *elements);
@@ -104,6 +174,9 @@ rotoropt::input::CaseInput load(const std::string& path, std::optional<int> elem
 int main(int argc, char** argv) {
   CLI::App app{"rotoropt: aeroelastic analysis and optimization of helicopter rotor blades"};
   app.require_subcommand(1);
+  app.set_version_flag("--version",
+                       fmt::format("rotoropt {} (commit {})", rotoropt::kVersion, rotoropt::kCommit),
+                       "print the version and the commit it was built from");
   std::string case_path, json_path;
   // Flags with numbers are read as text and checked here, so that their errors have the program's
   // one-line form and no value is silently ignored.
@@ -136,7 +209,7 @@ int main(int argc, char** argv) {
   sens->add_option("--functions", functions, "comma-separated function names (default: all)");
   bool check = false;
   sens->add_flag("--check", check,
-                 "compare --method (default direct) with fd-central; exit 1 on disagreement");
+                 "compare --method (default direct) with fd-central; exit 6 on disagreement");
   sens->add_option("--tolerance", tolerance, "--check: largest relative error accepted (default 1e-4)");
   sens->add_option("--step", step,
                    "finite-difference step, times each variable's scale factor (default 1e-4)");
@@ -167,7 +240,13 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
   } catch (const CLI::ParseError& e) {
+    if (const std::optional<std::string> unknown = unknown_option(app, argc, argv)) {
+      std::cerr << "error: " << *unknown << "\n";
+      return 2;
+    }
     std::cerr << "error: " << one_line(e.what()) << " (see --help)\n";
     return 2;
   }
@@ -232,7 +311,7 @@ int main(int argc, char** argv) {
       rotoropt::commands::emit(r, json_path);
       if (!r.failure.empty()) {
         std::cerr << "error: " << one_line(r.failure) << "\n";
-        return 1;
+        return rotoropt::commands::kExitCheckFailed;
       }
     }
     return 0;

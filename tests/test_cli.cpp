@@ -315,7 +315,7 @@ TEST(CliSensitivity, CheckComparesTheMethodWithCentralDifferences) {
   const CliRun bad =
       run("sensitivity " + path + " --method fd --check --tolerance 5e-2 --functions objective,Fx4",
           "ROTOROPT_TEST_PERTURB_GRADIENT=objective:0.2");
-  EXPECT_EQ(bad.status, 1);
+  EXPECT_EQ(bad.status, 6);  // a failed check (not 1, a bug)
   const std::string err = stderr_text();
   EXPECT_EQ(err.rfind("error: --check: 1 of 2 functions disagree", 0), 0u) << err;
   EXPECT_NE(err.find("objective"), std::string::npos) << err;
@@ -329,7 +329,7 @@ TEST(CliSensitivity, CheckComparesTheMethodWithCentralDifferences) {
                     " --method fd --check --tolerance 5e-2 --functions objective --json " + out.string(),
                 "ROTOROPT_TEST_PERTURB_GRADIENT=objective:0.2")
                 .status,
-            1);
+            6);
   std::ifstream in(out);
   ASSERT_TRUE(in.good());
   const auto written = nlohmann::json::parse(in);
@@ -357,7 +357,7 @@ TEST(CliSensitivity, CheckFailsForAPerturbedDirectGradient) {
       run("sensitivity " + few_variables_case() + " --check --functions objective,alpha_1L,theta0",
           "ROTOROPT_TEST_PERTURB_GRADIENT=alpha_1L:1e-3");
   const std::string err = stderr_text();
-  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.status, 6);
   EXPECT_EQ(err.rfind("error: --check: 1 of 3 functions disagree", 0), 0u) << err;
   EXPECT_NE(err.find("alpha_1L"), std::string::npos) << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
@@ -386,7 +386,7 @@ TEST(CliSensitivity, CheckChoosesItsStepPerEntryAndStillFailsAPerturbedGradient)
   const auto out = scratch() / "articulated_check.json";
   std::filesystem::remove(out);
   const CliRun bad = run(args + " --json " + out.string(), "ROTOROPT_TEST_PERTURB_GRADIENT=omega_1L:1e-3");
-  EXPECT_EQ(bad.status, 1);
+  EXPECT_EQ(bad.status, 6);  // a failed check (not 1, a bug)
   const std::string err = stderr_text();
   EXPECT_EQ(err.rfind("error: --check: 1 of 4 functions disagree", 0), 0u) << err;
   EXPECT_NE(err.find("omega_1L"), std::string::npos) << err;

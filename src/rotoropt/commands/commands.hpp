@@ -16,7 +16,7 @@ namespace rotoropt::commands {
 struct Report {
   nlohmann::ordered_json json;
   std::string table;
-  std::string failure;  // non-empty: the command ran but its check failed (one line; exit status 1)
+  std::string failure;  // non-empty: the command ran but its check failed (one line; kExitCheckFailed)
 };
 
 // The design a command analyses: the case's initial design, or, given the free values `x` of the
@@ -46,6 +46,10 @@ nlohmann::ordered_json frequencies_json(const structure::RotatingModes& modes, i
 }  // namespace rotoropt::commands
 
 namespace rotoropt::commands {
+
+// Exit status of `rotoropt sensitivity --check` when an entry disagrees with the central differences (a
+// result, not a bug: 1 is kept for bugs; 4 and 5 are optimize's).
+inline constexpr int kExitCheckFailed = 6;
 
 struct SensitivityCommandOptions {
   sensitivity::Method method = sensitivity::Method::direct;
