@@ -119,9 +119,26 @@ class Case {
                    [&](const Eigen::VectorXd* x) { return rotoropt::commands::modes(*input_, count, x); });
   }
 
+  // As `rotoropt analyze --json`, and `functions` (name → value, the CLI's function names) and `roots`
+  // (label → {alpha, omega, damping_ratio}), the keys of the CLI's `stability` list by label.
   py::dict analyze(const py::object& design, bool stability) const {
-    return command(
+    rotoropt::commands::Report r = report(
         design, [&](const Eigen::VectorXd* x) { return rotoropt::commands::analyze(*input_, stability, x); });
+    py::dict d = to_python(r.json);
+    py::dict functions;
+    for (const auto& [name, value] : r.functions) functions[py::str(name)] = value;
+    d["functions"] = functions;
+    py::dict roots;
+    if (r.json.contains("stability"))
+      for (const Json& root : r.json["stability"]) {
+        py::dict one;
+        one["alpha"] = root["real"].get<double>();
+        one["omega"] = root["imag"].get<double>();
+        one["damping_ratio"] = root["damping_ratio"].get<double>();
+        roots[py::str(root["label"].get<std::string>())] = one;
+      }
+    d["roots"] = roots;
+    return d;
   }
 
   py::dict sensitivity(const py::object& design, const std::string& method,
@@ -134,8 +151,23 @@ class Case {
     }
     if (functions) o.functions = *functions;
     o.step = step;
-    return command(design,
-                   [&](const Eigen::VectorXd* x) { return rotoropt::commands::sensitivity(*input_, o, x); });
+    const rotoropt::commands::Report r = report(
+        design, [&](const Eigen::VectorXd* x) { return rotoropt::commands::sensitivity(*input_, o, x); });
+    py::dict d = to_python(r.json);
+    // The gradients as one matrix, (n_functions, n_variables), rows in the order of `functions`.
+    const Json& f = r.json["functions"];
+    const py::ssize_t n_f = static_cast<py::ssize_t>(f.size());
+    const py::ssize_t n_x = static_cast<py::ssize_t>(r.json["design_variables"].size());
+    py::array_t<double> jacobian({n_f, n_x});
+    auto m = jacobian.mutable_unchecked<2>();
+    py::ssize_t k = 0;
+    for (const auto& [name, entry] : f.items()) {
+      for (py::ssize_t i = 0; i < n_x; ++i)
+        m(k, i) = entry["gradient"][static_cast<std::size_t>(i)].get<double>();
+      ++k;
+    }
+    d["jacobian"] = jacobian;
+    return d;
   }
 
   // The behaviour constraints of [optimization] as `rotoropt optimize` poses them (checked against the
@@ -166,16 +198,17 @@ class Case {
   const rotoropt::input::CaseInput& input() const { return *input_; }
 
  private:
-  // A command at `design` (None: the initial design) without the GIL, its JSON as Python objects.
+  // A command at `design` (None: the initial design) without the GIL.
+  template <class Command>
+  static rotoropt::commands::Report report(const py::object& design, Command&& run) {
+    const std::optional<Eigen::VectorXd> x = design_from(design);
+    py::gil_scoped_release release;
+    return run(x ? &*x : nullptr);
+  }
+  // ... its JSON as Python objects.
   template <class Command>
   static py::dict command(const py::object& design, Command&& run) {
-    const std::optional<Eigen::VectorXd> x = design_from(design);
-    Json j;
-    {
-      py::gil_scoped_release release;
-      j = run(x ? &*x : nullptr).json;
-    }
-    return to_python(j);
+    return to_python(report(design, std::forward<Command>(run)).json);
   }
 
   std::shared_ptr<const rotoropt::input::CaseInput> input_;
@@ -218,11 +251,94 @@ py::dict optimize(const Case& c, const std::string& out, const std::optional<std
 
 }  // namespace
 
+namespace doc {
+// The docstrings: units (docs/input.md: nondimensional, length by R, mass per length by m0, time by 1/Ω;
+// angles in degrees; frequencies per rev; box-beam spar dimensions in inches) and numpy shapes.
+constexpr const char* module = R"(rotoropt: aeroelastic analysis and optimization of helicopter rotor blades.
+
+Units as in docs/input.md: nondimensional (length by the radius R, mass per length by m0, time by
+1/Omega), angles in degrees, frequencies and Floquet roots per rev (by Omega), box-beam spar
+dimensions in inches. Vectors are float64 numpy arrays of shape (n_variables,), n_variables =
+len(Case.names). See docs/python.md.)";
+
+constexpr const char* case_class = R"(A case file with its free design variables ([design_variables]).
+
+A design is a sequence of n_variables numbers in the units of docs/input.md (nondimensional m_ns,
+y_ns, y0 and stiffness scales; b_s, h_s, t_b, t_h in inches), one per name of `names`.)";
+
+constexpr const char* load = R"(Read and check a case file (TOML), as every command reads it; its keys in the
+units of docs/input.md (nondimensional; box-beam spar dimensions in inches). InputError names file, key
+and problem.)";
+
+constexpr const char* path = "the case file's path (str; no units)";
+constexpr const char* design =
+    "the initial free design vector: float64 array of shape (n_variables,), in the order of `names`, in "
+    "the units of docs/input.md (nondimensional; box-beam spar dimensions in inches)";
+constexpr const char* names =
+    "the free design variables' names, list of n_variables str, e.g. 't_h[3]' (elements from 1 at the "
+    "root); the units of each are those of its key in docs/input.md (nondimensional, or inches)";
+constexpr const char* lower =
+    "the lower side constraints: float64 array of shape (n_variables,), in the units of `design`";
+constexpr const char* upper =
+    "the upper side constraints: float64 array of shape (n_variables,), in the units of `design`";
+constexpr const char* bounds =
+    "(lower, upper): two float64 arrays of shape (n_variables,), in the units of `design`";
+constexpr const char* scale =
+    "the optimizer's scale factor of each variable (docs/model.md §9): float64 array of shape "
+    "(n_variables,), in the units of `design`";
+
+constexpr const char* constraints = R"(The [optimization] behaviour constraints as `rotoropt optimize` poses
+them, one dict each: name (str), function (a CLI function name), bound and scale (in the function's
+units: frequencies and Floquet roots per rev, trim in degrees, autorotation I/I_b nondimensional), upper
+(bool: f <= bound, else f >= bound); g = +-(f - bound)/scale.)";
+
+constexpr const char* modes = R"(Rotating natural frequencies (Eq. 5) and mode labels, and the autorotational
+inertia (Eq. 6), as `rotoropt modes --json`: frequencies[i] = {label, per_rev (omega/Omega, per rev),
+...}, count of them (10 to 1000); autorotation_inertia (nondimensional, by m0 R^3) and
+autorotation_inertia_ratio (I/I_b). design: a sequence of shape (n_variables,) in the units of `design`
+(None: the initial design).)";
+
+constexpr const char* analyze = R"(The trimmed periodic response, 4/rev hub loads, objective (Eq. 22) and
+Floquet roots, as `rotoropt analyze --json` (trim in degrees, hub loads nondimensional, frequencies per
+rev, tip_response w, v (by R) and phi (radians) as float64 arrays of shape (11,): [mean, cos psi, sin
+psi, ..., cos 5 psi, sin 5 psi]), and two keys of its own:
+  functions: {name: float}, every function under the CLI's function names (`rotoropt sensitivity
+    --functions`): objective, Fx4 Fy4 Fz4 Mx4 My4 Mz4 (nondimensional), theta0 theta1c theta1s
+    shaft_tilt (degrees), autorotation (I/I_b), omega_<label> (per rev), and with stability
+    alpha_<label> and omega_stab_<label> (per rev);
+  roots: {label: {alpha, omega, damping_ratio}}, the Floquet roots of `stability` keyed by mode
+    label, e.g. roots["1L"]["alpha"] (per rev, negative stable) = functions["alpha_1L"].
+design: a sequence of shape (n_variables,) in the units of `design` (None: the initial design).)";
+
+constexpr const char* sensitivity = R"(Function values and their design gradients, as `rotoropt sensitivity
+--json`: design_variables (n_variables names), functions = {name: {value: float, gradient: float64 array
+of shape (n_variables,)}} keyed by the CLI's function names (units as in analyze()["functions"]; gradient
+entries per unit of each variable, docs/input.md), method, analyses, timing_s (seconds), and jacobian:
+the gradients as one float64 array of shape (n_functions, n_variables), rows in the order of `functions`.
+method: direct, adjoint, auto, fd or fd-central; functions: a list of names (None: all); step: the
+finite-difference step times each variable's scale factor (nondimensional).)";
+
+constexpr const char* optimize = R"(Run the case's [optimization] problem, as `rotoropt optimize CASE --out
+OUT`: exit_status (int: 0 converged, 4 iteration limit, 5 infeasible), log (str, one line per iteration),
+history (the dict of OUT/history.json: x of shape (n_variables,) in the units of Case.design, objective
+nondimensional) and optimum (str, the path of OUT/optimum.toml). optimizer: slsqp, ccsaq or ipopt;
+sensitivity: direct, adjoint, auto or fd.)";
+
+constexpr const char* input_error =
+    "Bad input (a ValueError; the CLI's exit status 2): the CLI's one-line message naming file, key "
+    "and problem, with the key's units where it has them (docs/input.md).";
+constexpr const char* convergence_error =
+    "An analysis that did not converge (a RuntimeError; the CLI's exit status 3), naming the residual "
+    "(nondimensional) and by how much.";
+}  // namespace doc
+
 PYBIND11_MODULE(rotoropt, m) {
-  m.doc() = "rotoropt: aeroelastic analysis and optimization of helicopter rotor blades (docs/python.md)";
+  m.doc() = doc::module;
   static py::exception<rotoropt::InputError> input_error(m, "InputError", PyExc_ValueError);
   static py::exception<rotoropt::ConvergenceError> convergence_error(m, "ConvergenceError",
                                                                      PyExc_RuntimeError);
+  input_error.attr("__doc__") = doc::input_error;
+  convergence_error.attr("__doc__") = doc::convergence_error;
   // Registered by hand, so that the message is exactly the CLI's (what()), with nothing added.
   py::register_exception_translator([](std::exception_ptr p) {
     try {
@@ -234,27 +350,22 @@ PYBIND11_MODULE(rotoropt, m) {
     }
   });
 
-  py::class_<Case>(m, "Case", "A case file with its free design variables ([design_variables])")
-      .def_static("load", &Case::load, py::arg("path"), "Read and check a case file (TOML)")
-      .def_property_readonly("path", &Case::path)
-      .def_property_readonly("design", &Case::design, "the initial free design vector")
-      .def_property_readonly("names", &Case::names, "the free design variables' names, e.g. 't_h[3]'")
-      .def_property_readonly("lower", &Case::lower, "their lower side constraints")
-      .def_property_readonly("upper", &Case::upper, "their upper side constraints")
+  py::class_<Case>(m, "Case", doc::case_class)
+      .def_static("load", &Case::load, py::arg("path"), doc::load)
+      .def_property_readonly("path", &Case::path, doc::path)
+      .def_property_readonly("design", &Case::design, doc::design)
+      .def_property_readonly("names", &Case::names, doc::names)
+      .def_property_readonly("lower", &Case::lower, doc::lower)
+      .def_property_readonly("upper", &Case::upper, doc::upper)
       .def_property_readonly(
-          "bounds", [](const Case& c) { return py::make_tuple(c.lower(), c.upper()); }, "(lower, upper)")
-      .def_property_readonly("scale", &Case::scale, "the optimizer's scale factor of each variable")
-      .def("constraints", &Case::constraints,
-           "the [optimization] behaviour constraints: name, function, bound, upper, scale")
-      .def("modes", &Case::modes, py::arg("design") = py::none(), py::arg("count") = 12,
-           "rotating natural frequencies (as `rotoropt modes --json`)")
+          "bounds", [](const Case& c) { return py::make_tuple(c.lower(), c.upper()); }, doc::bounds)
+      .def_property_readonly("scale", &Case::scale, doc::scale)
+      .def("constraints", &Case::constraints, doc::constraints)
+      .def("modes", &Case::modes, py::arg("design") = py::none(), py::arg("count") = 12, doc::modes)
       .def("analyze", &Case::analyze, py::arg("design") = py::none(), py::arg("stability") = true,
-           "trimmed response, 4/rev hub loads, objective, Floquet roots (as `rotoropt analyze --json`)")
+           doc::analyze)
       .def("sensitivity", &Case::sensitivity, py::arg("design") = py::none(), py::arg("method") = "direct",
-           py::arg("functions") = py::none(), py::arg("step") = 1e-4,
-           "values and gradients (as `rotoropt sensitivity --json`)");
+           py::arg("functions") = py::none(), py::arg("step") = 1e-4, doc::sensitivity);
   m.def("optimize", &optimize, py::arg("case"), py::arg("out"), py::arg("optimizer") = py::none(),
-        py::arg("sensitivity") = py::none(), py::arg("resume") = false,
-        "run the case's [optimization] (as `rotoropt optimize CASE --out OUT`); returns exit_status, log, "
-        "history (history.json) and the optimum.toml path");
+        py::arg("sensitivity") = py::none(), py::arg("resume") = false, doc::optimize);
 }

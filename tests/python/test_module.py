@@ -43,6 +43,12 @@ def without(d, *keys):
     return {k: v for k, v in d.items() if k not in keys}
 
 
+# The keys the module adds to the CLI's JSON (docs/python.md): analyze's functions and roots, and
+# sensitivity's jacobian; compared with the CLI's numbers by the tests below.
+ANALYZE_ONLY = ("functions", "roots")
+SENSITIVITY_ONLY = ("jacobian",)
+
+
 @pytest.fixture(scope="module")
 def box():
     return rotoropt.Case.load(BOX)
@@ -59,7 +65,7 @@ def test_design_names_and_bounds(box):
 
 def test_modes_and_analyze_match_the_cli_at_the_initial_design(box):
     assert_same(box.modes(), cli_json("modes", BOX))
-    assert_same(box.analyze(), cli_json("analyze", BOX))
+    assert_same(without(box.analyze(), *ANALYZE_ONLY), cli_json("analyze", BOX))
 
 
 def test_sensitivity_matches_the_cli(box):
@@ -67,8 +73,92 @@ def test_sensitivity_matches_the_cli(box):
     module = box.sensitivity(method="direct", functions=functions)
     cli = cli_json("sensitivity", BOX, "--method", "direct", "--functions", ",".join(functions))
     # Everything but the wall times (which differ from run to run) to round-off.
-    assert_same(without(module, "timing_s"), without(cli, "timing_s"))
+    assert_same(without(module, "timing_s", *SENSITIVITY_ONLY), without(cli, "timing_s"))
     assert list(module["timing_s"]) == list(cli["timing_s"])
+
+
+def close(a, b, rel=1e-12):
+    return math.isclose(a, b, rel_tol=rel, abs_tol=1e-300)
+
+
+def test_analyze_functions_and_roots_are_the_cli_numbers_by_the_cli_names(box):
+    """analyze()["functions"] and ["roots"] against the CLI's analyze JSON under its own keys, and
+    against `rotoropt sensitivity`'s values of the same names."""
+    module = box.analyze()
+    cli = cli_json("analyze", BOX)
+    f, roots = module["functions"], module["roots"]
+    assert isinstance(module["stability"], list)  # the old key is kept
+    assert close(f["objective"], cli["objective"])
+    for c in ("Fx", "Fy", "Fz", "Mx", "My", "Mz"):
+        assert close(f[f"{c}4"], cli["hub_loads_4p"][c]), c
+    for t in ("theta0", "theta1c", "theta1s", "shaft_tilt"):
+        assert close(f[t], cli["trim"][f"{t}_deg"]), t
+    per_rev = {m["label"]: m["per_rev"] for m in cli_json("modes", BOX, "--count", "40")["frequencies"]}
+    for label in cli["settings"]["modes"]:
+        assert close(f[f"omega_{label}"], per_rev[label]), label
+    assert list(roots) == [r["label"] for r in cli["stability"]] and "1L" in roots
+    for r in cli["stability"]:
+        root = roots[r["label"]]
+        assert list(root) == ["alpha", "omega", "damping_ratio"]
+        assert close(root["alpha"], r["real"]) and close(f[f"alpha_{r['label']}"], r["real"])
+        assert close(root["omega"], r["imag"]) and close(f[f"omega_stab_{r['label']}"], r["imag"])
+        assert close(root["damping_ratio"], r["damping_ratio"])
+    # Every name is a CLI function name, with the CLI's value (all functions, in the CLI's order).
+    sens = cli_json("sensitivity", BOX, "--method", "direct")
+    assert list(f) == list(sens["functions"])
+    for name, value in f.items():
+        assert close(value, sens["functions"][name]["value"]), name
+    # Without the stability stage: no Floquet functions, no roots.
+    plain = box.analyze(stability=False)
+    assert plain["roots"] == {} and not any(n.startswith(("alpha_", "omega_stab_")) for n in plain["functions"])
+    assert close(plain["functions"]["objective"], f["objective"])
+
+
+def test_sensitivity_is_keyed_by_function_name_with_a_jacobian(box):
+    functions = ["alpha_1L", "objective", "theta1c"]
+    module = box.sensitivity(functions=functions)
+    cli = cli_json("sensitivity", BOX, "--functions", ",".join(functions))
+    assert list(module["functions"]) == functions == list(cli["functions"])
+    jac = module["jacobian"]
+    assert jac.dtype == np.float64 and jac.shape == (len(functions), len(box.names))
+    for k, name in enumerate(functions):
+        g = np.array(cli["functions"][name]["gradient"])
+        np.testing.assert_allclose(jac[k], g, rtol=0, atol=1e-12 * np.abs(g).max(), err_msg=name)
+        assert close(module["functions"][name]["value"], cli["functions"][name]["value"]), name
+
+
+# A docstring names units or shapes when it has one of these.
+UNITS_OR_SHAPES = ("per rev", "degrees", "nondimensional", "inches", "shape (", "units", "seconds")
+
+
+def public_callables():
+    """(name, object) of every public function, method, property and class of the module."""
+    out = []
+    for name in dir(rotoropt):
+        if name.startswith("_"):
+            continue
+        obj = getattr(rotoropt, name)
+        if callable(obj):
+            out.append((name, obj))
+        if isinstance(obj, type) and not issubclass(obj, BaseException):
+            for member in vars(obj):
+                if not member.startswith("_"):
+                    out.append((f"{name}.{member}", getattr(obj, member)))  # a property as itself
+    return out
+
+
+def test_every_public_callable_has_a_docstring_naming_units_or_shapes():
+    found = public_callables()
+    names = {n for n, _ in found}
+    assert {"Case", "Case.load", "Case.analyze", "Case.sensitivity", "Case.modes", "Case.constraints",
+            "Case.design", "Case.names", "Case.bounds", "optimize", "InputError", "ConvergenceError"} <= names
+    missing = []
+    for name, obj in found:
+        doc = getattr(obj, "__doc__", None) or ""
+        if not any(u in doc for u in UNITS_OR_SHAPES):
+            missing.append(name)
+    assert missing == []
+    assert any(u in (rotoropt.__doc__ or "") for u in UNITS_OR_SHAPES)
 
 
 def test_a_given_design_is_the_design_of_the_optimum_file(box, paper_runs):
@@ -80,7 +170,7 @@ def test_a_given_design_is_the_design_of_the_optimum_file(box, paper_runs):
     module = box.analyze(x)
     cli = cli_json("analyze", run / "optimum.toml")
     # optimum.toml writes the design to 17 significant digits, so it is the same design exactly.
-    assert_same(without(module, "case"), without(cli, "case"), rel=1e-10)
+    assert_same(without(module, "case", *ANALYZE_ONLY), without(cli, "case"), rel=1e-10)
     assert not np.allclose(x, box.design)  # a different design from the initial one
     assert module["objective"] == pytest.approx(history["optimum"]["objective"], rel=1e-12)
     g_module = box.sensitivity(x, functions=["objective"])["functions"]["objective"]["gradient"]

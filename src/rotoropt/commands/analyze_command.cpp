@@ -10,6 +10,7 @@
 #include "rotoropt/core/output.hpp"
 #include "rotoropt/hubloads/hub_loads.hpp"
 #include "rotoropt/pipeline/analysis.hpp"
+#include "rotoropt/sensitivity/functions.hpp"
 
 namespace rotoropt::commands {
 
@@ -137,6 +138,9 @@ Report analyze(const input::CaseInput& c, bool with_stability, const Eigen::Vect
   t += fmt::format("  objective J = |F4p| + |M4p| = {:.6e} (Eq. 22)\n", h.objective);
   t += stab_table;
   rep.table = t;
+  const sensitivity::FunctionTable functions = sensitivity::function_values(a);
+  for (std::size_t k = 0; k < functions.names.size(); ++k)
+    rep.functions.emplace_back(functions.names[k], functions.values[static_cast<Eigen::Index>(k)]);
   return rep;
 }
 

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "rotoropt/input/case_input.hpp"
@@ -17,6 +18,10 @@ struct Report {
   nlohmann::ordered_json json;
   std::string table;
   std::string failure;  // non-empty: the command ran but its check failed (one line; kExitCheckFailed)
+  // `analyze`: every function of the analysis under its stable name (sensitivity::function_values:
+  // objective, Fx4 … Mz4, trim in degrees, autorotation, omega_<label>, alpha_<label>,
+  // omega_stab_<label>), for the Python module; not in the JSON, whose keys are kept as they were.
+  std::vector<std::pair<std::string, double>> functions;
 };
 
 // The design a command analyses: the case's initial design, or, given the free values `x` of the
