@@ -166,6 +166,9 @@ std::optional<std::string> unknown_option(const CLI::App& app, int argc, char** 
 rotoropt::input::CaseInput load(const std::string& path, std::optional<int> elements) {
   auto c = rotoropt::input::read_case(path);
   if (elements) c = rotoropt::input::with_elements(c, *elements);
+  // An idealized case (widened stiffness and hinge ranges) says so in one line, on stderr so that a
+  // --json - on stdout stays JSON.
+  if (const auto notice = rotoropt::input::plausibility_notice(c)) std::cerr << *notice << "\n";
   return c;
 }
 

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <string>
 
@@ -260,4 +261,34 @@ TEST(Idealized, NearRigidArticulatedBladeReproducesRigidClosedForms) {
 TEST(Idealized, SpringHingedBeamReferenceLimits) {
   EXPECT_NEAR(spring_beam_omega2(1e-3, 100.0, 1.0) / 3e-3, 1.0, 1e-4);
   EXPECT_NEAR(spring_beam_omega2(1e9, 1.0, 1.0), std::pow(1.8751040687, 4), 1e-3);
+}
+
+// The program prints the notice once, on stderr (stdout stays the result, e.g. JSON).
+TEST(Idealized, ProgramPrintsTheNoticeOnStderr) {
+  const std::string dir = ::testing::TempDir();
+  const std::string path = dir + "/near_rigid_cli.toml";
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    const std::string text = idealized(kNearRigid);
+    std::fwrite(text.data(), 1, text.size(), f);
+    std::fclose(f);
+  }
+  const std::string err = path + ".err";
+  const std::string cmd = std::string(ROTOROPT_CLI) + " modes " + path + " --json - 2>" + err;
+  std::FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string out;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
+  EXPECT_EQ(pclose(p), 0);
+  std::string stderr_text;
+  if (std::FILE* e = std::fopen(err.c_str(), "r")) {
+    for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, e)) > 0;) stderr_text.append(buf, n);
+    std::fclose(e);
+  }
+  const input::CaseInput c = input::parse_case(idealized(kNearRigid), kFile);
+  EXPECT_EQ(stderr_text, *input::plausibility_notice(c) + "\n");
+  ASSERT_FALSE(out.empty());
+  EXPECT_EQ(out.front(), '{');  // the JSON alone on stdout
 }
