@@ -4,20 +4,17 @@
 #include <array>
 #include <cmath>
 #include <stdexcept>
-#include <type_traits>
 
 #include "rotoropt/core/jet.hpp"
 #include "rotoropt/core/quadrature.hpp"
+#include "rotoropt/response/local_inputs.hpp"
 
 namespace rotoropt::response {
 
 namespace {
 
-constexpr int kLocal = 25;  // s (10), rates (6), accelerations (6), u_f and its two rates (3)
-constexpr int kJet = kLocal + kControls;
+constexpr int kJet = kLocal + kControls;  // the local inputs (local_inputs.hpp), then the controls
 using JetT = Jet<kJet>;
-// Slots that carry rates and accelerations: u, v, v', w, w', φ.
-constexpr std::array<int, 6> kRateSlot = {kSu, kSv, kSdv, kSw, kSdw, kSphi};
 
 // Modal rows (slots × modes) of the field quantities at ξ in element e.
 Eigen::Matrix<double, kSlots, Eigen::Dynamic> modal_rows(const structure::BladeMesh& mesh,
@@ -245,37 +242,6 @@ Vector6 to_hub_frame(const Vector6& root, double psi) {
   return h;
 }
 
-namespace {
-
-template <class T>
-LocalState<T> seeded_state(const Eigen::Matrix<double, kSlots, 1>& s,
-                           const Eigen::Matrix<double, kSlots, 1>& sd,
-                           const Eigen::Matrix<double, kSlots, 1>& sdd, double uf, double uf_t,
-                           double uf_tt) {
-  LocalState<T> st;
-  auto seed = [](double v, int k) {
-    if constexpr (std::is_same_v<T, double>) {
-      (void)k;
-      return v;
-    } else {
-      return T(v, k);
-    }
-  };
-  for (int k = 0; k < kSlots; ++k) st.s[k] = seed(s[k], k);
-  T* rates[6] = {&st.u_t, &st.v_t, &st.dv_t, &st.w_t, &st.dw_t, &st.phi_t};
-  T* accs[6] = {&st.u_tt, &st.v_tt, &st.dv_tt, &st.w_tt, &st.dw_tt, &st.phi_tt};
-  for (int k = 0; k < 6; ++k) {
-    *rates[k] = seed(sd[kRateSlot[k]], kSlots + k);
-    *accs[k] = seed(sdd[kRateSlot[k]], kSlots + 6 + k);
-  }
-  st.uf = seed(uf, 22);
-  st.uf_t = seed(uf_t, 23);
-  st.uf_tt = seed(uf_tt, 24);
-  return st;
-}
-
-}  // namespace
-
 BladeEvaluation evaluate_blade(const BladeModel& model, const Eigen::VectorXd& p, const Eigen::VectorXd& pd,
                                const Eigen::VectorXd& pdd,
                                const Eigen::Matrix<double, kControls, 1>& controls, double psi,
@@ -292,16 +258,8 @@ BladeEvaluation evaluate_blade(const BladeModel& model, const Eigen::VectorXd& p
     J.root_p = J.root_v = J.root_a = Eigen::MatrixXd::Zero(6, m);
     J.root_c = Eigen::MatrixXd::Zero(6, kControls);
   }
-  // Centrifugal tension of the undeformed blade, from the tip inward (element-constant mass):
-  // T(x) = ∫_x^L m (e + ξ cβ) cβ dξ, used by the tension–torsion and tension-offset terms.
-  const int ne = static_cast<int>(model.sections.size());
-  const double cb = std::cos(model.rotor.precone), e = model.rotor.hub_offset;
-  const std::vector<double>& xe = model.element_ends;
-  auto span_tension = [&](int k, double a, double bnd) {
-    return model.sections[k].mass * cb * (e * (bnd - a) + 0.5 * cb * (bnd * bnd - a * a));
-  };
-  std::vector<double> T_outer(ne, 0.0);
-  for (int k = ne - 2; k >= 0; --k) T_outer[k] = T_outer[k + 1] + span_tension(k + 1, xe[k + 1], xe[k + 2]);
+  // Centrifugal tension of the undeformed blade (local_inputs.hpp), from the tip inward.
+  const std::vector<double> T_outer = outer_tension(model);
 
   Eigen::Matrix<double, kControls, 1> ctl = controls;
   // Per-call work space (no allocation inside the point loop).
@@ -310,21 +268,17 @@ BladeEvaluation evaluate_blade(const BladeModel& model, const Eigen::VectorXd& p
     for (const auto& sct : model.sections) sec_jet.push_back(sct.cast<JetT>());
   Eigen::Matrix<double, 6, Eigen::Dynamic> Brate(6, m);
   Eigen::MatrixXd Jm(kSlots + 1 + 6, 3 * m), Jr(m, 3 * m);
-  Eigen::VectorXd Gp(m), Gpd(m), Gpdd(m);
+  PointBase pb;
   for (std::size_t q = 0; q < b.points.size(); ++q) {
-    SectionPoint pt = b.points[q];
+    make_point_base(model, T_outer, q, p, pd, pdd, pb);
+    const SectionPoint& pt = pb.pt;
     const auto& sec = model.sections[pt.element];
-    pt.tension = T_outer[pt.element] + span_tension(pt.element, pt.x, xe[pt.element + 1]);
     const auto& B = b.B[q];
     const auto& G = b.G[q];
-    const Eigen::Matrix<double, kSlots, 1> s = B * p, sd = B * pd, sdd = B * pdd;
-    Gp.noalias() = G * p;
-    Gpd.noalias() = G * pd;
-    Gpdd.noalias() = G * pdd;
-    const double uf = -0.5 * p.dot(Gp), uf_t = -p.dot(Gpd), uf_tt = -(pd.dot(Gpd) + p.dot(Gpdd));
+    const Eigen::VectorXd& Gp = pb.Gp;
     const double w = pt.weight;
     if (!with_jacobian) {
-      const LocalState<double> st = seeded_state<double>(s, sd, sdd, uf, uf_t, uf_tt);
+      const LocalState<double> st = seeded_local_state<double>(pb.x, 0);
       const Controls<double> c{ctl[0], ctl[1], ctl[2], ctl[3], ctl[4]};
       const LocalOutput<double> o = section_loads<double>(pt, sec, model.rotor, model.aero, st, c, psi);
       Eigen::Matrix<double, kSlots, 1> g;
@@ -333,7 +287,7 @@ BladeEvaluation evaluate_blade(const BladeModel& model, const Eigen::VectorXd& p
       for (int k = 0; k < 6; ++k) out.root[k] += w * o.root[k];
       continue;
     }
-    const LocalState<JetT> st = seeded_state<JetT>(s, sd, sdd, uf, uf_t, uf_tt);
+    const LocalState<JetT> st = seeded_local_state<JetT>(pb.x, 0);
     const Controls<JetT> c{JetT(ctl[0], kLocal + 0), JetT(ctl[1], kLocal + 1), JetT(ctl[2], kLocal + 2),
                            JetT(ctl[3], kLocal + 3), JetT(ctl[4], kLocal + 4)};
     const LocalOutput<JetT> o =
@@ -346,17 +300,8 @@ BladeEvaluation evaluate_blade(const BladeModel& model, const Eigen::VectorXd& p
     val[kSlots] = o.axial_load.a, Jl.row(kSlots) = o.axial_load.v.transpose();
     for (int k = 0; k < 6; ++k)
       val[kSlots + 1 + k] = o.root[k].a, Jl.row(kSlots + 1 + k) = o.root[k].v.transpose();
-    // Chain to (p, ṗ, p̈) through the local inputs' dependence on the modal states: s = B p,
-    // rates and accelerations through the rows of B, u_f = −½ pᵀGp, u̇_f = −pᵀGṗ,
-    // ü_f = −(ṗᵀGṗ + pᵀGp̈). Done block by block (the map is sparse).
-    for (int k = 0; k < 6; ++k) Brate.row(k) = B.row(kRateSlot[k]);
-    const auto c_uf = Jl.col(22), c_uft = Jl.col(23), c_uftt = Jl.col(24);
-    Jm.leftCols(m).noalias() = Jl.leftCols(kSlots).lazyProduct(B);
-    Jm.leftCols(m).noalias() -= c_uf * Gp.transpose() + c_uft * Gpd.transpose() + c_uftt * Gpdd.transpose();
-    Jm.middleCols(m, m).noalias() = Jl.middleCols(kSlots, 6).lazyProduct(Brate);
-    Jm.middleCols(m, m).noalias() -= c_uft * Gp.transpose() + 2.0 * c_uftt * Gpd.transpose();
-    Jm.rightCols(m).noalias() = Jl.middleCols(kSlots + 6, 6).lazyProduct(Brate);
-    Jm.rightCols(m).noalias() -= c_uftt * Gp.transpose();
+    // Chain to (p, ṗ, p̈) through the local inputs' dependence on the modal states (local_inputs.hpp).
+    chain_to_states(Jl, B, Gp, pb.Gpd, pb.Gpdd, Brate, Jm);
     const Eigen::MatrixXd Jc = Jl.rightCols(kControls);
     const Eigen::Matrix<double, kSlots, 1> g = val.head(kSlots);
     const double Nx = val[kSlots];

@@ -11,9 +11,9 @@
 
 #include "rotoropt/core/dual.hpp"
 #include "rotoropt/core/jet.hpp"
+#include "rotoropt/response/local_inputs.hpp"
 #include "rotoropt/response/periodic_response.hpp"
 #include "rotoropt/sensitivity/magnus_sensitivity.hpp"
-#include "rotoropt/sensitivity/tension.hpp"
 
 namespace rotoropt::sensitivity {
 
@@ -68,7 +68,7 @@ class TangentAdjoint {
     m_ = b.modes;
     n_ = static_cast<int>(R_.size());
     const int ne = static_cast<int>(model_.sections.size());
-    T_outer_ = outer_tension(model_);
+    T_outer_ = response::outer_tension(model_);
     acc_.resize(functions);
     for (auto& a : acc_) {
       a.model = zero_model_adjoint(model_);
@@ -99,7 +99,7 @@ class TangentAdjoint {
       const int pe = pt.element;
       const auto& B = b.B[q];
       const auto& G = b.G[q];
-      const double tpm = tension_per_mass(model_.rotor, pt.x, xe[pe + 1]);
+      const double tpm = response::tension_per_mass(model_.rotor, pt.x, xe[pe + 1]);
       const double tension = T_outer_[pe] + model_.sections[pe].mass * tpm;
       sv_.noalias() = B * P_, sd_.noalias() = B * Pd_, sdd_.noalias() = B * Pdd_;
       Gp_.noalias() = G * P_;
@@ -146,7 +146,7 @@ class TangentAdjoint {
       double inboard = 0.0;  // Σ T̄ over the points inboard of element e
       for (int e = 0; e < ne; ++e) {
         a.model.sections[e].mass +=
-            a.tension_own[e] + inboard * tension_per_mass(model_.rotor, xe[e], xe[e + 1]);
+            a.tension_own[e] + inboard * response::tension_per_mass(model_.rotor, xe[e], xe[e + 1]);
         inboard += a.tension[e];
       }
     }

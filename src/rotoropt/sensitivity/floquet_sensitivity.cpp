@@ -10,9 +10,9 @@
 
 #include "rotoropt/core/dual.hpp"
 #include "rotoropt/core/jet.hpp"
+#include "rotoropt/response/local_inputs.hpp"
 #include "rotoropt/response/periodic_response.hpp"
 #include "rotoropt/sensitivity/magnus_sensitivity.hpp"
-#include "rotoropt/sensitivity/tension.hpp"
 
 namespace rotoropt::sensitivity {
 
@@ -88,7 +88,7 @@ class TangentSensitivity {
                         H.rows(), H.cols(), mr, pm.harmonics().cols()));
     }
     // Tension as in evaluate_blade: T(x) = T_outer[e] + m_e ∫_x^{x_e+1}.
-    T_outer_ = outer_tension(model_);
+    T_outer_ = response::outer_tension(model_);
     P_.setZero(m_), Pd_ = P_, Pdd_ = P_;
     dP_.assign(nv_, P_), dPd_ = dP_, dPdd_ = dP_;
     Gp_.resize(m_), Gpd_.resize(m_), Gpdd_.resize(m_), dGp_.resize(m_), dGpd_.resize(m_), dGpdd_.resize(m_);
@@ -132,7 +132,7 @@ class TangentSensitivity {
       const int pe = pt.element;
       const auto& B = b.B[q];
       const auto& G = b.G[q];
-      const double tpm = tension_per_mass(model_.rotor, pt.x, xe[pe + 1]);
+      const double tpm = response::tension_per_mass(model_.rotor, pt.x, xe[pe + 1]);
       const double tension = T_outer_[pe] + model_.sections[pe].mass * tpm;
       const Eigen::Matrix<double, kSlots, 1> sv = B * P_, sd = B * Pd_, sdd = B * Pdd_;
       Gp_.noalias() = G * P_;
@@ -180,7 +180,7 @@ class TangentSensitivity {
           if (e == pe)
             for (int i = 0; i < kSec; ++i) sec[i].d = JetT(s_.dsection[c][i]);
           dtension = e == pe  ? dm * tpm
-                     : e > pe ? dm * tension_per_mass(model_.rotor, xe[e], xe[e + 1])
+                     : e > pe ? dm * response::tension_per_mass(model_.rotor, xe[e], xe[e + 1])
                               : 0.0;
           for (int k = 0; k < kControls; ++k) cd_at(cd, k).d = JetT(dbase_[c].dcontrols[k]);
         }
@@ -340,7 +340,7 @@ class TangentSensitivity {
       const int pe = pt.element;
       const auto& B = b.B[q];
       const auto& G = b.G[q];
-      const double tpm = tension_per_mass(model_.rotor, pt.x, xe[pe + 1]);
+      const double tpm = response::tension_per_mass(model_.rotor, pt.x, xe[pe + 1]);
       pb.q = static_cast<int>(q), pb.element = pe, pb.w = pt.weight;
       pb.tension = T_outer_[pe] + model_.sections[pe].mass * tpm;
       pb.sv.noalias() = B * P_, pb.sd.noalias() = B * Pd_, pb.sdd.noalias() = B * Pdd_;
@@ -384,7 +384,7 @@ class TangentSensitivity {
         const double dm = s_.dsection[c].mass;
         dr.own = e == pe;
         dr.dtension = e == pe  ? dm * tpm
-                      : e > pe ? dm * tension_per_mass(model_.rotor, xe[e], xe[e + 1])
+                      : e > pe ? dm * response::tension_per_mass(model_.rotor, xe[e], xe[e + 1])
                                : 0.0;
       }
       // Batches of up to 30 variables (five elements' six), the last rounded up to 4, 8, 16 or 30

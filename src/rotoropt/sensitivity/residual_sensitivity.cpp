@@ -9,29 +9,23 @@
 #include <stdexcept>
 
 #include "rotoropt/core/jet.hpp"
+#include "rotoropt/response/local_inputs.hpp"
 #include "rotoropt/sensitivity/model_adjoint.hpp"
-#include "rotoropt/sensitivity/tension.hpp"
 
 namespace rotoropt::sensitivity {
 
 namespace {
 
-using response::kSdv;
-using response::kSdw;
+using response::kLocal;
 using response::kSlots;
-using response::kSphi;
-using response::kSu;
-using response::kSv;
-using response::kSw;
 
-// Local inputs of one Gauss point: field values (10), rates (6), accelerations (6), u_f and its two
-// rates (3) as in modal_residual.cpp, then the section properties (10) and the tension T(x) (1).
-constexpr int kLocal = 25;
+// Local inputs of one Gauss point (response::LocalInputs: field values, rates, accelerations, u_f and
+// its two rates), then the section properties (10) and the tension T(x) (1).
 constexpr int kSec = section::SectionProperties<double>::size;
-constexpr int kTension = kLocal + kSec;
+constexpr int kSecAt = kLocal;
+constexpr int kTension = kSecAt + kSec;
 constexpr int kIn = kTension + 1;
 using JetT = Jet<kIn>;
-constexpr std::array<int, 6> kRateSlot = {kSu, kSv, kSdv, kSw, kSdw, kSphi};
 constexpr int kOut = kSlots + 1 + 6;  // g (10), axial load (1), root loads (6)
 
 void check_design_size(const section::SectionModel& sections, const Eigen::VectorXd& design) {
@@ -41,32 +35,69 @@ void check_design_size(const section::SectionModel& sections, const Eigen::Vecto
         fmt::format("residual sensitivity: design has {} entries, expected {}", design.size(), expected));
 }
 
-// The section loads at one point as a Jet seeded with the local inputs of residual_sensitivity: the
-// field values, rates and accelerations (0-21), u_f and its rates (22-24), the section properties
-// (kLocal…) and the tension (kTension); any further directions (the controls) are seeded by `ctl`.
+// The section loads at one point as a Jet seeded with the inputs of residual_sensitivity: the local
+// inputs (response::LocalInputs), the section properties (kSecAt…) and the tension (kTension); any
+// further directions (the controls) are seeded by `ctl`.
 template <class J>
-response::LocalOutput<J> seeded_section_loads(
-    const response::BladeModel& model, const response::SectionPoint& pt,
-    const Eigen::Matrix<double, kSlots, 1>& sv, const Eigen::Matrix<double, kSlots, 1>& sd,
-    const Eigen::Matrix<double, kSlots, 1>& sdd, const Eigen::VectorXd& p, const Eigen::VectorXd& pd,
-    const Eigen::VectorXd& Gp, const Eigen::VectorXd& Gpd, const Eigen::VectorXd& Gpdd, double tension,
-    const response::Controls<J>& ctl, double psi) {
-  response::LocalState<J> st;
-  for (int k = 0; k < kSlots; ++k) st.s[k] = J(sv[k], k);
-  J* rates[6] = {&st.u_t, &st.v_t, &st.dv_t, &st.w_t, &st.dw_t, &st.phi_t};
-  J* accs[6] = {&st.u_tt, &st.v_tt, &st.dv_tt, &st.w_tt, &st.dw_tt, &st.phi_tt};
-  for (int k = 0; k < 6; ++k) {
-    *rates[k] = J(sd[kRateSlot[k]], kSlots + k);
-    *accs[k] = J(sdd[kRateSlot[k]], kSlots + 6 + k);
-  }
-  st.uf = J(-0.5 * p.dot(Gp), 22);
-  st.uf_t = J(-p.dot(Gpd), 23);
-  st.uf_tt = J(-(pd.dot(Gpd) + p.dot(Gpdd)), 24);
+response::LocalOutput<J> seeded_section_loads(const response::BladeModel& model,
+                                              const response::PointBase& pb, const response::Controls<J>& ctl,
+                                              double psi) {
+  const response::LocalState<J> st = response::seeded_local_state<J>(pb.x, 0);
   section::SectionProperties<J> sec;
-  for (int i = 0; i < kSec; ++i) sec[i] = J(model.sections[pt.element][i], kLocal + i);
-  return response::section_loads_at_tension<J, J>(pt, sec, model.rotor, model.aero, st, ctl, psi,
-                                                  J(tension, kTension));
+  for (int i = 0; i < kSec; ++i) sec[i] = J(model.sections[pb.pt.element][i], kSecAt + i);
+  return response::section_loads_at_tension<J, J>(pb.pt, sec, model.rotor, model.aero, st, ctl, psi,
+                                                  J(pb.pt.tension, kTension));
 }
+
+// The explicit design directions of the inputs at each point (Eq. 8, states fixed): the local inputs
+// through the basis (dB p, dG p, ...), the section properties of each variable's element and the
+// tension T(x) through the masses at and outboard of the point. Rows [0, kIn) of Din (kIn × nv).
+class DesignDirections {
+ public:
+  DesignDirections(const response::BladeModel& model, const BladeModelSensitivity& s,
+                   const Eigen::VectorXd& p, const Eigen::VectorXd& pd, const Eigen::VectorXd& pdd)
+      : model_(model), s_(s) {
+    const int ne = static_cast<int>(model.sections.size()), m = model.basis.modes;
+    nv_ = static_cast<int>(s.variables.size());
+    const std::vector<double>& xe = model.element_ends;
+    dsec_of_element_.assign(ne, Eigen::MatrixXd::Zero(kSec, nv_));
+    dtension_ = Eigen::MatrixXd::Zero(ne, nv_);  // outboard part; the own element's is per point
+    for (int c = 0; c < nv_; ++c) {
+      const int e = s.element[c];
+      for (int i = 0; i < kSec; ++i) dsec_of_element_[e](i, c) = s.dsection[c][i];
+      for (int k = 0; k < e; ++k)
+        dtension_(k, c) = s.dsection[c].mass * response::tension_per_mass(model.rotor, xe[e], xe[e + 1]);
+    }
+    states_.resize(m, 3);
+    states_.col(0) = p, states_.col(1) = pd, states_.col(2) = pdd;
+    dBs_.resize(kSlots * nv_, 3), dGs_.resize(m * nv_, 2);
+  }
+
+  template <class DIN>
+  void set(const response::PointBase& pb, DIN& Din) {
+    const int m = model_.basis.modes, nv = nv_, pe = pb.pt.element;
+    // dB_j p for all j at once: dB_j p = Σ_k p_k (column k of dB_j), from the stacked blocks.
+    dBs_.noalias() = s_.dB_stack[pb.q] * states_;              // column c: [dB_1 c; …; dB_nv c]
+    dGs_.noalias() = s_.dG_stack[pb.q] * states_.leftCols(2);  // [dG_j p], [dG_j ṗ]
+    const Eigen::Map<const Eigen::MatrixXd> ds(dBs_.col(0).data(), kSlots, nv),
+        dsd(dBs_.col(1).data(), kSlots, nv), dsdd(dBs_.col(2).data(), kSlots, nv),
+        dGp(dGs_.col(0).data(), m, nv), dGpd(dGs_.col(1).data(), m, nv);
+    response::set_basis_directions(pb, ds, dsd, dsdd, dGp, dGpd, Din);
+    Din.middleRows(kSecAt, kSec) = dsec_of_element_[pe];
+    Din.row(kTension) = dtension_.row(pe);
+    for (int c = 0; c < nv; ++c)
+      if (s_.element[c] == pe) Din(kTension, c) = s_.dsection[c].mass * pb.own_tension;
+  }
+  // dG_j p of the last `set`, modes × variables.
+  Eigen::Map<const Eigen::MatrixXd> dGp() const { return {dGs_.col(0).data(), model_.basis.modes, nv_}; }
+
+ private:
+  const response::BladeModel& model_;
+  const BladeModelSensitivity& s_;
+  int nv_ = 0;
+  std::vector<Eigen::MatrixXd> dsec_of_element_;
+  Eigen::MatrixXd dtension_, states_, dBs_, dGs_;
+};
 
 }  // namespace
 
@@ -163,75 +194,37 @@ ResidualSensitivity residual_sensitivity(const response::BladeModel& model, cons
   ResidualSensitivity out;
   out.dr = Eigen::MatrixXd::Zero(m, nv);
   out.droot = Eigen::MatrixXd::Zero(6, nv);
-  // Tension as in evaluate_blade: T(x) = T_outer[e] + m_e ∫_x^{x_e+1}.
-  const int ne = static_cast<int>(model.sections.size());
-  const std::vector<double>& xe = model.element_ends;
-  const std::vector<double> T_outer = outer_tension(model);
+  const std::vector<double> T_outer = response::outer_tension(model);
   const response::Controls<JetT> ctl{JetT(controls[0]), JetT(controls[1]), JetT(controls[2]),
                                      JetT(controls[3]), JetT(controls[4])};
   Eigen::Matrix<double, kIn, Eigen::Dynamic> Din(kIn, nv);
   Eigen::Matrix<double, kOut, Eigen::Dynamic> Dout(kOut, nv);
-  Eigen::MatrixXd extra(m, nv), states(m, 3), dBs(kSlots * nv, 3), dGs(m * nv, 2);
+  Eigen::MatrixXd extra(m, nv);
   Eigen::RowVectorXd gB(m * nv);
-  Eigen::VectorXd Gp(m), Gpd(m), Gpdd(m);
-  // Section changes by element (zero for the variables of other elements), and the tension change
-  // at the points of each element that comes from the mass of elements outboard of it (Eq. for T(x)).
-  std::vector<Eigen::MatrixXd> dsec_of_element(ne, Eigen::MatrixXd::Zero(kSec, nv));
-  Eigen::MatrixXd dtension = Eigen::MatrixXd::Zero(ne, nv);  // outboard part; the own element's is per point
-  for (int c = 0; c < nv; ++c) {
-    const int e = s.element[c];
-    for (int i = 0; i < kSec; ++i) dsec_of_element[e](i, c) = s.dsection[c][i];
-    for (int k = 0; k < e; ++k)
-      dtension(k, c) = s.dsection[c].mass * tension_per_mass(model.rotor, xe[e], xe[e + 1]);
-  }
+  DesignDirections dirs(model, s, p, pd, pdd);
+  response::PointBase pb;
   for (std::size_t q = 0; q < b.points.size(); ++q) {
-    const response::SectionPoint& pt = b.points[q];
-    const int pe = pt.element;
+    response::make_point_base(model, T_outer, q, p, pd, pdd, pb);
     const auto& B = b.B[q];
-    const auto& G = b.G[q];
-    const double tension =
-        T_outer[pe] + model.sections[pe].mass * tension_per_mass(model.rotor, pt.x, xe[pe + 1]);
-    const Eigen::Matrix<double, kSlots, 1> sv = B * p, sd = B * pd, sdd = B * pdd;
-    Gp.noalias() = G * p;
-    Gpd.noalias() = G * pd;
-    Gpdd.noalias() = G * pdd;
     // The local Jacobian on states, section and tension: one Jet pass, whatever the number of variables.
-    const response::LocalOutput<JetT> o =
-        seeded_section_loads<JetT>(model, pt, sv, sd, sdd, p, pd, Gp, Gpd, Gpdd, tension, ctl, psi);
+    const response::LocalOutput<JetT> o = seeded_section_loads<JetT>(model, pb, ctl, psi);
     Eigen::Matrix<double, kOut, kIn> Jl;
     Eigen::Matrix<double, kSlots, 1> g;
     for (int k = 0; k < kSlots; ++k) g[k] = o.g[k].a, Jl.row(k) = o.g[k].v.transpose();
     const double Nx = o.axial_load.a;
     Jl.row(kSlots) = o.axial_load.v.transpose();
     for (int k = 0; k < 6; ++k) Jl.row(kSlots + 1 + k) = o.root[k].v.transpose();
-    // Per variable, the change of the local inputs: s = B p → dB p, u_f = −½ pᵀGp → −½ pᵀdG p, ...,
-    // for all variables at once: dB_j p = Σ_k p_k (column k of dB_j), from the side-by-side blocks.
-    states.col(0) = p, states.col(1) = pd, states.col(2) = pdd;
-    dBs.noalias() = s.dB_stack[q] * states;              // column c: [dB_1 c; …; dB_nv c]
-    dGs.noalias() = s.dG_stack[q] * states.leftCols(2);  // [dG_j p], [dG_j ṗ]
-    const Eigen::Map<const Eigen::MatrixXd> ds(dBs.col(0).data(), kSlots, nv),
-        dsd(dBs.col(1).data(), kSlots, nv), dsdd(dBs.col(2).data(), kSlots, nv),
-        dGp_all(dGs.col(0).data(), m, nv), dGpd_all(dGs.col(1).data(), m, nv);
-    Din.topRows(kSlots) = ds;
-    for (int k = 0; k < 6; ++k)
-      Din.row(kSlots + k) = dsd.row(kRateSlot[k]), Din.row(kSlots + 6 + k) = dsdd.row(kRateSlot[k]);
-    Din.row(22).noalias() = -0.5 * p.transpose() * dGp_all;
-    Din.row(23).noalias() = -p.transpose() * dGpd_all;
-    Din.row(24).noalias() = -(pd.transpose() * dGpd_all + pdd.transpose() * dGp_all);
-    Din.middleRows(kLocal, kSec) = dsec_of_element[pe];
-    Din.row(kTension) = dtension.row(pe);
-    for (int c = 0; c < nv; ++c)
-      if (s.element[c] == pe)
-        Din(kTension, c) = s.dsection[c].mass * tension_per_mass(model.rotor, pt.x, xe[pe + 1]);
+    // Per variable, the change of the inputs: s = B p → dB p, u_f = −½ pᵀGp → −½ pᵀdG p, ...
+    dirs.set(pb, Din);
     // dBᵀ g for every variable: gᵀ [dB_1 | …] read as modes × variables.
     gB.noalias() = g.transpose() * s.dB_all[q];
     extra = Eigen::Map<const Eigen::MatrixXd>(gB.data(), m, nv);
-    extra.noalias() += Nx * dGp_all;
+    extra.noalias() += Nx * dirs.dGp();
     Dout.noalias() = Jl * Din;
-    const double w = pt.weight;
+    const double w = pb.pt.weight;
     // dr += w [dBᵀ g + dG p N_x + Bᵀ dg + G p dN_x] (separate products: no temporaries).
     extra.noalias() += B.transpose() * Dout.topRows(kSlots);
-    extra.noalias() += Gp * Dout.row(kSlots);
+    extra.noalias() += pb.Gp * Dout.row(kSlots);
     out.dr.noalias() += w * extra;
     out.droot.noalias() += w * Dout.bottomRows(6);
   }
@@ -267,67 +260,24 @@ Eigen::MatrixXd root_load_derivative(const response::BladeModel& model, const Bl
       dPdd.cols() != nv || dcontrols.rows() != response::kControls || dcontrols.cols() != nv)
     throw std::invalid_argument("root load derivative: state or control directions of the wrong size");
   Eigen::MatrixXd out = Eigen::MatrixXd::Zero(6, nv);
-  const int ne = static_cast<int>(model.sections.size());
-  const std::vector<double>& xe = model.element_ends;
-  const std::vector<double> T_outer = outer_tension(model);
+  const std::vector<double> T_outer = response::outer_tension(model);
   const response::Controls<JetR> ctl{JetR(controls[0], kCtl + 0), JetR(controls[1], kCtl + 1),
                                      JetR(controls[2], kCtl + 2), JetR(controls[3], kCtl + 3),
                                      JetR(controls[4], kCtl + 4)};
   Eigen::Matrix<double, kAll, Eigen::Dynamic> Din(kAll, nv);
-  Eigen::MatrixXd states(m, 3), dBs(kSlots * nv, 3), dGs(m * nv, 2), BdP(kSlots, nv), BdPd(kSlots, nv),
-      BdPdd(kSlots, nv);
-  Eigen::VectorXd Gp(m), Gpd(m), Gpdd(m);
-  std::vector<Eigen::MatrixXd> dsec_of_element(ne, Eigen::MatrixXd::Zero(kSec, nv));
-  Eigen::MatrixXd dtension = Eigen::MatrixXd::Zero(ne, nv);
-  for (int c = 0; c < nv; ++c) {
-    const int e = s.element[c];
-    for (int i = 0; i < kSec; ++i) dsec_of_element[e](i, c) = s.dsection[c][i];
-    for (int k = 0; k < e; ++k)
-      dtension(k, c) = s.dsection[c].mass * tension_per_mass(model.rotor, xe[e], xe[e + 1]);
-  }
-  states.col(0) = p, states.col(1) = pd, states.col(2) = pdd;
+  DesignDirections dirs(model, s, p, pd, pdd);
+  response::PointBase pb;
   for (std::size_t q = 0; q < b.points.size(); ++q) {
-    const response::SectionPoint& pt = b.points[q];
-    const int pe = pt.element;
-    const auto& B = b.B[q];
-    const auto& G = b.G[q];
-    const double tension =
-        T_outer[pe] + model.sections[pe].mass * tension_per_mass(model.rotor, pt.x, xe[pe + 1]);
-    const Eigen::Matrix<double, kSlots, 1> sv = B * p, sd = B * pd, sdd = B * pdd;
-    Gp.noalias() = G * p;
-    Gpd.noalias() = G * pd;
-    Gpdd.noalias() = G * pdd;
-    const response::LocalOutput<JetR> o =
-        seeded_section_loads<JetR>(model, pt, sv, sd, sdd, p, pd, Gp, Gpd, Gpdd, tension, ctl, psi);
+    response::make_point_base(model, T_outer, q, p, pd, pdd, pb);
+    const response::LocalOutput<JetR> o = seeded_section_loads<JetR>(model, pb, ctl, psi);
     Eigen::Matrix<double, 6, kAll> Jl;
     for (int k = 0; k < 6; ++k) Jl.row(k) = o.root[k].v.transpose();
-    // The total change of the local inputs along each variable: the state change through B and G,
-    // and the design change through dB, dG, the section and the tension (as residual_sensitivity).
-    dBs.noalias() = s.dB_stack[q] * states;
-    dGs.noalias() = s.dG_stack[q] * states.leftCols(2);
-    BdP.noalias() = B * dP;
-    BdPd.noalias() = B * dPd;
-    BdPdd.noalias() = B * dPdd;
-    const Eigen::Map<const Eigen::MatrixXd> ds(dBs.col(0).data(), kSlots, nv),
-        dsd(dBs.col(1).data(), kSlots, nv), dsdd(dBs.col(2).data(), kSlots, nv),
-        dGp_all(dGs.col(0).data(), m, nv), dGpd_all(dGs.col(1).data(), m, nv);
-    Din.topRows(kSlots) = ds + BdP;
-    for (int k = 0; k < 6; ++k) {
-      Din.row(kSlots + k) = dsd.row(kRateSlot[k]) + BdPd.row(kRateSlot[k]);
-      Din.row(kSlots + 6 + k) = dsdd.row(kRateSlot[k]) + BdPdd.row(kRateSlot[k]);
-    }
-    // u_f = −½ pᵀGp, u̇_f = −pᵀGṗ, ü_f = −(ṗᵀGṗ + pᵀGp̈) (G symmetric).
-    Din.row(22).noalias() = -0.5 * p.transpose() * dGp_all - Gp.transpose() * dP;
-    Din.row(23).noalias() = -p.transpose() * dGpd_all - Gpd.transpose() * dP - Gp.transpose() * dPd;
-    Din.row(24).noalias() = -(pd.transpose() * dGpd_all + pdd.transpose() * dGp_all) -
-                            2.0 * Gpd.transpose() * dPd - Gpdd.transpose() * dP - Gp.transpose() * dPdd;
-    Din.middleRows(kLocal, kSec) = dsec_of_element[pe];
-    Din.row(kTension) = dtension.row(pe);
-    for (int c = 0; c < nv; ++c)
-      if (s.element[c] == pe)
-        Din(kTension, c) = s.dsection[c].mass * tension_per_mass(model.rotor, pt.x, xe[pe + 1]);
+    // The total change of the inputs along each variable: the design change through dB, dG, the
+    // section and the tension (as residual_sensitivity), and the state change through B and G.
+    dirs.set(pb, Din);
+    response::add_state_directions(pb, b.B[q], dP, dPd, dPdd, Din);
     Din.bottomRows(response::kControls) = dcontrols;
-    out.noalias() += pt.weight * (Jl * Din);
+    out.noalias() += pb.pt.weight * (Jl * Din);
   }
   return out;
 }
@@ -353,7 +303,7 @@ StateAdjoint residual_adjoint(const response::BladeModel& model, const Eigen::Ve
   out.controls = Eigen::MatrixXd::Zero(response::kControls, nf);
   const int ne = static_cast<int>(model.sections.size());
   const std::vector<double>& xe = model.element_ends;
-  const std::vector<double> T_outer = outer_tension(model);
+  const std::vector<double> T_outer = response::outer_tension(model);
   Eigen::MatrixXd T_outer_bar = Eigen::MatrixXd::Zero(ne, nf);
   const response::Controls<JetR> ctl{JetR(controls[0], kCtl + 0), JetR(controls[1], kCtl + 1),
                                      JetR(controls[2], kCtl + 2), JetR(controls[3], kCtl + 3),
@@ -361,54 +311,38 @@ StateAdjoint residual_adjoint(const response::BladeModel& model, const Eigen::Ve
   Eigen::Matrix<double, kOut, Eigen::Dynamic> obar(kOut, nf);
   Eigen::Matrix<double, kAll, Eigen::Dynamic> ibar(kAll, nf);
   Eigen::Matrix<double, kOut, kAll> Jl;
-  Eigen::Matrix<double, kSlots, 1> g, is, isd, isdd;
-  Eigen::VectorXd Gp(m), Gpd(m), Gpdd(m), Gmu(m);
+  Eigen::Matrix<double, kSlots, 1> g;
+  Eigen::VectorXd Gmu(m);
+  response::PointBase pb;
   for (std::size_t q = 0; q < b.points.size(); ++q) {
-    const response::SectionPoint& pt = b.points[q];
-    const int pe = pt.element;
+    response::make_point_base(model, T_outer, q, p, pd, pdd, pb);
+    const int pe = pb.pt.element;
     const auto& B = b.B[q];
     const auto& G = b.G[q];
-    const double tpm_own = tension_per_mass(model.rotor, pt.x, xe[pe + 1]);
-    const double tension = T_outer[pe] + model.sections[pe].mass * tpm_own;
-    const Eigen::Matrix<double, kSlots, 1> sv = B * p, sd = B * pd, sdd = B * pdd;
-    Gp.noalias() = G * p;
-    Gpd.noalias() = G * pd;
-    Gpdd.noalias() = G * pdd;
-    const response::LocalOutput<JetR> o =
-        seeded_section_loads<JetR>(model, pt, sv, sd, sdd, p, pd, Gp, Gpd, Gpdd, tension, ctl, psi);
+    const response::LocalOutput<JetR> o = seeded_section_loads<JetR>(model, pb, ctl, psi);
     for (int k = 0; k < kSlots; ++k) g[k] = o.g[k].a, Jl.row(k) = o.g[k].v.transpose();
     const double Nx = o.axial_load.a;
     Jl.row(kSlots) = o.axial_load.v.transpose();
     for (int k = 0; k < 6; ++k) Jl.row(kSlots + 1 + k) = o.root[k].v.transpose();
-    // r = Σ w [Bᵀ g + (G p) N_x]: the outputs' adjoints, then the local inputs' (one product).
-    const double w = pt.weight;
+    // r = Σ w [Bᵀ g + (G p) N_x]: the outputs' adjoints, then the inputs' (one product).
+    const double w = pb.pt.weight;
     obar.topRows(kSlots).noalias() = w * B * mu;
-    obar.row(kSlots).noalias() = w * Gp.transpose() * mu;
+    obar.row(kSlots).noalias() = w * pb.Gp.transpose() * mu;
     obar.bottomRows(6) = w * rho;
     ibar.noalias() = Jl.transpose() * obar;
     for (int f = 0; f < nf; ++f) {
       BladeModelAdjoint& a = adjoints[f];
       const auto muf = mu.col(f);
       const auto in = ibar.col(f);
-      // The explicit B and G of r, then the local inputs s = B p, rates, accelerations, u_f.
-      is = in.head(kSlots);
-      isd.setZero(), isdd.setZero();
-      for (int k = 0; k < 6; ++k) isd[kRateSlot[k]] = in[kSlots + k], isdd[kRateSlot[k]] = in[kSlots + 6 + k];
+      // The explicit B and G of r, then the local inputs (s = B p, ..., u_f) onto B, G and the states.
       a.B[q].noalias() += (w * g) * muf.transpose();
-      a.B[q].noalias() += is * p.transpose();
-      a.B[q].noalias() += isd * pd.transpose();
-      a.B[q].noalias() += isdd * pdd.transpose();
-      const double u = in[22], ut = in[23], utt = in[24];
       a.G[q].noalias() += (w * Nx) * muf * p.transpose();
-      a.G[q].noalias() -= (0.5 * u) * p * p.transpose();
-      a.G[q].noalias() -= ut * p * pd.transpose();
-      a.G[q].noalias() -= utt * (pd * pd.transpose() + p * pdd.transpose());
       Gmu.noalias() = G.transpose() * muf;
-      out.p.col(f).noalias() += (w * Nx) * Gmu + B.transpose() * is - u * Gp - ut * Gpd - utt * Gpdd;
-      out.pd.col(f).noalias() += B.transpose() * isd - ut * Gp - (2.0 * utt) * Gpd;
-      out.pdd.col(f).noalias() += B.transpose() * isdd - utt * Gp;
-      for (int i = 0; i < kSec; ++i) a.sections[pe][i] += in[kLocal + i];
-      a.sections[pe].mass += in[kTension] * tpm_own;
+      out.p.col(f).noalias() += (w * Nx) * Gmu;
+      response::add_local_input_adjoint(pb, B, in, a.B[q], a.G[q], out.p.col(f), out.pd.col(f),
+                                        out.pdd.col(f));
+      for (int i = 0; i < kSec; ++i) a.sections[pe][i] += in[kSecAt + i];
+      a.sections[pe].mass += in[kTension] * pb.own_tension;
       T_outer_bar(pe, f) += in[kTension];
       out.controls.col(f) += in.tail(response::kControls);
     }
@@ -418,7 +352,7 @@ StateAdjoint residual_adjoint(const response::BladeModel& model, const Eigen::Ve
     double carried = 0.0;
     for (int l = 1; l < ne; ++l) {
       carried += T_outer_bar(l - 1, f);
-      adjoints[f].sections[l].mass += carried * tension_per_mass(model.rotor, xe[l], xe[l + 1]);
+      adjoints[f].sections[l].mass += carried * response::tension_per_mass(model.rotor, xe[l], xe[l + 1]);
     }
   }
   // Root springs and lag damper (articulated) through the root rows, and 2 ζ ω ṗ.
