@@ -213,12 +213,21 @@ TEST(FloquetAdjoint, FourStabilityModesMatchDirect) {
   check_identity(s, 1e-9);
 }
 
-TEST(FloquetAdjoint, RejectsUnknownLabelAndTooManyModes) {
+TEST(FloquetAdjoint, RejectsUnknownLabel) {
   const auto c = input::read_case(test::source_path("cases/boxbeam.toml"));
   const AdjointCase s = make_case(c, nullptr, Base::none);
   EXPECT_THROW(sensitivity::floquet_root_adjoint(*s.pm, s.floquet, {"1L", "9Z"}), std::invalid_argument);
   EXPECT_TRUE(sensitivity::floquet_root_adjoint(*s.pm, s.floquet, {}).empty());
-  // More stability modes than the fixed-size Jet holds.
-  const AdjointCase big = make_case(c, nullptr, Base::none, 8);
-  EXPECT_THROW(sensitivity::floquet_root_adjoint(*big.pm, big.floquet, {"1L"}), std::invalid_argument);
+}
+
+// Eight stability modes (24 stability coordinates, one chunk) and twelve (two chunks of 18): no
+// limit on the modes; the adjoint still agrees with the direct method.
+TEST(FloquetAdjoint, EightAndTwelveStabilityModesMatchDirect) {
+  const auto c = input::read_case(test::source_path("cases/boxbeam.toml"));
+  const auto a = pipeline::run(c, {true, false});
+  for (int modes : {8, 12}) {
+    const AdjointCase s = make_case(c, &*a.response, Base::both, modes);
+    ASSERT_EQ(s.pm->size(), modes);
+    check_identity(s, 1e-9);
+  }
 }

@@ -11,6 +11,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "reference/floquet_sensitivity_reference.hpp"
 #include "rotoropt/core/dual.hpp"
 #include "rotoropt/input/case_input.hpp"
 #include "rotoropt/pipeline/analysis.hpp"
@@ -326,8 +327,7 @@ void check_against_reference(const StabilityCase& s, const std::vector<double>& 
   double worst = 0.0;
   for (double psi : psis) {
     const auto f = sensitivity::perturbation_matrices_sensitivity(*s.pm, s.bms, s.dbase, psi);
-    const auto r =
-        sensitivity::detail::perturbation_matrices_sensitivity_reference(*s.pm, s.bms, s.dbase, psi);
+    const auto r = reference::perturbation_matrices_sensitivity_reference(*s.pm, s.bms, s.dbase, psi);
     ASSERT_EQ(f.d.size(), r.d.size());
     const double e[3] = {rel_diff(f.value.M, r.value.M), rel_diff(f.value.C, r.value.C),
                          rel_diff(f.value.K, r.value.K)};
@@ -344,7 +344,7 @@ void check_against_reference(const StabilityCase& s, const std::vector<double>& 
   const auto t0 = std::chrono::steady_clock::now();
   const auto fr = sensitivity::floquet_root_sensitivity(*s.pm, s.floquet, s.bms, s.dbase);
   const auto t1 = std::chrono::steady_clock::now();
-  const auto rr = sensitivity::detail::floquet_root_sensitivity_reference(*s.pm, s.floquet, s.bms, s.dbase);
+  const auto rr = reference::floquet_root_sensitivity_reference(*s.pm, s.floquet, s.bms, s.dbase);
   const auto t2 = std::chrono::steady_clock::now();
   ASSERT_EQ(fr.size(), rr.size());
   double worst_root = 0.0;
@@ -373,7 +373,7 @@ TEST(FloquetSensitivity, OptimizedMatchesReferenceBoxBeam) {
   for (int j = 0; j < 13; ++j) vars.push_back(j);
   check_against_reference(make_setup(c, vars, &*a.response, 1e-3, false), {0.3, 2.9, 5.6}, 1e-12);
   check_against_reference(make_setup(c, {1, 7, 20}, &*a.response, 1e-3, false, 4), {1.1, 4.4}, 1e-12);
-  // More stability modes than the fixed-size Jet holds: the reference tangent (fallback).
+  // Eight stability modes: one chunk of 24 stability coordinates.
   check_against_reference(make_setup(c, {3, 9}, &*a.response, 1e-3, false, 8), {0.6}, 1e-12);
 }
 

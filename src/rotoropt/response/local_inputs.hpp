@@ -155,46 +155,42 @@ void chain_to_states(const JL& Jl, const BM& B, const V& Gp, const V& Gpd, const
   Jm.rightCols(n).noalias() -= c_uftt * Gp.transpose();
 }
 
-// S itself on N chosen stability coordinates (δp, δṗ, δp̈, zero padded): with BR = B's columns and
-// GpR, GpdR, GpddR the entries of Gp, Gṗ, Gp̈ there, row i holds ∂x_i/∂(δp, δṗ, δp̈) (the Jet seeds of
-// the Floquet tangents). S is linear in (BR, Gp…): with their design derivatives it gives dS.
-template <int N>
-using StateMap = Eigen::Matrix<double, kLocal, 3 * N>;
-template <int N>
-void state_map(const Eigen::Matrix<double, kSlots, N>& BR, const Eigen::Matrix<double, N, 1>& GpR,
-               const Eigen::Matrix<double, N, 1>& GpdR, const Eigen::Matrix<double, N, 1>& GpddR,
-               StateMap<N>& S) {
+// S itself on n chosen stability coordinates (δp, δṗ, δp̈ of n modes): with BR = B's columns and GpR,
+// GpdR, GpddR the entries of Gp, Gṗ, Gp̈ there, row i holds ∂x_i/∂(δp, δṗ, δp̈) (the Jet seeds of the
+// Floquet tangents). S is linear in (BR, Gp…): with their design derivatives it gives dS.
+using StateMap = Eigen::Matrix<double, kLocal, Eigen::Dynamic>;
+template <class BR, class V>
+void state_map(const BR& B, const V& GpR, const V& GpdR, const V& GpddR, StateMap& S) {
   using L = LocalInputs;
-  S.setZero();
-  S.template block<kSlots, N>(L::kFields, 0) = BR;
+  const int n = static_cast<int>(B.cols());
+  S.setZero(kLocal, 3 * n);
+  S.middleRows(L::kFields, kSlots).leftCols(n) = B;
   for (int k = 0; k < 6; ++k) {
-    S.template block<1, N>(L::kRates + k, N) = BR.row(L::kRateSlot[k]);
-    S.template block<1, N>(L::kAccelerations + k, 2 * N) = BR.row(L::kRateSlot[k]);
+    S.row(L::kRates + k).segment(n, n) = B.row(L::kRateSlot[k]);
+    S.row(L::kAccelerations + k).segment(2 * n, n) = B.row(L::kRateSlot[k]);
   }
-  S.template block<1, N>(L::kUf, 0) = -GpR.transpose();
-  S.template block<1, N>(L::kUfRate, 0) = -GpdR.transpose();
-  S.template block<1, N>(L::kUfRate, N) = -GpR.transpose();
-  S.template block<1, N>(L::kUfAcc, 0) = -GpddR.transpose();
-  S.template block<1, N>(L::kUfAcc, N) = -2.0 * GpdR.transpose();
-  S.template block<1, N>(L::kUfAcc, 2 * N) = -GpR.transpose();
+  S.row(L::kUf).head(n) = -GpR.transpose();
+  S.row(L::kUfRate).head(n) = -GpdR.transpose();
+  S.row(L::kUfRate).segment(n, n) = -GpR.transpose();
+  S.row(L::kUfAcc).head(n) = -GpddR.transpose();
+  S.row(L::kUfAcc).segment(n, n) = -2.0 * GpdR.transpose();
+  S.row(L::kUfAcc).segment(2 * n, n) = -GpR.transpose();
 }
 
-// The transpose of state_map's linear map (BR, GpR, GpdR, GpddR) → S: given S̄, adds ∂⟨S̄, S⟩ to BRb
-// and to gp, gpd, gpdd (the bars of GpR, GpdR, GpddR).
-template <int N, class SB>
-void add_state_map_adjoint(const SB& Sb, Eigen::Matrix<double, kSlots, N>& BRb,
-                           Eigen::Matrix<double, N, 1>& gp, Eigen::Matrix<double, N, 1>& gpd,
-                           Eigen::Matrix<double, N, 1>& gpdd) {
+// The transpose of state_map's linear map (BR, GpR, GpdR, GpddR) → S: given S̄ (kLocal × 3n), adds
+// ∂⟨S̄, S⟩ to BRb and to gp, gpd, gpdd (the bars of GpR, GpdR, GpddR).
+template <class SB, class BB, class V>
+void add_state_map_adjoint(const SB& Sb, BB& BRb, V& gp, V& gpd, V& gpdd) {
   using L = LocalInputs;
-  for (int k = 0; k < kSlots; ++k) BRb.row(k) += Sb.template block<1, N>(L::kFields + k, 0);
+  const int n = static_cast<int>(BRb.cols());
+  BRb += Sb.middleRows(L::kFields, kSlots).leftCols(n);
   for (int k = 0; k < 6; ++k)
     BRb.row(L::kRateSlot[k]) +=
-        Sb.template block<1, N>(L::kRates + k, N) + Sb.template block<1, N>(L::kAccelerations + k, 2 * N);
-  gp -= Sb.template block<1, N>(L::kUf, 0).transpose() + Sb.template block<1, N>(L::kUfRate, N).transpose() +
-        Sb.template block<1, N>(L::kUfAcc, 2 * N).transpose();
-  gpd -= Sb.template block<1, N>(L::kUfRate, 0).transpose() +
-         2.0 * Sb.template block<1, N>(L::kUfAcc, N).transpose();
-  gpdd -= Sb.template block<1, N>(L::kUfAcc, 0).transpose();
+        Sb.row(L::kRates + k).segment(n, n) + Sb.row(L::kAccelerations + k).segment(2 * n, n);
+  gp -= (Sb.row(L::kUf).head(n) + Sb.row(L::kUfRate).segment(n, n) + Sb.row(L::kUfAcc).segment(2 * n, n))
+            .transpose();
+  gpd -= (Sb.row(L::kUfRate).head(n) + 2.0 * Sb.row(L::kUfAcc).segment(n, n)).transpose();
+  gpdd -= Sb.row(L::kUfAcc).head(n).transpose();
 }
 
 // The rows of the local inputs' directions (Din: kLocal × nv, further rows untouched), the linear

@@ -34,7 +34,7 @@ struct RootAdjoint {
 
 // For each label, dα = contract(model_real, s, c) + ⟨harmonics_real, dharmonics⟩ + controls_real ·
 // dcontrols for every variable c of a blade-model sensitivity s of pm.model() (the same for ω).
-// std::invalid_argument on an unknown label or more than six stability modes.
+// Any number of stability modes (floquet_core.hpp). std::invalid_argument on an unknown label.
 std::vector<RootAdjoint> floquet_root_adjoint(const stability::PerturbationModel& pm,
                                               const stability::FloquetResult& floquet,
                                               const std::vector<std::string>& labels);

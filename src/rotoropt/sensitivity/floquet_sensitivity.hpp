@@ -11,8 +11,8 @@
 // the same Magnus steps and exponentials (magnus_sensitivity.hpp; per step either L_exp(Ω_j, dΩ_j)
 // once per variable, shared by the roots, or, with more variables than twice the roots, the adjoint
 // L_exp(Ω_jᵀ, a_j b_jᵀ) once per root), dα by Eq. (12) corrected, dω = ±Im(dλ/λ) / T with the sign of
-// the branch ω = ±|arg λ| / T + k the root took (k is locally constant). More than six stability
-// modes take the previous path (detail::*_reference).
+// the branch ω = ±|arg λ| / T + k the root took (k is locally constant). Any number
+// of stability modes: the tangent passes take the stability coordinates in chunks (floquet_core.hpp).
 #pragma once
 
 #include <Eigen/Core>
@@ -56,16 +56,5 @@ std::vector<RootSensitivity> floquet_root_sensitivity(const stability::Perturbat
                                                       const stability::FloquetResult& floquet,
                                                       const BladeModelSensitivity& s,
                                                       const std::vector<BaseStateDerivative>& dbase);
-
-namespace detail {
-// The previous implementation (one Dual<Jet<25>> pass on the local inputs per variable, chained to the
-// stability coordinates), kept as the reference of the tests.
-PerturbationMatricesSensitivity perturbation_matrices_sensitivity_reference(
-    const stability::PerturbationModel& pm, const BladeModelSensitivity& s,
-    const std::vector<BaseStateDerivative>& dbase, double psi);
-std::vector<RootSensitivity> floquet_root_sensitivity_reference(
-    const stability::PerturbationModel& pm, const stability::FloquetResult& floquet,
-    const BladeModelSensitivity& s, const std::vector<BaseStateDerivative>& dbase);
-}  // namespace detail
 
 }  // namespace rotoropt::sensitivity

@@ -1,0 +1,152 @@
+#include "rotoropt/sensitivity/floquet_core.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace rotoropt::sensitivity::floquet {
+
+void check_floquet_result(const stability::PerturbationModel& pm, const stability::FloquetResult& floquet,
+                          const char* who) {
+  const stability::MagnusPropagation& prop = floquet.propagation;
+  const int n = pm.size();
+  if (prop.steps.empty() || prop.transition.rows() != 2 * n || floquet.right.rows() != 2 * n ||
+      floquet.left.rows() != 2 * n)
+    throw std::invalid_argument(
+        fmt::format("{}: the Floquet result is not that of a {}-mode perturbation model", who, n));
+}
+
+double branch_sign(const stability::StabilityRoot& r) {
+  const double theta = std::abs(std::arg(r.multiplier)) / kTwoPi;
+  const double plus = std::abs(r.imag - theta - std::round(r.imag - theta));
+  const double minus = std::abs(r.imag + theta - std::round(r.imag + theta));
+  return (plus <= minus ? 1.0 : -1.0) * (std::arg(r.multiplier) < 0.0 ? -1.0 : 1.0);
+}
+
+RootSweep root_sweep(const stability::PerturbationModel& pm, const stability::FloquetResult& floquet,
+                     const stability::StabilityRoot& r, const char* who) {
+  if (r.eigen_index < 0 || r.eigen_index >= 2 * pm.size())
+    throw std::invalid_argument(fmt::format("{}: root {} has no eigenvector", who, r.label));
+  RootSweep out;
+  out.sweep = multiplier_sweep(floquet.propagation, floquet.right.col(r.eigen_index),
+                               floquet.left.col(r.eigen_index));
+  out.wsign = branch_sign(r);
+  out.multiplier = r.multiplier;
+  return out;
+}
+
+Eigen::MatrixXcd step_frechet_adjoint(const Eigen::MatrixXd& Omega, const RootSweep& root, std::size_t j) {
+  const double scale = std::max(Omega.cwiseAbs().colwise().sum().maxCoeff(), 1e-300);
+  const Eigen::MatrixXcd ab = root.sweep.backward[j] * root.sweep.forward[j].transpose();
+  Eigen::MatrixXd Z[2];
+  for (int part = 0; part < 2; ++part) {
+    const Eigen::MatrixXd Wp = part == 0 ? Eigen::MatrixXd(ab.real()) : Eigen::MatrixXd(ab.imag());
+    const double wn = Wp.cwiseAbs().colwise().sum().maxCoeff();
+    if (wn == 0.0)
+      Z[part].setZero(Wp.rows(), Wp.cols());
+    else
+      Z[part] = exp_frechet(Omega.transpose(), (scale / wn) * Wp).frechet * (wn / scale);
+  }
+  return Z[0].cast<std::complex<double>>() + std::complex<double>(0.0, 1.0) * Z[1];
+}
+
+ChunkPlan chunk_plan(int coordinates) {
+  constexpr int kMaxJet = 24;  // the adjoint pass's MultiDual<Jet<24>, 41>: ~8 kB a number
+  ChunkPlan plan;
+  const int chunks = std::max(1, (coordinates + kMaxJet - 1) / kMaxJet);
+  const int per = (coordinates + chunks - 1) / chunks;
+  plan.jet = per <= 6 ? 6 : per <= 12 ? 12 : per <= 18 ? 18 : 24;
+  for (int c0 = 0; c0 < coordinates; c0 += per) plan.chunks.push_back({c0, std::min(per, coordinates - c0)});
+  return plan;
+}
+
+void make_stability_point(const response::BladeModel& model, const std::vector<double>& T_outer,
+                          const std::vector<int>& R, std::size_t q, const Eigen::VectorXd& p,
+                          const Eigen::VectorXd& pd, const Eigen::VectorXd& pdd, StabilityPoint& sp) {
+  response::make_point_base(model, T_outer, q, p, pd, pdd, sp.base);
+  const auto& B = model.basis.B[q];
+  const auto& G = model.basis.G[q];
+  const int n = static_cast<int>(R.size());
+  sp.BR.resize(kSlots, n), sp.GpR.resize(n), sp.GpdR.resize(n), sp.GpddR.resize(n), sp.GRR.resize(n, n);
+  for (int i = 0; i < n; ++i) {
+    sp.BR.col(i) = B.col(R[i]);
+    sp.GpR[i] = sp.base.Gp[R[i]], sp.GpdR[i] = sp.base.Gpd[R[i]], sp.GpddR[i] = sp.base.Gpdd[R[i]];
+    for (int j = 0; j < n; ++j) sp.GRR(i, j) = G(R[i], R[j]);
+  }
+  response::state_map(sp.BR, sp.GpR, sp.GpdR, sp.GpddR, sp.S);
+}
+
+namespace {
+
+template <int L>
+void batch(int k, const PassInput& in, Chunk ch, int v0, int count, TangentJacobian& out) {
+  switch (k) {
+    case 30:
+      return tangent_pass<L, 30>(in, ch, v0, count, out);
+    case 16:
+      return tangent_pass<L, 16>(in, ch, v0, count, out);
+    case 8:
+      return tangent_pass<L, 8>(in, ch, v0, count, out);
+    default:
+      return tangent_pass<L, 4>(in, ch, v0, count, out);
+  }
+}
+
+}  // namespace
+
+void tangent_jacobian(const ChunkPlan& plan, const PassInput& in, int nv, TangentJacobian& out) {
+  const int coords = 3 * static_cast<int>(in.point->BR.cols());
+  out.Jg.resize(kSlots, coords), out.JN.resize(coords);
+  out.dJg.resize(nv), out.dJN.resize(nv), out.dN.resize(nv);
+  for (int c = 0; c < nv; ++c) out.dJg[c].resize(kSlots, coords), out.dJN[c].resize(coords);
+  auto run = [&](int k, Chunk ch, int v0, int count) {
+    switch (plan.jet) {
+      case 6:
+        return batch<6>(k, in, ch, v0, count, out);
+      case 12:
+        return batch<12>(k, in, ch, v0, count, out);
+      case 18:
+        return batch<18>(k, in, ch, v0, count, out);
+      default:
+        return batch<24>(k, in, ch, v0, count, out);
+    }
+  };
+  // Batches of up to 30 variables (five elements' six), the last rounded up to 4, 8, 16 or 30
+  // directions (a pass costs about two directions more than its directions; 30 over Jet<18> takes
+  // ~0.9 MB of stack through section_loads); a pass with none for the value alone.
+  for (const Chunk& ch : plan.chunks) {
+    if (nv == 0) run(4, ch, 0, 0);
+    for (int c0 = 0; c0 < nv;) {
+      const int r = nv - c0;
+      const int k = r > 16 ? 30 : r > 8 ? 16 : r > 4 ? 8 : 4;
+      const int count = std::min(k, r);
+      run(k, ch, c0, count);
+      c0 += count;
+    }
+  }
+}
+
+void tangent_second_order(const ChunkPlan& plan, const PassInput& in, TangentSecondOrder& out) {
+  const int coords = 3 * static_cast<int>(in.point->BR.cols());
+  out.Jg.resize(kSlots, coords), out.JN.resize(coords);
+  out.H.resize(kOut);
+  for (auto& h : out.H) h.resize(coords, kIn);
+  for (const Chunk& ch : plan.chunks) switch (plan.jet) {
+      case 6:
+        second_order_pass<6>(in, ch, out);
+        break;
+      case 12:
+        second_order_pass<12>(in, ch, out);
+        break;
+      case 18:
+        second_order_pass<18>(in, ch, out);
+        break;
+      default:
+        second_order_pass<24>(in, ch, out);
+        break;
+    }
+}
+
+}  // namespace rotoropt::sensitivity::floquet

@@ -1,0 +1,133 @@
+// What the direct (floquet_sensitivity.cpp) and adjoint (floquet_adjoint.cpp) Floquet-root derivatives
+// share (Eq. 10-12, docs/sensitivity.md): the roots' multiplier sweeps and branch signs, the scaled
+// adjoint Fréchet derivative of a Magnus step, and the tangent-block evaluation at a spanwise point.
+//
+// Tangent blocks. With the local inputs x (response::LocalInputs) seeded by their map S = ∂x/∂(δp, δṗ, δp̈)
+// onto the n stability coordinates (columns R of the basis), one Jet pass of section_loads gives
+// ∂(g, N_x)/∂(δp, δṗ, δp̈), and r = Σ w [Bᵀ g + (G p) N_x] gives [K C M] = Σ w [BRᵀ Jg + GpR JN] + N_x G_RR
+// on the K block (Eq. 11). The 3n coordinates are taken in chunks of a Jet of L ∈ {6, 12, 18, 24}
+// directions (chunk_plan), so that any number of stability modes (1 … 40) costs about the same per
+// coordinate; the passes (floquet_pass.hpp) are instantiated once per size, one translation unit each.
+#pragma once
+
+#include <Eigen/Core>
+#include <complex>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "rotoropt/response/local_inputs.hpp"
+#include "rotoropt/section/section_properties.hpp"
+#include "rotoropt/sensitivity/magnus_sensitivity.hpp"
+#include "rotoropt/stability/floquet.hpp"
+
+namespace rotoropt::sensitivity::floquet {
+
+inline constexpr double kTwoPi = 2.0 * std::numbers::pi;
+inline constexpr int kSec = section::SectionProperties<double>::size;
+inline constexpr int kControls = response::kControls;
+inline constexpr int kSlots = response::kSlots;
+inline constexpr int kLocal = response::kLocal;
+inline constexpr int kOut = kSlots + 1;  // g (10) and the axial load
+
+// std::invalid_argument unless `floquet` is the result of a pm.size()-mode perturbation model.
+void check_floquet_result(const stability::PerturbationModel& pm, const stability::FloquetResult& floquet,
+                          const char* who);
+
+// The sign of dω in Im(dλ/λ)/T: ω = ±|arg λ| / T + k, k locally constant, takes the branch nearer ω.
+double branch_sign(const stability::StabilityRoot& root);
+
+// One root's forward and backward sweeps (multiplier_sweep), branch sign and multiplier.
+struct RootSweep {
+  MultiplierSweep sweep;
+  double wsign = 1.0;
+  std::complex<double> multiplier;
+};
+RootSweep root_sweep(const stability::PerturbationModel& pm, const stability::FloquetResult& floquet,
+                     const stability::StabilityRoot& root, const char* who);
+
+// Z = L_exp(Ωᵀ, a bᵀ) of step j (a, b: the backward and forward sweeps), real and imaginary parts each
+// scaled to Ω's 1-norm so that the exponential's scaling follows Ω: ⟨Z, dΩ⟩ = a_jᵀ L_exp(Ω_j, dΩ_j) b_j.
+Eigen::MatrixXcd step_frechet_adjoint(const Eigen::MatrixXd& Omega, const RootSweep& root, std::size_t j);
+
+// The chunks [c0, c0 + len) of the 3n stability coordinates and the Jet size L of their passes.
+struct Chunk {
+  int c0 = 0, len = 0;
+};
+struct ChunkPlan {
+  int jet = 18;  // L
+  std::vector<Chunk> chunks;
+};
+ChunkPlan chunk_plan(int coordinates);
+
+// A spanwise point's base state (response::PointBase) and its map onto the stability coordinates.
+struct StabilityPoint {
+  response::PointBase base;
+  Eigen::Matrix<double, kSlots, Eigen::Dynamic> BR;  // B's stability columns
+  Eigen::VectorXd GpR, GpdR, GpddR;                  // G p, G ṗ, G p̈ there
+  Eigen::MatrixXd GRR;                               // G's stability rows and columns
+  response::StateMap S;                              // kLocal × 3n
+};
+void make_stability_point(const response::BladeModel& model, const std::vector<double>& T_outer,
+                          const std::vector<int>& R, std::size_t q, const Eigen::VectorXd& p,
+                          const Eigen::VectorXd& pd, const Eigen::VectorXd& pdd, StabilityPoint& sp);
+
+// A design direction at a point (Eq. 8): the local inputs' change dx, the change dS of their map,
+// the section's change (zero off the variable's element), the tension's and the controls'.
+struct PointDirection {
+  response::LocalVector dx;
+  Eigen::Matrix<double, kSlots, Eigen::Dynamic> dBR;
+  Eigen::VectorXd dGpR, dGpdR, dGpddR;
+  Eigen::MatrixXd dGRR;
+  response::StateMap dS;
+  section::SectionProperties<double> dsection;
+  bool own = false;  // the section moves (the variable's element is the point's)
+  double dtension = 0.0;
+  Eigen::Matrix<double, kControls, 1> dcontrols;
+};
+
+// What a tangent pass reads: the point, its section, the controls, ψ, and the directions.
+struct PassInput {
+  const response::BladeModel* model = nullptr;
+  const StabilityPoint* point = nullptr;
+  const Eigen::Matrix<double, kControls, 1>* controls = nullptr;
+  double psi = 0.0;
+  const std::vector<PointDirection>* directions = nullptr;
+};
+
+// The direct pass's outputs on the 3n coordinates (columns), per direction.
+struct TangentJacobian {
+  Eigen::Matrix<double, kSlots, Eigen::Dynamic> Jg;  // ∂g/∂(δp, δṗ, δp̈)
+  Eigen::RowVectorXd JN;                             // ∂N_x/∂(...)
+  double N = 0.0;
+  std::vector<Eigen::Matrix<double, kSlots, Eigen::Dynamic>> dJg;  // per direction
+  std::vector<Eigen::RowVectorXd> dJN;
+  std::vector<double> dN;
+};
+// The chunk [c0, c0 + len) (len ≤ L) for the directions [v0, v0 + count) (count ≤ K).
+template <int L, int K>
+void tangent_pass(const PassInput& in, Chunk chunk, int v0, int count, TangentJacobian& out);
+
+// The adjoint pass: its outer directions are unit changes of the inputs (local inputs, section
+// properties, tension, controls); per output k of (g, N_x): H[k] = ∂²out_k/∂(δ…)∂(inputs) (3n × kIn).
+inline constexpr int kSecAt = kLocal;
+inline constexpr int kTenAt = kSecAt + kSec;
+inline constexpr int kCtlAt = kTenAt + 1;
+inline constexpr int kIn = kCtlAt + kControls;
+struct TangentSecondOrder {
+  Eigen::Matrix<double, kSlots, Eigen::Dynamic> Jg;
+  Eigen::RowVectorXd JN;
+  double N = 0.0;
+  Eigen::Matrix<double, kOut, kLocal> Jx;                     // ∂(g, N_x)/∂x
+  std::vector<Eigen::Matrix<double, Eigen::Dynamic, kIn>> H;  // kOut entries
+  Eigen::Matrix<double, 1, kIn> dN;                           // ∂N_x/∂(inputs)
+};
+template <int L>
+void second_order_pass(const PassInput& in, Chunk chunk, TangentSecondOrder& out);
+
+// All chunks of the plan (dispatch on L): the direct pass for the directions in batches of at most
+// 30 (rounded up to 4, 8, 16 or 30), the adjoint pass.
+void tangent_jacobian(const ChunkPlan& plan, const PassInput& in, int directions, TangentJacobian& out);
+void tangent_second_order(const ChunkPlan& plan, const PassInput& in, TangentSecondOrder& out);
+
+}  // namespace rotoropt::sensitivity::floquet

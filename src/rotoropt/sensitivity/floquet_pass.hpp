@@ -1,0 +1,104 @@
+// The tangent passes of floquet_core.hpp, included by the translation units that instantiate them
+// (floquet_pass_<L>.cpp, one per Jet size: section_loads over a MultiDual<Jet<L>, K> is heavy to compile).
+#pragma once
+
+#include "rotoropt/core/dual.hpp"
+#include "rotoropt/core/jet.hpp"
+#include "rotoropt/response/blade_section.hpp"
+#include "rotoropt/sensitivity/floquet_core.hpp"
+
+namespace rotoropt::sensitivity::floquet {
+
+// A Jet of value v whose derivatives are the chunk's entries of the row (zero padded).
+template <int L, class Row>
+Jet<L> chunk_jet(double v, const Row& row, Chunk ch) {
+  Jet<L> j(v);
+  j.v.head(ch.len) = row.segment(ch.c0, ch.len).transpose();
+  return j;
+}
+
+// The Jet parts are ∂(g, N_x)/∂(δp, δṗ, δp̈) of the chunk (s = B(p + δp), u_f = −½ (p + δp)ᵀG(p + δp),
+// ...), the dual parts their design derivatives along the directions [v0, v0 + count).
+template <int L, int K>
+void tangent_pass(const PassInput& in, Chunk ch, int v0, int count, TangentJacobian& out) {
+  using MD = MultiDual<Jet<L>, K>;
+  const StabilityPoint& sp = *in.point;
+  const response::PointBase& pb = sp.base;
+  const response::BladeModel& model = *in.model;
+  const std::vector<PointDirection>& dirs = *in.directions;
+  const int pe = pb.pt.element;
+  const response::LocalState<MD> st = response::local_state<MD>([&](int i) {
+    MD x(chunk_jet<L>(pb.x[i], sp.S.row(i), ch));
+    for (int j = 0; j < count; ++j)
+      x.set_direction(j, chunk_jet<L>(dirs[v0 + j].dx[i], dirs[v0 + j].dS.row(i), ch));
+    return x;
+  });
+  section::SectionProperties<MD> sec;
+  for (int i = 0; i < kSec; ++i) sec[i] = MD(Jet<L>(model.sections[pe][i]));
+  const auto& ctl = *in.controls;
+  response::Controls<MD> cd{MD(Jet<L>(ctl[0])), MD(Jet<L>(ctl[1])), MD(Jet<L>(ctl[2])), MD(Jet<L>(ctl[3])),
+                            MD(Jet<L>(ctl[4]))};
+  MD* cds[kControls] = {&cd.theta0, &cd.theta1c, &cd.theta1s, &cd.lambda, &cd.alpha_s};
+  MD tension{Jet<L>(pb.pt.tension)};
+  for (int j = 0; j < count; ++j) {
+    const PointDirection& d = dirs[v0 + j];
+    if (d.own)
+      for (int i = 0; i < kSec; ++i) sec[i].set_direction(j, Jet<L>(d.dsection[i]));
+    for (int k = 0; k < kControls; ++k) cds[k]->set_direction(j, Jet<L>(d.dcontrols[k]));
+    tension.set_direction(j, Jet<L>(d.dtension));
+  }
+  const response::LocalOutput<MD> o = response::section_loads_at_tension<MD, MD>(
+      pb.pt, sec, model.rotor, model.aero, st, cd, in.psi, tension);
+  for (int k = 0; k < kSlots; ++k) out.Jg.row(k).segment(ch.c0, ch.len) = o.g[k].a.v.head(ch.len).transpose();
+  out.JN.segment(ch.c0, ch.len) = o.axial_load.a.v.head(ch.len).transpose();
+  out.N = o.axial_load.a.a;
+  for (int j = 0; j < count; ++j) {
+    const int c = v0 + j;
+    for (int k = 0; k < kSlots; ++k)
+      out.dJg[c].row(k).segment(ch.c0, ch.len) = o.g[k].dv.col(j).head(ch.len).transpose();
+    out.dJN[c].segment(ch.c0, ch.len) = o.axial_load.dv.col(j).head(ch.len).transpose();
+    out.dN[c] = o.axial_load.da[j];
+  }
+}
+
+// The forward-over-forward pass of the adjoint: the Jet parts as tangent_pass's, the outer
+// directions unit changes of the inputs.
+template <int L>
+void second_order_pass(const PassInput& in, Chunk ch, TangentSecondOrder& out) {
+  using MD = MultiDual<Jet<L>, kIn>;
+  const StabilityPoint& sp = *in.point;
+  const response::PointBase& pb = sp.base;
+  const response::BladeModel& model = *in.model;
+  const int pe = pb.pt.element;
+  const response::LocalState<MD> st = response::local_state<MD>([&](int i) {
+    MD x(chunk_jet<L>(pb.x[i], sp.S.row(i), ch));
+    x.da[i] = 1.0;
+    return x;
+  });
+  section::SectionProperties<MD> sec;
+  for (int i = 0; i < kSec; ++i) {
+    sec[i] = MD(Jet<L>(model.sections[pe][i]));
+    sec[i].da[kSecAt + i] = 1.0;
+  }
+  const auto& ctl = *in.controls;
+  response::Controls<MD> cd{MD(Jet<L>(ctl[0])), MD(Jet<L>(ctl[1])), MD(Jet<L>(ctl[2])), MD(Jet<L>(ctl[3])),
+                            MD(Jet<L>(ctl[4]))};
+  MD* cds[kControls] = {&cd.theta0, &cd.theta1c, &cd.theta1s, &cd.lambda, &cd.alpha_s};
+  for (int k = 0; k < kControls; ++k) cds[k]->da[kCtlAt + k] = 1.0;
+  MD T{Jet<L>(pb.pt.tension)};
+  T.da[kTenAt] = 1.0;
+  const response::LocalOutput<MD> o =
+      response::section_loads_at_tension<MD, MD>(pb.pt, sec, model.rotor, model.aero, st, cd, in.psi, T);
+  for (int k = 0; k < kSlots; ++k) {
+    out.Jg.row(k).segment(ch.c0, ch.len) = o.g[k].a.v.head(ch.len).transpose();
+    out.Jx.row(k) = o.g[k].da.template leftCols<kLocal>();
+    out.H[k].middleRows(ch.c0, ch.len) = o.g[k].dv.topRows(ch.len);
+  }
+  out.JN.segment(ch.c0, ch.len) = o.axial_load.a.v.head(ch.len).transpose();
+  out.Jx.row(kSlots) = o.axial_load.da.template leftCols<kLocal>();
+  out.H[kSlots].middleRows(ch.c0, ch.len) = o.axial_load.dv.topRows(ch.len);
+  out.dN = o.axial_load.da;
+  out.N = o.axial_load.a.a;
+}
+
+}  // namespace rotoropt::sensitivity::floquet
