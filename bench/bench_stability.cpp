@@ -28,11 +28,13 @@ BENCHMARK(BM_FloquetStability)->Arg(32)->Arg(64)->Unit(benchmark::kMillisecond);
 #include "rotoropt/sensitivity/floquet_sensitivity.hpp"
 #include "rotoropt/sensitivity/structure_sensitivity.hpp"
 
+// Second argument: the stability modes (the per-mode cost at 8 is no more than at 6: chunked passes).
 static void BM_FloquetRootSensitivity(benchmark::State& state) {
   const auto c = input::read_case(ROTOROPT_SOURCE_DIR "/cases/boxbeam.toml");
   const pipeline::Analysis a = pipeline::run(c, {true, false});
-  const stability::PerturbationModel pm(*a.blade, a.mesh, a.structure.modes, *a.response, 6);
-  const auto f = stability::floquet_stability(pm, {6, 64});
+  const int modes = static_cast<int>(state.range(1));
+  const stability::PerturbationModel pm(*a.blade, a.mesh, a.structure.modes, *a.response, modes);
+  const auto f = stability::floquet_stability(pm, {modes, 64});
   const int nv = static_cast<int>(state.range(0));
   std::vector<int> vars;
   for (int j = 0; j < nv; ++j) vars.push_back(j);
@@ -50,7 +52,12 @@ static void BM_FloquetRootSensitivity(benchmark::State& state) {
     benchmark::DoNotOptimize(r.data());
   }
 }
-BENCHMARK(BM_FloquetRootSensitivity)->Arg(5)->Arg(30)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FloquetRootSensitivity)
+    ->Args({5, 6})
+    ->Args({30, 6})
+    ->Args({30, 8})
+    ->Args({30, 12})
+    ->Unit(benchmark::kMicrosecond);
 
 // Adjoint sensitivities of the roots 1L, 1F, 1T (α and ω each) with respect to the blade model, the
 // base harmonics and the controls: cost independent of the number of design variables.
@@ -59,12 +66,13 @@ BENCHMARK(BM_FloquetRootSensitivity)->Arg(5)->Arg(30)->Unit(benchmark::kMicrosec
 static void BM_FloquetRootAdjoint(benchmark::State& state) {
   const auto c = input::read_case(ROTOROPT_SOURCE_DIR "/cases/boxbeam.toml");
   const pipeline::Analysis a = pipeline::run(c, {true, false});
-  const stability::PerturbationModel pm(*a.blade, a.mesh, a.structure.modes, *a.response, 6);
-  const auto f = stability::floquet_stability(pm, {6, 64});
+  const int modes = static_cast<int>(state.range(0));
+  const stability::PerturbationModel pm(*a.blade, a.mesh, a.structure.modes, *a.response, modes);
+  const auto f = stability::floquet_stability(pm, {modes, 64});
   const std::vector<std::string> labels = {"1L", "1F", "1T"};
   for (auto _ : state) {
     auto r = sensitivity::floquet_root_adjoint(pm, f, labels);
     benchmark::DoNotOptimize(r.data());
   }
 }
-BENCHMARK(BM_FloquetRootAdjoint)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FloquetRootAdjoint)->Arg(6)->Arg(8)->Arg(12)->Unit(benchmark::kMillisecond);

@@ -102,3 +102,13 @@ void second_order_pass(const PassInput& in, Chunk ch, TangentSecondOrder& out) {
 }
 
 }  // namespace rotoropt::sensitivity::floquet
+
+// The explicit instantiations of one Jet size (the batch sizes of tangent_jacobian).
+#define ROTOROPT_FLOQUET_PASSES(L)                                                        \
+  namespace rotoropt::sensitivity::floquet {                                              \
+  template void tangent_pass<L, 4>(const PassInput&, Chunk, int, int, TangentJacobian&);  \
+  template void tangent_pass<L, 8>(const PassInput&, Chunk, int, int, TangentJacobian&);  \
+  template void tangent_pass<L, 16>(const PassInput&, Chunk, int, int, TangentJacobian&); \
+  template void tangent_pass<L, 30>(const PassInput&, Chunk, int, int, TangentJacobian&); \
+  template void second_order_pass<L>(const PassInput&, Chunk, TangentSecondOrder&);       \
+  }

@@ -1,12 +1,4 @@
 // The tangent passes over a Jet of 12 stability coordinates (floquet_core.hpp).
 #include "rotoropt/sensitivity/floquet_pass.hpp"
 
-namespace rotoropt::sensitivity::floquet {
-
-template void tangent_pass<12, 4>(const PassInput&, Chunk, int, int, TangentJacobian&);
-template void tangent_pass<12, 8>(const PassInput&, Chunk, int, int, TangentJacobian&);
-template void tangent_pass<12, 16>(const PassInput&, Chunk, int, int, TangentJacobian&);
-template void tangent_pass<12, 30>(const PassInput&, Chunk, int, int, TangentJacobian&);
-template void second_order_pass<12>(const PassInput&, Chunk, TangentSecondOrder&);
-
-}  // namespace rotoropt::sensitivity::floquet
+ROTOROPT_FLOQUET_PASSES(12)

@@ -1,12 +1,4 @@
 // The tangent passes over a Jet of 24 stability coordinates (floquet_core.hpp).
 #include "rotoropt/sensitivity/floquet_pass.hpp"
 
-namespace rotoropt::sensitivity::floquet {
-
-template void tangent_pass<24, 4>(const PassInput&, Chunk, int, int, TangentJacobian&);
-template void tangent_pass<24, 8>(const PassInput&, Chunk, int, int, TangentJacobian&);
-template void tangent_pass<24, 16>(const PassInput&, Chunk, int, int, TangentJacobian&);
-template void tangent_pass<24, 30>(const PassInput&, Chunk, int, int, TangentJacobian&);
-template void second_order_pass<24>(const PassInput&, Chunk, TangentSecondOrder&);
-
-}  // namespace rotoropt::sensitivity::floquet
+ROTOROPT_FLOQUET_PASSES(24)
