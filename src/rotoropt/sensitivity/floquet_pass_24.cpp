@@ -1,0 +1,4 @@
+// The tangent passes over a Jet of 24 stability coordinates (floquet_core.hpp).
+#include "rotoropt/sensitivity/floquet_pass.hpp"
+
+ROTOROPT_FLOQUET_PASSES(24)
