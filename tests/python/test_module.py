@@ -76,13 +76,19 @@ def test_a_given_design_is_the_design_of_the_optimum_file(box, paper_runs):
     the case file with that design written into it."""
     run = paper_runs["boxbeam-case3"]
     history = json.loads((run / "history.json").read_text())
-    x = np.array(history["x"])
+    # optimum.toml writes the optimizer's x exactly (shortest round-trip decimals), except a value
+    # within 1e-9 of its bound interval from a bound, written as the bound (input/case_writer.hpp).
+    written = rotoropt.Case.load(str(run / "optimum.toml"))
+    assert written.names == box.names
+    x_opt, x = np.array(history["x"]), written.design
+    lower, upper = np.array(history["lower"]), np.array(history["upper"])
+    at_bound = (x == lower) | (x == upper)
+    assert np.all((x == x_opt) | (at_bound & (np.abs(x - x_opt) <= 1e-9 * (upper - lower))))
     module = box.analyze(x)
     cli = cli_json("analyze", run / "optimum.toml")
-    # optimum.toml writes the design to 17 significant digits, so it is the same design exactly.
     assert_same(without(module, "case"), without(cli, "case"), rel=1e-10)
     assert not np.allclose(x, box.design)  # a different design from the initial one
-    assert module["objective"] == pytest.approx(history["optimum"]["objective"], rel=1e-12)
+    assert box.analyze(x_opt)["objective"] == pytest.approx(history["optimum"]["objective"], rel=1e-12)
     g_module = box.sensitivity(x, functions=["objective"])["functions"]["objective"]["gradient"]
     g_cli = cli_json("sensitivity", run / "optimum.toml", "--functions", "objective")
     np.testing.assert_allclose(g_module, g_cli["functions"]["objective"]["gradient"], rtol=1e-9,
