@@ -138,6 +138,9 @@ extern "C" void rotoropt_run_ipopt(Driver& driver, int version, plugin::Run* out
   app->Options()->SetStringValue("mu_strategy", "adaptive");
   app->Options()->SetIntegerValue("max_iter", s.max_iterations);
   app->Options()->SetNumericValue("tol", 1e-8);
+  // Feasible as the other optimizers count it (the driver's tolerance, not IPOPT's default 1e-4);
+  // the driver chooses the reported point and restores a near-feasible last one either way.
+  app->Options()->SetNumericValue("constr_viol_tol", s.feasibility);
   // The termination of the other optimizers as IPOPT's acceptable level: J changing by less than
   // ftol_rel over three iterations at a point within the feasibility tolerance.
   app->Options()->SetNumericValue("acceptable_tol", 1e-4);

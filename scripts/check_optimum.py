@@ -1,8 +1,10 @@
 #!/usr/bin/python3
 """Re-check an optimization's optimum (docs/optimization.md): run `rotoropt modes` and `rotoropt
 analyze` on DIR/optimum.toml and verify every behaviour constraint of DIR/history.json and every side
-constraint, independently of the optimizer's own numbers. Prints one line per constraint; exit 1 if
-any is violated.  Usage: scripts/check_optimum.py DIR [DIR ...]"""
+constraint, independently of the optimizer's own numbers: a behaviour constraint holds when its scaled
+violation of the bound as given, (f - bound)/scale for f <= bound and (bound - f)/scale for f >= bound,
+is at most history.json's termination.feasibility_tolerance (0 for a run from before it existed;
+docs/optimization.md). Prints one line per constraint; exit 1 if any is violated.  Usage: scripts/check_optimum.py DIR [DIR ...]"""
 import json
 import subprocess
 import sys
@@ -30,11 +32,17 @@ def check(directory):
     ok = True
     print(f"{h['case']}: {h['status']}, J {h['initial']['objective']:.6e} -> {values['objective']:.6e} "
           f"({100 * (values['objective'] / h['initial']['objective'] - 1):+.1f} %)")
+    tol = h.get("termination", {}).get("feasibility_tolerance", 0.0)
+    kept = h.get("kept")
+    if kept:
+        print(f"  kept iteration {kept['iteration']} ({kept['phase']}): {kept['reason']}")
     for c in h["constraints"]:
         v = values[c["function"]]
-        good = v <= c["bound"] if c["upper"] else v >= c["bound"]
+        violation = ((v - c["bound"]) if c["upper"] else (c["bound"] - v)) / c["scale"]
+        good = violation <= tol
         ok &= good
-        print(f"  {'ok  ' if good else 'FAIL'} {c['name']:<28} {c['function']} = {v:.6f}")
+        print(f"  {'ok  ' if good else 'FAIL'} {c['name']:<28} {c['function']} = {v:.8f}"
+              f"  scaled violation {violation:+.2e} (tolerance {tol:g})")
     for name, x, lo, hi in zip(h["design_variables"], h["x"], h["lower"], h["upper"]):
         if not lo <= x <= hi:
             ok = False

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "rotoropt/optimize/nlp.hpp"
 
@@ -199,6 +201,41 @@ TEST(Optimizers, OneEvaluationPerPointAndAnIterationLog) {
   EXPECT_LE(calls, r.evaluations + r.gradient_evaluations);
   EXPECT_LT(r.evaluations, calls + 1);
   EXPECT_EQ(lines, r.iterations + 1);
+}
+
+// The final restoration: SLSQP ends Rosen–Suzuki a hair outside an active constraint (about 4e-5);
+// the restoration steps bring the reported point within the tolerance, each a log line of its own, and
+// the reported point is the lowest f of every point evaluated within the tolerance.
+TEST(Optimizers, RestorationReportsAPointWithinTheTolerance) {
+  for (Algorithm a : {Algorithm::slsqp, Algorithm::ccsaq, Algorithm::ipopt}) {
+    Classical c = rosen_suzuki();
+    std::vector<std::pair<double, double>> seen;  // (f, max g) of every point evaluated
+    const auto inner = c.problem.evaluate;
+    c.problem.evaluate = [inner, &seen](const Eigen::VectorXd& x, bool gradients) {
+      optimize::Evaluation e = inner(x, gradients);
+      if (e.ok) seen.emplace_back(e.f, e.g.maxCoeff());
+      return e;
+    };
+    optimize::Settings s;
+    s.algorithm = a;
+    s.restoration_steps = 4;
+    int lines = 0, restoration_lines = 0;
+    s.on_iteration = [&](const optimize::Iteration& it) {
+      ++lines;
+      restoration_lines += it.phase == "restoration";
+    };
+    const optimize::Result r = optimize::minimize(c.problem, s);
+    const std::string name = optimize::algorithm_name(a);
+    EXPECT_TRUE(r.feasible) << name << ": " << r.kept_reason;
+    EXPECT_LE(r.g.maxCoeff(), s.feasibility) << name;
+    EXPECT_EQ(restoration_lines, r.restoration_iterations) << name;
+    EXPECT_EQ(lines, r.iterations + 1 + r.restoration_iterations + (r.kept_phase == "kept")) << name;
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& [f, g] : seen)
+      if (g <= s.feasibility) best = std::min(best, f);
+    EXPECT_EQ(r.f, best) << name;
+    EXPECT_NEAR(r.f, c.f_star, 1e-3 * std::abs(c.f_star)) << name;
+  }
 }
 
 TEST(Optimizers, IterationLimitIsReported) {

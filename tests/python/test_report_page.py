@@ -130,6 +130,13 @@ def synthetic_run(label, scale):
         "counts": {"iterations": 3, "analyses": 4, "sensitivities": 4,
                    "failed_points": 0, "replayed": 0},
         "timing_s": {"analysis": 0.2, "sensitivity": 1.6, "total": 1.9},
+        "kept": ({"iteration": 3, "phase": "optimizer", "feasible": True,
+                  "reason": "the lowest J within the feasibility tolerance",
+                  "max_violation": -2.5e-6, "constraint": "alpha_1L + 0.01 <= 0"}
+                 if scale == 1.0 else
+                 {"iteration": 2, "phase": "optimizer", "feasible": False,
+                  "reason": "no point within the feasibility tolerance",
+                  "max_violation": 3.0e-3, "constraint": "alpha_1L + 0.01 <= 0"}),
         "iterations": iterations,
     }
 
@@ -176,6 +183,11 @@ def test_index_names_the_runs_and_marks_the_active_entry(report):
     assert page.count("<sup>a</sup>") == 2 * 2  # per run: mark + footnote
     assert "Active constraint" in page
     assert "tolerance &lt;&amp;&gt;" in page  # escaped text
+    # which iteration was kept, why, and its largest violation; the unsafe one said in words
+    assert '<span class="kept">iteration 3</span>: the lowest J within' in page
+    assert "largest scaled violation -2.50e-06 (alpha_1L + 0.01 &lt;= 0)" in page
+    assert '<span class="unsafe">NOT FEASIBLE: iteration 2</span>' in page
+    assert "largest scaled violation 3.00e-03" in page
     assert not re.search(r"\bnan\b", page, re.IGNORECASE)
     for name in FIGURES:
         assert f'src="{name}.svg"' in page

@@ -158,6 +158,7 @@ struct OptimizationInput {
   std::string sensitivity = "direct";  // direct | adjoint | auto | fd
   int max_iterations = 30;
   double ftol_rel = 1e-3, ftol_abs = 1e-6;  // MODEL.md §9 termination
+  double feasibility_tolerance = 1e-5;      // on each scaled constraint (docs/optimization.md)
   std::vector<StabilityConstraintInput> stability;
   std::vector<FrequencyWindowInput> frequencies;
   std::optional<double> autorotation_minimum;  // I/I_b ≥ R_A (Eq. 6)

@@ -113,8 +113,8 @@ AnalysisInput read_analysis(const TableView& t) {
 }
 
 OptimizationInput read_optimization(const TableView& t) {
-  check_unknown_keys(t, {"optimizer", "sensitivity", "max_iterations", "ftol_rel", "ftol_abs", "stability",
-                         "frequencies", "autorotation"});
+  check_unknown_keys(t, {"optimizer", "sensitivity", "max_iterations", "ftol_rel", "ftol_abs",
+                         "feasibility_tolerance", "stability", "frequencies", "autorotation"});
   OptimizationInput o;
   o.given = true;
   const auto one_of = [&](std::string_view key, std::vector<std::string_view> names, std::string& out) {
@@ -134,6 +134,8 @@ OptimizationInput read_optimization(const TableView& t) {
   o.max_iterations = get_int(t, "max_iterations", {1, 500}, o.max_iterations);
   o.ftol_rel = get_number(t, "ftol_rel", closed(1e-12, 0.5), o.ftol_rel);
   o.ftol_abs = get_number(t, "ftol_abs", closed(0.0, 1.0), o.ftol_abs);
+  o.feasibility_tolerance =
+      get_number(t, "feasibility_tolerance", closed(0.0, 1e-2), o.feasibility_tolerance);
 
   // A label: a rotating mode's name, 1L, 2F, 3T, 1A ... (the analysis checks that it exists).
   const auto label_of = [&](const TableView& v, const toml::node* n, const std::string& key,

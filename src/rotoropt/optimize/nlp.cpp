@@ -6,7 +6,9 @@
 #include <dlfcn.h>
 #include <fmt/format.h>
 #include <nlopt.h>
+#include <Eigen/QR>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <exception>
@@ -58,7 +60,8 @@ double max_constraint(const Eigen::VectorXd& g) {
   return g.size() > 0 ? g.maxCoeff() : 0.0;
 }
 
-// The evaluations by design vector, the best point and the iteration log, shared by the adapters.
+// The evaluations by design vector, every point seen, the iteration log and the choice of the reported
+// point, shared by the adapters.
 class Driver {
  public:
   Driver(const Problem& p, const Settings& s) : p_(p), s_(s) {}
@@ -83,7 +86,7 @@ class Driver {
 
   // A new iterate (for NLopt, an evaluation with gradients): the log line. False once the
   // iteration limit is passed.
-  bool iterate(const Eigen::VectorXd& x, double f, double gmax) {
+  bool iterate(const Eigen::VectorXd& x, double f, double gmax, const std::string& phase = "") {
     Iteration it;
     it.iteration = iterations_;
     it.f = f;
@@ -91,11 +94,18 @@ class Driver {
     it.step = previous_.size() > 0 ? (x - previous_).cwiseAbs().maxCoeff() : 0.0;
     it.evaluations = result_.evaluations;
     it.x = x;
+    it.phase = phase;
     for (const Entry& c : cache_)
       if (c.x == x && c.e.ok)
         for (int i = 0; i < c.e.g.size(); ++i)
           if (c.e.g[i] > -s_.active_tolerance) it.active.push_back(i);
+    for (auto p = points_.rbegin(); p != points_.rend(); ++p)
+      if (p->x == x) {
+        if (p->iteration < 0) p->iteration = iterations_, p->phase = phase;
+        break;
+      }
     previous_ = x;
+    last_iterate_ = x;
     if (s_.on_iteration) s_.on_iteration(it);
     ++iterations_;
     return iterations_ <= s_.max_iterations;
@@ -105,17 +115,45 @@ class Driver {
     if (s_.on_message) s_.on_message(m);
   }
 
+  // After the optimizer: the restoration of a point within a hair of feasibility that would beat every
+  // point within the tolerance, then the reported point.
   Result finish(Status status, std::string message) {
     result_.iterations = std::max(iterations_ - 1, 0);
     result_.message = std::move(message);
-    if (best_x_.size() == 0) {
+    if (status != Status::failed) restore();
+    const Point* best = kept();
+    if (best == nullptr) {
       result_.status = Status::failed;
       result_.x = p_.x0;
       if (result_.message.empty()) result_.message = "no point could be evaluated";
       return result_;
     }
-    result_.x = best_x_, result_.f = best_f_, result_.g = best_g_;
-    result_.status = feasible_ ? status : Status::infeasible;
+    // A kept point the log has not shown (a line-search point): shown now, so that the log, the
+    // history and the report name the same line.
+    if (best->iteration < 0) {
+      const Eigen::VectorXd x = best->x;
+      iterate(x, best->f, best->gmax, "kept");
+      best = kept();
+    }
+    result_.x = best->x, result_.f = best->f, result_.g = best->g;
+    result_.feasible = best->gmax <= s_.feasibility;
+    result_.kept_iteration = best->iteration;
+    result_.kept_phase = best->phase;
+    result_.kept_worst = worst(best->g);
+    const std::string where =
+        result_.kept_worst >= 0 ? describe(result_.kept_worst, best->g) : "no constraints";
+    if (result_.feasible) {
+      result_.kept_reason = fmt::format(
+          "the lowest J of the {} points evaluated within the feasibility tolerance; "
+          "largest constraint {}",
+          feasible_points(), where);
+    } else {
+      result_.kept_reason = fmt::format(
+          "no point within the feasibility tolerance: the reported design, the least infeasible of "
+          "the {} points evaluated, violates {}",
+          points_.size(), where);
+    }
+    result_.status = result_.feasible ? status : Status::infeasible;
     return result_;
   }
 
@@ -130,6 +168,14 @@ class Driver {
   struct Entry {
     Eigen::VectorXd x;
     Evaluation e;
+  };
+  // Every point evaluated with values, in order, and its log line (−1: none).
+  struct Point {
+    Eigen::VectorXd x;
+    double f = 0.0, gmax = 0.0;
+    Eigen::VectorXd g;
+    int iteration = -1;
+    std::string phase;
   };
   static constexpr std::size_t kCache = 16;
 
@@ -148,25 +194,136 @@ class Driver {
     } else {
       if (gradients) ++result_.gradient_evaluations;
       last_f_ = e.f;
-      const double gmax = max_constraint(e.g);
-      const bool feasible = gmax <= s_.feasibility;
-      // The best feasible point, else the least infeasible one.
-      if ((feasible && (!feasible_ || e.f < best_f_)) || (!feasible && !feasible_ && gmax < best_gmax_)) {
-        best_x_ = c.x, best_f_ = e.f, best_g_ = e.g, best_gmax_ = gmax;
-        feasible_ = feasible_ || feasible;
-      }
+      if (std::none_of(points_.begin(), points_.end(), [&](const Point& p) { return p.x == c.x; }))
+        points_.push_back({c.x, e.f, max_constraint(e.g), e.g, -1, ""});
     }
     c.e = std::move(e);
+  }
+
+  bool within(const Point& p) const { return p.gmax <= s_.feasibility; }
+  int feasible_points() const {
+    return static_cast<int>(
+        std::count_if(points_.begin(), points_.end(), [&](const Point& p) { return within(p); }));
+  }
+  // The lowest f within the tolerance (the first of equals), else the least infeasible point.
+  const Point* kept() const {
+    const Point* best = nullptr;
+    for (const Point& p : points_) {
+      if (best == nullptr) {
+        best = &p;
+        continue;
+      }
+      const bool pw = within(p), bw = within(*best);
+      if ((pw && (!bw || p.f < best->f)) || (!pw && !bw && p.gmax < best->gmax)) best = &p;
+    }
+    return best;
+  }
+  static int worst(const Eigen::VectorXd& g) {
+    if (g.size() == 0) return -1;
+    Eigen::Index i = 0;
+    g.maxCoeff(&i);
+    return static_cast<int>(i);
+  }
+  std::string describe(int i, const Eigen::VectorXd& g) const {
+    return s_.describe_constraint ? s_.describe_constraint(i, g[i]) : fmt::format("g[{}] = {:.3e}", i, g[i]);
+  }
+
+  // The final restoration: the last iterate, then the lowest-f point, if within restoration_limit of
+  // feasibility but not within the tolerance and below every point within it.
+  void restore() {
+    if (p_.constraints == 0 || s_.restoration_steps < 1) return;
+    std::vector<Eigen::VectorXd> tried;
+    for (int pass = 0; pass < 2; ++pass) {
+      const Point* k = kept();
+      const double f_best = k && within(*k) ? k->f : std::numeric_limits<double>::infinity();
+      const Point* candidate = nullptr;
+      for (const Point& p : points_) {
+        if (within(p) || p.gmax > s_.restoration_limit || !(p.f < f_best)) continue;
+        if (std::any_of(tried.begin(), tried.end(), [&](const Eigen::VectorXd& x) { return x == p.x; }))
+          continue;
+        if (pass == 0 && last_iterate_.size() > 0 && p.x != last_iterate_) continue;
+        if (candidate == nullptr || p.f < candidate->f) candidate = &p;
+      }
+      if (candidate == nullptr) continue;
+      tried.push_back(candidate->x);
+      const Eigen::VectorXd x = candidate->x, g = candidate->g;  // points_ grows while restoring
+      restore_from(x, candidate->iteration, g);
+    }
+  }
+
+  // Minimum-norm steps d onto g_V + dg_V d = aim for the constraints V above the aim, the bounds kept
+  // (a variable the step would take outside is fixed on its bound and the rest solved again).
+  void restore_from(const Eigen::VectorXd& x_start, int iteration, const Eigen::VectorXd& g_start) {
+    const std::string from =
+        iteration >= 0 ? fmt::format("iteration {}", iteration) : std::string("the lowest-J evaluated point");
+    const double aim = -s_.restoration_aim * s_.feasibility;
+    Eigen::VectorXd x = x_start;
+    std::string outcome;
+    for (int k = 0;; ++k) {
+      const Evaluation e = at(x, true);
+      if (!e.ok) {
+        outcome = fmt::format("the point after step {} could not be evaluated ({})", k, e.failure);
+        break;
+      }
+      if (k > 0) iterate(x, e.f, max_constraint(e.g), "restoration"), ++result_.restoration_iterations;
+      if (max_constraint(e.g) <= s_.feasibility) {
+        outcome = fmt::format("within the tolerance after {} step(s), J/J0 {:.6g}; largest constraint {}", k,
+                              e.f, describe(worst(e.g), e.g));
+        break;
+      }
+      if (k >= s_.restoration_steps) {
+        outcome = fmt::format("still {} after {} steps", describe(worst(e.g), e.g), k);
+        break;
+      }
+      const Eigen::Index n = x.size();
+      std::vector<Eigen::Index> rows;
+      for (Eigen::Index i = 0; i < e.g.size(); ++i)
+        if (e.g[i] > aim) rows.push_back(i);
+      Eigen::MatrixXd A(static_cast<Eigen::Index>(rows.size()), n);
+      Eigen::VectorXd r(A.rows());
+      for (Eigen::Index q = 0; q < A.rows(); ++q) A.row(q) = e.dg.row(rows[q]), r[q] = e.g[rows[q]] - aim;
+      Eigen::VectorXd d = Eigen::VectorXd::Zero(n);
+      std::vector<bool> fixed(n, false);
+      for (Eigen::Index pass = 0; pass <= n; ++pass) {
+        std::vector<Eigen::Index> free;
+        Eigen::VectorXd rhs = -r;
+        for (Eigen::Index j = 0; j < n; ++j)
+          if (fixed[j])
+            rhs -= A.col(j) * d[j];
+          else
+            free.push_back(j);
+        if (free.empty()) break;
+        Eigen::MatrixXd Af(A.rows(), static_cast<Eigen::Index>(free.size()));
+        for (std::size_t j = 0; j < free.size(); ++j) Af.col(static_cast<Eigen::Index>(j)) = A.col(free[j]);
+        const Eigen::VectorXd df = Af.completeOrthogonalDecomposition().solve(rhs);
+        bool clamped = false;
+        for (std::size_t j = 0; j < free.size(); ++j) {
+          const Eigen::Index v = free[j];
+          d[v] = std::isfinite(df[static_cast<Eigen::Index>(j)]) ? df[static_cast<Eigen::Index>(j)] : 0.0;
+          const double to = std::clamp(x[v] + d[v], p_.lower[v], p_.upper[v]);
+          if (to != x[v] + d[v]) d[v] = to - x[v], fixed[v] = true, clamped = true;
+        }
+        if (!clamped) break;
+      }
+      if (!(d.cwiseAbs().maxCoeff() > 0.0)) {
+        outcome = fmt::format("no step within the bounds reduces {} (the constraint gradients vanish there)",
+                              describe(worst(e.g), e.g));
+        break;
+      }
+      x = (x + d).cwiseMax(p_.lower).cwiseMin(p_.upper);
+    }
+    const std::string note = fmt::format("restoration from {} (largest constraint {}): {}", from,
+                                         describe(worst(g_start), g_start), outcome);
+    result_.restoration.push_back(note);
+    message(note);
   }
 
   const Problem& p_;
   const Settings& s_;
   std::vector<Entry> cache_;
+  std::vector<Point> points_;
   Result result_;
-  Eigen::VectorXd best_x_, best_g_, previous_;
-  double best_f_ = std::numeric_limits<double>::infinity();
-  double best_gmax_ = std::numeric_limits<double>::infinity();
-  bool feasible_ = false;
+  Eigen::VectorXd previous_, last_iterate_;
   double last_f_ = 0.0;
   int iterations_ = 0;
 };

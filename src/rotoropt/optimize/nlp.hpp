@@ -50,6 +50,9 @@ struct Iteration {
   double step = 0.0;            // ‖x − x_previous‖∞
   int evaluations = 0;          // distinct points evaluated so far
   Eigen::VectorXd x;
+  // "" for the optimizer's own iterates; "restoration" for a step of the final restoration; "kept" for
+  // the reported point when the optimizer had not made it an iterate (a line-search point).
+  std::string phase;
 };
 
 struct Settings {
@@ -59,6 +62,16 @@ struct Settings {
   double ftol_abs = 1e-6;          // ... or by less than 1e-6
   double feasibility = 1e-6;       // g_i ≤ feasibility counts as satisfied
   double active_tolerance = 1e-3;  // g_i > −active_tolerance counts as active
+  // The final restoration (docs/optimization.md): a point with feasibility < max g ≤ restoration_limit
+  // and a lower f than every point within the tolerance is projected onto the linearised constraints
+  // (minimum-norm Gauss-Newton steps, the bounds kept) by at most restoration_steps steps, each aiming
+  // at g_i = −restoration_aim · feasibility for every constraint above that. Off by default (0 steps);
+  // the rotor optimization turns it on for every optimizer alike.
+  double restoration_limit = 1e-2;
+  int restoration_steps = 0;
+  double restoration_aim = 0.1;
+  // How a constraint and its value are named in messages (default "g[i] = value").
+  std::function<std::string(int i, double g)> describe_constraint;
   std::function<void(const Iteration&)> on_iteration;
   std::function<void(const std::string&)> on_message;  // back-off and failure notes
 };
@@ -72,10 +85,19 @@ struct Result {
   Eigen::VectorXd x;    // the best feasible point (or the least infeasible one)
   double f = 0.0;
   Eigen::VectorXd g;
-  int iterations = 0;
+  int iterations = 0;   // the optimizer's own (restoration steps not included)
   int evaluations = 0;  // distinct points
   int gradient_evaluations = 0;
   int failed_evaluations = 0;
+  // The reported point: the lowest f of every point evaluated (iterates, line-search points and
+  // restoration steps) with max g ≤ feasibility, else the least infeasible one.
+  bool feasible = false;    // max g ≤ feasibility there
+  int kept_iteration = -1;  // its line in the iteration log
+  std::string kept_phase;   // Iteration::phase of that line
+  std::string kept_reason;  // in words, with the largest constraint there
+  int kept_worst = -1;      // index of the largest g there (−1: no constraints)
+  int restoration_iterations = 0;
+  std::vector<std::string> restoration;  // what each restoration did, or why it could not
 };
 
 // std::invalid_argument for inconsistent sizes, x0 outside the bounds or lower > upper.

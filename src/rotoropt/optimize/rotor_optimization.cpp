@@ -21,9 +21,14 @@ double seconds_since(Clock::time_point t) {
 }
 
 constexpr double kStabilityUnit = 0.01;  // per rev: the stability constraints' scale
-// The optimizer sees g + kInnerMargin ≤ 0: its solutions end within round-off of the bound, and the
-// margin keeps the optimum strictly inside, so that re-analysing optimum.toml satisfies g ≤ 0.
-constexpr double kInnerMargin = 1e-6;
+
+// "alpha_1L + 0.01 <= 0 by 3.0e-06 (alpha_1L = -0.00999997)": v, the scaled violation of the bound
+// as given, positive when violated.
+std::string describe(const BehaviourConstraint& b, double v) {
+  const double f = b.upper ? b.bound + v * b.scale : b.bound - v * b.scale;
+  return v > 0.0 ? fmt::format("{} by {:.2e} ({} = {:.8g})", b.name, v, b.function, f)
+                 : fmt::format("{} with slack {:.2e} ({} = {:.8g})", b.name, -v, b.function, f);
+}
 
 bool has_stability(const std::vector<BehaviourConstraint>& cs) {
   return std::any_of(cs.begin(), cs.end(), [](const BehaviourConstraint& b) {
@@ -120,7 +125,10 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
   const double J0 = base.analysis().hub->objective;
   if (!(J0 > 0.0)) throw ConvergenceError("optimization: the initial design has no 4/rev hub loads (J = 0)");
 
-  // The last point evaluated without gradients, for its gradients.
+  if (opt.on_ready) opt.on_ready();
+
+  // The last point analysed, if it is the previous record's (or the baseline before any record): its
+  // values or gradients are then computed about that same analysis.
   std::optional<sensitivity::DesignPoint> last;
   last.emplace(std::move(base));
   const std::vector<sensitivity::FunctionId> function_ids = sensitivity::parse_functions(res.functions);
@@ -133,52 +141,69 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
     }
     return v;
   };
+  // One record's counts, from its stages: "analysis" when its analysis was run for it, "sensitivity"
+  // when its gradient was computed or attempted.
+  auto count = [&](const PointRecord& p, bool replayed) {
+    for (const auto& [stage, sec] : p.timing_s) {
+      if (stage == "analysis") {
+        ++res.analyses, res.analysis_s += sec;
+        if (replayed) ++res.replayed_analyses, res.replayed_s += sec;
+      } else if (stage == "sensitivity") {
+        ++res.sensitivities, res.sensitivity_s += sec;
+        if (replayed) ++res.replayed_sensitivities, res.replayed_s += sec;
+      }
+    }
+    if (!p.ok) ++res.failed_points;
+    if (replayed) ++res.replayed;
+  };
   // The point's record: a replayed one, or a new analysis (and sensitivity) at x.
   auto compute = [&](const Eigen::VectorXd& x, bool gradients) -> PointRecord {
     if (opt.replay)
       if (std::optional<PointRecord> r = opt.replay(x, gradients)) {
-        ++res.replayed;
+        last.reset();
+        count(*r, true);
         return *r;
       }
     PointRecord p;
     p.x = x;
     p.functions = res.functions;
+    const Clock::time_point t0 = Clock::now();
+    bool fresh = false, sensitivity_started = false;
+    Clock::time_point t1 = t0;
     try {
-      if (!gradients) {
-        sensitivity::DesignPoint point(problem, space, x, stability);
-        p.values = values_of(point.analysis());
-        p.monitored = monitored_of(point.analysis());
-        p.timing_s = point.take_timing();
-        res.analysis_s += point.analysis_seconds();
-        ++res.analyses;
-        last.emplace(std::move(point));
+      std::optional<sensitivity::DesignPoint> point;
+      if (last && last->x() == x) {
+        point.swap(last);
       } else {
-        // The last point's analysis if it is this x, else a new one (with the stage the monitored
-        // parameters need), then the gradients about it.
-        std::optional<sensitivity::DesignPoint> point;
-        if (last && last->x() == x) {
-          point.swap(last);
-        } else {
-          point.emplace(problem, space, x, stability);
-          ++res.analyses;
-          res.analysis_s += point->analysis_seconds();
-        }
-        const sensitivity::Gradients g = point->gradients(function_ids, opt.method);
-        p.monitored = monitored_of(point->analysis());
-        res.analyses += g.analyses;  // any finite-difference analyses
-        p.values = values_of(point->analysis());
-        p.gradient = g.gradient;
-        p.timing_s = point->take_timing();
-        for (const auto& [stage, sec] : p.timing_s)
-          if (stage == "sensitivity") res.sensitivity_s += sec;
-        ++res.sensitivities;
+        last.reset();
+        fresh = true;
+        point.emplace(problem, space, x, stability);
       }
+      p.values = values_of(point->analysis());
+      p.monitored = monitored_of(point->analysis());
+      if (gradients) {
+        t1 = Clock::now();
+        sensitivity_started = true;
+        const sensitivity::Gradients g = point->gradients(function_ids, opt.method);
+        res.perturbed_analyses += g.analyses;  // any finite-difference analyses
+        p.gradient = g.gradient;
+      }
+      p.timing_s = point->take_timing();
+      if (!gradients) last.swap(point);  // its gradients may be asked for next
     } catch (const ConvergenceError& e) {
       p.ok = false;
       p.failure = e.what();
       p.values.resize(0);
       p.gradient.resize(0, 0);
+      p.monitored.clear();
+      p.timing_s.clear();
+      // The stages it ran, so that the failed record counts as the analysis or sensitivity it was.
+      const double until_sensitivity =
+          std::chrono::duration<double>((sensitivity_started ? t1 : Clock::now()) - t0).count();
+      if (fresh) p.timing_s.emplace_back("analysis", until_sensitivity);
+      if (sensitivity_started) p.timing_s.emplace_back("sensitivity", seconds_since(t1));
     }
+    count(p, false);
     if (opt.on_point) opt.on_point(p);
     return p;
   };
@@ -189,7 +214,8 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
   nlp.lower = Eigen::VectorXd::Zero(n);
   nlp.upper = Eigen::VectorXd::Ones(n);
   nlp.constraints = m;
-  std::map<std::string, double> last_values;
+  // Every function at each point evaluated (scaled x), for the iteration log.
+  std::vector<std::pair<Eigen::VectorXd, std::map<std::string, double>>> seen;
   nlp.evaluate = [&](const Eigen::VectorXd& xs, bool gradients) {
     const Eigen::VectorXd x = (lo.array() + xs.array().min(1.0).max(0.0) * range.array()).matrix();
     const PointRecord p = compute(x, gradients);
@@ -215,9 +241,10 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
         e.dg.row(i) = (b.upper ? 1.0 : -1.0) / b.scale * G.row(row[i]);
       }
     }
-    last_values.clear();
-    for (int k = 0; k < nf; ++k) last_values[res.functions[k]] = p.values[k];
-    for (const auto& [f, v] : p.monitored) last_values[f] = v;
+    std::map<std::string, double> values;
+    for (int k = 0; k < nf; ++k) values[res.functions[k]] = p.values[k];
+    for (const auto& [f, v] : p.monitored) values[f] = v;
+    seen.emplace_back(xs, std::move(values));
     return e;
   };
 
@@ -226,7 +253,10 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
   s.max_iterations = opt.max_iterations;
   s.ftol_rel = opt.ftol_rel;
   s.ftol_abs = opt.ftol_abs / J0;  // J's absolute tolerance on J/J₀
-  s.feasibility = kInnerMargin;    // g ≤ 0 for the constraints as given
+  // The tolerance on each constraint as given: g − kInnerMargin ≤ feasibility_tolerance.
+  s.feasibility = kInnerMargin + opt.feasibility_tolerance;
+  s.restoration_steps = 4;  // the final restoration (docs/optimization.md)
+  s.describe_constraint = [&](int i, double g) { return describe(res.constraints[i], g - kInnerMargin); };
   s.on_message = opt.on_message;
   s.on_iteration = [&](const Iteration& it) {
     IterationLog log;
@@ -234,7 +264,12 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
     log.objective = it.f * J0;
     for (int i : it.active) log.active.push_back(res.constraints[i].name);
     log.elapsed_s = seconds_since(start);
-    log.values = last_values;
+    for (auto p = seen.rbegin(); p != seen.rend(); ++p)
+      if (p->first == it.x) {
+        log.values = p->second;
+        break;
+      }
+    log.analyses = res.analyses, log.sensitivities = res.sensitivities;
     if (opt.on_iteration) opt.on_iteration(log);
     res.history.push_back(std::move(log));
   };
@@ -242,6 +277,8 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
   res.nlp = minimize(nlp, s);
   res.x = (lo.array() + res.nlp.x.array().min(1.0).max(0.0) * range.array()).matrix();
   res.D = space.full_design(res.x);
+  res.max_violation = res.nlp.g.size() > 0 ? res.nlp.g.maxCoeff() - kInnerMargin : 0.0;
+  if (res.nlp.kept_worst >= 0) res.worst_constraint = res.constraints[res.nlp.kept_worst].name;
   // The functions at both ends, from their own analyses (the optimum re-checked, not taken from the
   // optimizer's last evaluation).
   const sensitivity::DesignPoint p0(problem, space, res.x0, stability, nullptr, false);

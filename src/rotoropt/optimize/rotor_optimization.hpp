@@ -27,6 +27,15 @@
 
 namespace rotoropt::optimize {
 
+// The optimizer sees g + kInnerMargin ≤ 0: its solutions end within round-off of the bound, and the
+// margin keeps the optimum strictly inside, so that re-analysing optimum.toml satisfies g ≤ 0.
+inline constexpr double kInnerMargin = 1e-6;
+// A point is within the feasibility tolerance when every scaled constraint as given is at most
+// `tolerance`: max_i g_i ≤ kInnerMargin + tolerance in the optimizer's terms (docs/optimization.md).
+inline bool within_tolerance(double max_g, double tolerance) {
+  return max_g <= kInnerMargin + tolerance;
+}
+
 struct BehaviourConstraint {
   std::string name;      // e.g. "alpha_1L + 0.01 <= 0", "omega_1F >= 1.08"
   std::string function;  // the sensitivity stage's function name
@@ -60,6 +69,11 @@ struct RotorOptimizationOptions {
   sensitivity::Method method = sensitivity::Method::direct;
   int max_iterations = 30;
   double ftol_rel = 1e-3, ftol_abs = 1e-6;
+  // On each scaled constraint as given, (f − bound)/scale ≤ feasibility_tolerance (docs/optimization.md).
+  double feasibility_tolerance = 1e-5;
+  // After the baseline analysis and the checks of the constraints against it, before the first point:
+  // the caller creates its output here, so that a refused run has written nothing.
+  std::function<void()> on_ready;
   std::function<void(const struct IterationLog&)> on_iteration;
   std::function<void(const std::string&)> on_message;
   std::function<void(const PointRecord&)> on_point;  // after each new analysis or sensitivity
@@ -75,6 +89,7 @@ struct IterationLog {
   std::vector<std::string> active;  // names of the active constraints
   double elapsed_s = 0.0;
   std::map<std::string, double> values;  // every function at the iterate
+  int analyses = 0, sensitivities = 0;   // so far (RotorOptimizationResult's counts)
 };
 
 struct RotorOptimizationResult {
@@ -91,8 +106,16 @@ struct RotorOptimizationResult {
   Eigen::VectorXd values0, values;                       // functions at the initial design and at the optimum
   Eigen::Matrix<double, 6, 1> loads0, loads;             // 4/rev hub-load amplitudes F_x … M_z there
   std::vector<IterationLog> history;
-  int analyses = 0, sensitivities = 0, replayed = 0;
-  double analysis_s = 0.0, sensitivity_s = 0.0, total_s = 0.0;
+  // The counts (docs/optimization.md, "Counts"): a record whose analysis was run for it is an analysis,
+  // one with a gradient computed (or attempted) a sensitivity, one that failed a failed point; the
+  // replayed ones (--resume) are included and also counted apart. `replayed` counts records.
+  int analyses = 0, sensitivities = 0, failed_points = 0, perturbed_analyses = 0;
+  int replayed = 0, replayed_analyses = 0, replayed_sensitivities = 0;
+  double analysis_s = 0.0, sensitivity_s = 0.0, replayed_s = 0.0, total_s = 0.0;
+  // The reported point (nlp.kept_*): the largest scaled violation of a constraint as given there
+  // (negative: every constraint satisfied with that slack), and that constraint's name.
+  double max_violation = 0.0;
+  std::string worst_constraint;
 };
 
 RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const section::DesignSpace& space,

@@ -123,6 +123,17 @@ def read_run(raw, path):
         run[key] = _numbers(block, f"{path}.{key}")
     change = _get(raw, "objective_change_percent", "num", path, False)
     run["change"] = math.nan if change is None else change
+    # The reported point: which iteration was kept, why, and its largest violation.
+    kept = _get(raw, "kept", "dict", path, required=False) or {}
+    p = f"{path}.kept"
+    run["kept"] = {
+        "iteration": _get(kept, "iteration", "num", p, False),
+        "phase": _get(kept, "phase", "str", p, False) or "",
+        "feasible": _get(kept, "feasible", "bool", p, False),
+        "reason": _get(kept, "reason", "str", p, False) or "",
+        "max_violation": _get(kept, "max_violation", "num", p, False),
+        "constraint": _get(kept, "constraint", "str", p, False) or "",
+    } if kept else None
 
     elements = {}
     for i, el in enumerate(_objects(raw, "elements", path)):
@@ -305,6 +316,7 @@ def integer_ticks(ax):
 def fig_objective_history(runs):
     fig, ax = plt.subplots(figsize=(8.2, 4.6))
     any_infeasible = False
+    any_kept = False
     for i, run in enumerate(runs):
         pts = [(it["iteration"], it["objective_scaled"], it["feasible"])
                for it in run["iterations"]
@@ -319,7 +331,17 @@ def fig_objective_history(runs):
             any_infeasible = True
             ax.plot(x[bad], y[bad], ls="none", marker="o", ms=9, mfc="white",
                     mec=colour(i), mew=1.6, zorder=3)
+        kept = run.get("kept") or {}
+        at = [k for k, it in enumerate(x) if it == kept.get("iteration")]
+        if at:
+            any_kept = True
+            ax.plot(x[at], y[at], ls="none", marker="*", ms=15,
+                    mfc=colour(i), mec="black", mew=0.8, zorder=4)
     handles = run_handles(runs, marker="o", ms=4)
+    if any_kept:
+        handles.append(Line2D([], [], ls="none", marker="*", ms=12,
+                              mfc="0.5", mec="black", mew=0.8,
+                              label="reported (kept) iterate"))
     if any_infeasible:
         handles.append(Line2D([], [], ls="none", marker="o", ms=9,
                               mfc="white", mec="0.2", mew=1.6,
@@ -534,8 +556,9 @@ FIGURES = [
     ("objective_history", fig_objective_history,
      "Scaled objective J/J<sub>0</sub> (4/rev hub-load index) per iteration; "
      "hollow circles are infeasible iterates (some behaviour constraint "
-     "exceeded, by as little as 10<sup>&minus;6</sup> of its scale: SLSQP "
-     "moves along the active bounds from slightly outside). Cf. Lim &amp; "
+     "exceeded by more than the feasibility tolerance of its scale: SLSQP "
+     "moves along the active bounds from slightly outside); the star is the "
+     "reported iterate, the lowest J within the tolerance. Cf. Lim &amp; "
      "Chopra Figs. 3, 7 and 8.", "Objective J over J0 versus iteration"),
     ("damping_history", fig_damping_history,
      "Floquet damping &alpha;<sub>1L</sub>, &alpha;<sub>1F</sub>, "
@@ -608,6 +631,7 @@ h1 { font-size: 1.6em; } h2 { margin-top: 2em; border-bottom: 1px solid #ccc; }
 table { border-collapse: collapse; margin: 0.6em 0 1.2em; font-size: 0.9em; }
 th, td { border: 1px solid #bbb; padding: 0.25em 0.55em; text-align: right; }
 th { background: #f0f0f0; } td.l, th.l { text-align: left; }
+.unsafe { color: #b00000; font-weight: bold; } .kept { font-weight: bold; }
 table.kv td:first-child { text-align: left; background: #f7f7f7; }
 table.kv td { text-align: left; }
 figure { margin: 1.2em 0 2em; }
@@ -640,13 +664,37 @@ def summary_rows(run):
         return f"{v:.2f} s" if finite(v) else "&ndash;"
 
     change = run["change"]
+    kept = run.get("kept")
+    if kept is None:
+        kept_cell = "&ndash;"
+    else:
+        it = kept["iteration"]
+        where = (f"iteration {it:.0f}" if it is not None and finite(it)
+                 else "&ndash;")
+        if kept["phase"] and kept["phase"] != "optimizer":
+            where += f" ({e(kept['phase'])})"
+        v = kept["max_violation"]
+        viol = (f"largest scaled violation {v:.2e}"
+                + (f" ({e(kept['constraint'])})" if kept["constraint"] else "")
+                if v is not None and finite(v) else "")
+        unsafe = kept["feasible"] is False
+        kept_cell = (f'<span class="{"unsafe" if unsafe else "kept"}">'
+                     f'{"NOT FEASIBLE: " if unsafe else ""}{where}</span>: '
+                     f'{e(kept["reason"])}' + (f"; {viol}" if viol else ""))
     return [
         ("case", e(run["case"])), ("section", e(run["section"])),
         ("optimizer", e(run["optimizer"])),
         ("sensitivity method", e(run["sensitivity"])),
         ("status", e(run["status"])), ("message", e(run["message"])),
         ("termination tolerances", e(term) or "&ndash;"),
-        ("iterations", count("iterations")), ("analyses", count("analyses")),
+        ("iterations", count("iterations")),
+        ("restoration iterations", count("restoration_iterations")),
+        ("kept", kept_cell),
+        ("analyses", count("analyses")),
+        ("sensitivities", count("sensitivities")),
+        ("failed points", count("failed_points")),
+        ("replayed (--resume)", f"{count('replayed_analyses')} analyses, "
+         f"{count('replayed_sensitivities')} sensitivities"),
         ("J<sub>0</sub>", fmt_sig(j0, 6)), ("J*", fmt_sig(js, 6)),
         ("change of J", f"{change:+.1f} %" if finite(change) else "&ndash;"),
         ("total time", secs("total")),

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -115,24 +116,38 @@ Json run_data(const std::string& dir) {
   run["counts"] = field(h, "counts", T::object, history_path);
   run["timing_s"] = field(h, "timing_s", T::object, history_path);
 
-  // Per iteration, the wall time of the analyses recorded since the previous one, split into the
-  // analysis and the sensitivity stages (the recorder's timing_s of each analysis).
+  // The reported point (absent from a history.json of before it existed).
+  if (const auto kept = h.find("kept"); kept != h.end() && kept->is_object()) run["kept"] = *kept;
+
+  // Per iteration, the wall time of the records written since the previous one, split into the
+  // analysis and the sensitivity stages (the recorder's timing_s of each record). An iteration record
+  // counts the analyses so far (docs/optimization.md, "Counts"): its records run up to the one before
+  // the next analysis, so that the sensitivity about its last analysis is its own.
   Json iterations = field(h, "iterations", T::array, history_path);
   if (rec.iterations.size() != iterations.size())
     throw InputError(fmt::format("{}: {} iterations, but the recorder holds {} (not the same run?)",
                                  history_path.string(), iterations.size(), rec.iterations.size()));
+  auto is_analysis = [](const recorder::AnalysisRecord& r) {
+    return std::any_of(r.timing_s.begin(), r.timing_s.end(),
+                       [](const auto& t) { return t.first == "analysis"; });
+  };
   std::size_t next = 0;
+  int analyses_so_far = 0;
   for (std::size_t k = 0; k < iterations.size(); ++k) {
-    // The iteration record counts the baseline analysis, which the recorder does not hold.
-    const std::size_t recorded = static_cast<std::size_t>(std::max(rec.iterations[k].analyses - 1, 0));
-    const std::size_t until = std::min(recorded, rec.analyses.size());
+    const int until = rec.iterations[k].analyses;
     double analysis_s = 0.0, sensitivity_s = 0.0;
     int count = 0;
-    for (; next < until; ++next, ++count)
-      for (const auto& [stage, seconds] : rec.analyses[next].timing_s) {
+    for (; next < rec.analyses.size(); ++next) {
+      const recorder::AnalysisRecord& a = rec.analyses[next];
+      if (is_analysis(a)) {
+        if (analyses_so_far >= until) break;
+        ++analyses_so_far, ++count;
+      }
+      for (const auto& [stage, seconds] : a.timing_s) {
         if (stage == "analysis") analysis_s += seconds;
         if (stage == "sensitivity") sensitivity_s += seconds;
       }
+    }
     iterations[k]["analyses"] = count;
     iterations[k]["analysis_s"] = analysis_s;
     iterations[k]["sensitivity_s"] = sensitivity_s;

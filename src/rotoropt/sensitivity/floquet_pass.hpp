@@ -27,12 +27,22 @@ void tangent_pass(const PassInput& in, Chunk ch, int v0, int count, TangentJacob
   const response::BladeModel& model = *in.model;
   const std::vector<PointDirection>& dirs = *in.directions;
   const int pe = pb.pt.element;
-  const response::LocalState<MD> st = response::local_state<MD>([&](int i) {
-    MD x(chunk_jet<L>(pb.x[i], sp.S.row(i), ch));
-    for (int j = 0; j < count; ++j)
-      x.set_direction(j, chunk_jet<L>(dirs[v0 + j].dx[i], dirs[v0 + j].dS.row(i), ch));
-    return x;
-  });
+  // Seeded in place (the entries start at zero): the chunk's entries of S and dS, no temporaries.
+  response::LocalState<MD> st;
+  const std::array<MD*, kLocal> e = response::local_entries(st);
+  for (int i = 0; i < kLocal; ++i) {
+    MD& x = *e[i];
+    x.a.a = pb.x[i];
+    x.a.v.head(ch.len) = sp.S.row(i).segment(ch.c0, ch.len).transpose();
+  }
+  for (int j = 0; j < count; ++j) {
+    const PointDirection& d = dirs[v0 + j];
+    for (int i = 0; i < kLocal; ++i) {
+      MD& x = *e[i];
+      x.da[j] = d.dx[i];
+      x.dv.col(j).head(ch.len) = d.dS.row(i).segment(ch.c0, ch.len).transpose();
+    }
+  }
   section::SectionProperties<MD> sec;
   for (int i = 0; i < kSec; ++i) sec[i] = MD(Jet<L>(model.sections[pe][i]));
   const auto& ctl = *in.controls;
