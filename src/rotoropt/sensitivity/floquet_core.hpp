@@ -72,13 +72,12 @@ void make_stability_point(const response::BladeModel& model, const std::vector<d
                           const std::vector<int>& R, std::size_t q, const Eigen::VectorXd& p,
                           const Eigen::VectorXd& pd, const Eigen::VectorXd& pdd, StabilityPoint& sp);
 
-// A design direction at a point (Eq. 8): the local inputs' change dx, the change dS of their map,
-// the section's change (zero off the variable's element), the tension's and the controls'.
+// A design direction at a point (Eq. 8): the local inputs' change dx, the change dS of their map
+// (from dB_R and dG p, dG ṗ, dG p̈ there), the section's change (zero off the variable's element), the
+// tension's and the controls'.
 struct PointDirection {
   response::LocalVector dx;
-  Eigen::Matrix<double, kSlots, Eigen::Dynamic> dBR;
   Eigen::VectorXd dGpR, dGpdR, dGpddR;
-  Eigen::MatrixXd dGRR;
   response::StateMap dS;
   section::SectionProperties<double> dsection;
   bool own = false;  // the section moves (the variable's element is the point's)

@@ -60,17 +60,25 @@ class TangentSensitivity {
     dGp_.resize(m_), dGpd_.resize(m_), dGpdd_.resize(m_);
     Jr_.resize(n_, 3 * n_);
     dir_.resize(nv_);
-    for (auto& d : dir_) {
-      d.dBR.resize(kSlots, n_), d.dGpR.resize(n_), d.dGpdR.resize(n_), d.dGpddR.resize(n_);
-      d.dGRR.resize(n_, n_);
-    }
-    // The stacked basis derivatives: rows [dB_1; …; dB_nv] and [dG_1; …; dG_nv] per point.
-    dBv_.resize(b.points.size()), dGv_.resize(b.points.size());
-    for (std::size_t q = 0; q < b.points.size(); ++q) {
+    for (auto& d : dir_) d.dGpR.resize(n_), d.dGpdR.resize(n_), d.dGpddR.resize(n_);
+    // The stacked basis derivatives: rows [dB_1; …; dB_nv] and [dG_1; …; dG_nv] per point, and their
+    // stability columns dB_R, rows and columns dG_RR, which do not depend on ψ (gathered once).
+    const std::size_t np = b.points.size();
+    dBv_.resize(np), dGv_.resize(np), dBR_.resize(np * nv_), dGRR_.resize(np * nv_);
+    for (std::size_t q = 0; q < np; ++q) {
       dBv_[q].resize(kSlots * nv_, m_), dGv_[q].resize(m_ * nv_, m_);
       for (int c = 0; c < nv_; ++c) {
-        dBv_[q].middleRows(kSlots * c, kSlots) = s.basis[c].dB[q];
-        dGv_[q].middleRows(m_ * c, m_) = s.basis[c].dG[q];
+        const auto& dB = s.basis[c].dB[q];
+        const auto& dG = s.basis[c].dG[q];
+        dBv_[q].middleRows(kSlots * c, kSlots) = dB;
+        dGv_[q].middleRows(m_ * c, m_) = dG;
+        auto& dBR = dBR_[q * nv_ + c];
+        auto& dGRR = dGRR_[q * nv_ + c];
+        dBR.resize(kSlots, n_), dGRR.resize(n_, n_);
+        for (int i = 0; i < n_; ++i) {
+          dBR.col(i) = dB.col(R_[i]);
+          for (int j = 0; j < n_; ++j) dGRR(i, j) = dG(R_[i], R_[j]);
+        }
       }
     }
     Q_.resize(m_, 3), dQ_.resize(m_, 3 * nv_);
@@ -100,10 +108,11 @@ class TangentSensitivity {
       const int pe = pb.pt.element;
       const auto& B = b.B[q];
       const auto& G = b.G[q];
-      // dB p, dG p of all variables in two products (rows of dB_c, dG_c stacked), then the local
-      // inputs' directions (Eq. 8) with the state change B dp, ...
-      DBQ_.noalias() = dBv_[q] * Q_;
-      DGQ_.noalias() = dGv_[q] * Q_;
+      // dB p, dG p of all variables in two products (rows of dB_c, dG_c stacked; three columns, so
+      // coefficient-based, no packing of the tall left factor), then the local inputs' directions
+      // (Eq. 8) with the state change B dp, ...
+      DBQ_.noalias() = dBv_[q].lazyProduct(Q_);
+      DGQ_.noalias() = dGv_[q].lazyProduct(Q_);
       GdQ_.noalias() = G * dQ_;
       const Eigen::Map<const Eigen::MatrixXd> ds(DBQ_.col(0).data(), kSlots, nv),
           dsd(DBQ_.col(1).data(), kSlots, nv), dsdd(DBQ_.col(2).data(), kSlots, nv),
@@ -113,18 +122,13 @@ class TangentSensitivity {
                                      Din_);
       for (int c = 0; c < nv; ++c) {
         floquet::PointDirection& dr = dir_[c];
-        const auto& dB = s_.basis[c].dB[q];
-        const auto& dG = s_.basis[c].dG[q];
         dr.dx = Din_.col(c);
         dGp_ = DGQ_.block(m * c, 0, m, 1) + GdQ_.col(c);
         dGpd_ = DGQ_.block(m * c, 1, m, 1) + GdQ_.col(nv + c);
         dGpdd_ = DGQ_.block(m * c, 2, m, 1) + GdQ_.col(2 * nv + c);
-        for (int i = 0; i < n; ++i) {
-          dr.dBR.col(i) = dB.col(R_[i]);
+        for (int i = 0; i < n; ++i)
           dr.dGpR[i] = dGp_[R_[i]], dr.dGpdR[i] = dGpd_[R_[i]], dr.dGpddR[i] = dGpdd_[R_[i]];
-          for (int j = 0; j < n; ++j) dr.dGRR(i, j) = dG(R_[i], R_[j]);
-        }
-        response::state_map(dr.dBR, dr.dGpR, dr.dGpdR, dr.dGpddR, dr.dS);
+        response::state_map(dBR_[q * nv + c], dr.dGpR, dr.dGpdR, dr.dGpddR, dr.dS);
         const int e = s_.element[c];
         const double dm = s_.dsection[c].mass;
         dr.own = e == pe;
@@ -137,18 +141,20 @@ class TangentSensitivity {
       floquet::tangent_jacobian(plan_, in, nv, tj_);
       // r = Σ w [Bᵀ g + (G p) N_x] gives [K C M] (Eq. 11), and its design derivative.
       const double w = pb.pt.weight, N = tj_.N;
-      Jr_.noalias() = sp_.BR.transpose() * tj_.Jg;
-      Jr_.noalias() += sp_.GpR * tj_.JN;
+      // The products are n × 10 × 3n: coefficient-based (lazyProduct), no GEMM packing.
+      Jr_.noalias() = sp_.BR.transpose().lazyProduct(tj_.Jg);
+      Jr_.noalias() += sp_.GpR.lazyProduct(tj_.JN);
       val_ += w * Jr_;
       val_.leftCols(n) += (w * N) * sp_.GRR;
       for (int c = 0; c < nv; ++c) {
         const floquet::PointDirection& dr = dir_[c];
-        Jr_.noalias() = dr.dBR.transpose() * tj_.Jg;
-        Jr_.noalias() += sp_.BR.transpose() * tj_.dJg[c];
-        Jr_.noalias() += dr.dGpR * tj_.JN;
-        Jr_.noalias() += sp_.GpR * tj_.dJN[c];
+        const auto& dBR = dBR_[q * nv + c];
+        Jr_.noalias() = dBR.transpose().lazyProduct(tj_.Jg);
+        Jr_.noalias() += sp_.BR.transpose().lazyProduct(tj_.dJg[c]);
+        Jr_.noalias() += dr.dGpR.lazyProduct(tj_.JN);
+        Jr_.noalias() += sp_.GpR.lazyProduct(tj_.dJN[c]);
         dval_[c] += w * Jr_;
-        dval_[c].leftCols(n) += w * (tj_.dN[c] * sp_.GRR + N * dr.dGRR);
+        dval_[c].leftCols(n) += w * (tj_.dN[c] * sp_.GRR + N * dGRR_[q * nv + c]);
       }
     }
     out.value.K = val_.leftCols(n), out.value.C = val_.middleCols(n, n), out.value.M = val_.rightCols(n);
@@ -227,6 +233,8 @@ class TangentSensitivity {
   Eigen::MatrixXd val_, Jr_;
   std::vector<Eigen::MatrixXd> dval_;
   std::vector<Eigen::MatrixXd> dBv_, dGv_;
+  std::vector<Eigen::Matrix<double, kSlots, Eigen::Dynamic>> dBR_;  // [q · nv + c]
+  std::vector<Eigen::MatrixXd> dGRR_;
   Eigen::MatrixXd Q_, dQ_, DBQ_, DGQ_, GdQ_, Din_;
 };
 
