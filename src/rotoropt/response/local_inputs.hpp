@@ -46,7 +46,8 @@ std::array<T*, kLocal> local_entries(LocalState<T>& st) {
           &st.dv_tt, &st.w_tt, &st.dw_tt, &st.phi_tt, &st.uf,   &st.uf_t, &st.uf_tt};
 }
 
-// A LocalState with entry i = input(i) (any seeding: a value, a Jet, a MultiDual over a Jet).
+// A LocalState with entry i = input(i) (any seeding: a value, a Jet, a MultiDual over a Jet). Each entry
+// is built and copied: the hot passes seed in place instead.
 template <class T, class F>
 LocalState<T> local_state(F&& input) {
   LocalState<T> st;
@@ -59,14 +60,18 @@ LocalState<T> local_state(F&& input) {
 // the values alone).
 template <class T>
 LocalState<T> seeded_local_state(const LocalVector& x, int offset) {
-  return local_state<T>([&](int i) {
+  LocalState<T> st;  // seeded in place: the Jet entries start at zero
+  const std::array<T*, kLocal> e = local_entries(st);
+  for (int i = 0; i < kLocal; ++i) {
     if constexpr (std::is_same_v<T, double>) {
       (void)offset;
-      return x[i];
+      *e[i] = x[i];
     } else {
-      return T(x[i], offset + i);
+      e[i]->a = x[i];
+      e[i]->v[offset + i] = 1.0;
     }
-  });
+  }
+  return st;
 }
 
 // The centrifugal tension of the undeformed blade (element-constant mass), the one formula of the

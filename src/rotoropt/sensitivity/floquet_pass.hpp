@@ -9,14 +9,6 @@
 
 namespace rotoropt::sensitivity::floquet {
 
-// A Jet of value v whose derivatives are the chunk's entries of the row (zero padded).
-template <int L, class Row>
-Jet<L> chunk_jet(double v, const Row& row, Chunk ch) {
-  Jet<L> j(v);
-  j.v.head(ch.len) = row.segment(ch.c0, ch.len).transpose();
-  return j;
-}
-
 // The Jet parts are ∂(g, N_x)/∂(δp, δṗ, δp̈) of the chunk (s = B(p + δp), u_f = −½ (p + δp)ᵀG(p + δp),
 // ...), the dual parts their design derivatives along the directions [v0, v0 + count).
 template <int L, int K>
@@ -80,11 +72,15 @@ void second_order_pass(const PassInput& in, Chunk ch, TangentSecondOrder& out) {
   const response::PointBase& pb = sp.base;
   const response::BladeModel& model = *in.model;
   const int pe = pb.pt.element;
-  const response::LocalState<MD> st = response::local_state<MD>([&](int i) {
-    MD x(chunk_jet<L>(pb.x[i], sp.S.row(i), ch));
+  // Seeded in place (the entries start at zero): the chunk's entries of S, a unit outer direction each.
+  response::LocalState<MD> st;
+  const std::array<MD*, kLocal> e = response::local_entries(st);
+  for (int i = 0; i < kLocal; ++i) {
+    MD& x = *e[i];
+    x.a.a = pb.x[i];
+    x.a.v.head(ch.len) = sp.S.row(i).segment(ch.c0, ch.len).transpose();
     x.da[i] = 1.0;
-    return x;
-  });
+  }
   section::SectionProperties<MD> sec;
   for (int i = 0; i < kSec; ++i) {
     sec[i] = MD(Jet<L>(model.sections[pe][i]));

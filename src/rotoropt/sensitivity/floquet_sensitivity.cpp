@@ -232,7 +232,9 @@ class TangentSensitivity {
   floquet::TangentJacobian tj_;
   Eigen::MatrixXd val_, Jr_;
   std::vector<Eigen::MatrixXd> dval_;
-  std::vector<Eigen::MatrixXd> dBv_, dGv_;
+  // Row-major: the three-column products below are dot products of contiguous rows.
+  using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  std::vector<RowMajorMatrix> dBv_, dGv_;
   std::vector<Eigen::Matrix<double, kSlots, Eigen::Dynamic>> dBR_;  // [q · nv + c]
   std::vector<Eigen::MatrixXd> dGRR_;
   Eigen::MatrixXd Q_, dQ_, DBQ_, DGQ_, GdQ_, Din_;
