@@ -137,7 +137,7 @@ struct AnalysisInput {
   Plausibility plausibility = Plausibility::real;
 };
 
-// [optimization] (docs/input.md, docs/optimization.md): the paper's problem (MODEL.md §9), minimise J
+// [optimization] (docs/input.md, docs/optimization.md): the paper's problem (docs/model.md §9), minimise J
 // (Eq. 22) subject to the behaviour constraints that are given (each sub-table switches its kind on)
 // and the side constraints of [design_variables]. Each entry keeps where it was given (`at`:
 // "file:line: key"), so that a problem the analysis finds later (a root label the Floquet stage does
@@ -157,7 +157,7 @@ struct OptimizationInput {
   std::string optimizer = "slsqp";     // slsqp | ccsaq | ipopt
   std::string sensitivity = "direct";  // direct | adjoint | auto | fd
   int max_iterations = 30;
-  double ftol_rel = 1e-3, ftol_abs = 1e-6;  // MODEL.md §9 termination
+  double ftol_rel = 1e-3, ftol_abs = 1e-6;  // the paper's termination (docs/model.md §9)
   double feasibility_tolerance = 1e-5;      // on each scaled constraint (docs/optimization.md)
   std::vector<StabilityConstraintInput> stability;
   std::vector<FrequencyWindowInput> frequencies;

@@ -1,4 +1,4 @@
-// The optimizer stage's small interface to well-kept nonlinear-programming libraries (issue 12):
+// The optimizer stage's small interface to well-kept nonlinear-programming libraries:
 //   minimize f(x) subject to g(x) ≤ 0 and lower ≤ x ≤ upper,
 // by NLopt's SLSQP (Kraft's sequential least squares QP, the default) or CCSAQ (Svanberg's conservative
 // convex separable approximations, the MMA family), or by IPOPT (interior point, limited-memory

@@ -1,4 +1,4 @@
-// The paper's optimization problem (issue 12, MODEL.md §9, docs/optimization.md) on the optimizer layer
+// The paper's optimization problem (docs/model.md §9, docs/optimization.md) on the optimizer layer
 // (nlp.hpp): minimise J (Eq. 22) over the free design variables of a case, subject to the behaviour
 // constraints of its [optimization] table and to the side constraints of [design_variables].
 //

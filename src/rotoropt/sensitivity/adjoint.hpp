@@ -1,4 +1,4 @@
-// Adjoint design sensitivities (issue 11, docs/sensitivity.md "Adjoint"): one transposed solve with the
+// Adjoint design sensitivities (docs/sensitivity.md "Adjoint"): one transposed solve with the
 // solution's factorized tangent per function, Kₜᵀ λ = ∂f/∂z (Eq. 8 transposed), then
 //   df/dD = ∂f/∂D − λᵀ ∂R/∂D,
 // with ∂f/∂D and λᵀ ∂R/∂D gathered as partial derivatives with respect to the blade model

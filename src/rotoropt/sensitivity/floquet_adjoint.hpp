@@ -1,4 +1,4 @@
-// Adjoint sensitivities of the Floquet roots (Eq. 10-12, issue 11): per requested root, the partial
+// Adjoint sensitivities of the Floquet roots (Eq. 10-12): per requested root, the partial
 // derivatives of α and ω with respect to everything the perturbation equations depend on, for all
 // design variables at once. Per Magnus step j (magnus_sensitivity.hpp):
 //   dλ/λ = Σ_j ⟨Z_j / λ, dΩ_j⟩,  Z_j = L_exp(Ω_jᵀ, a_j b_jᵀ)            (Eq. 10, adjoint form)

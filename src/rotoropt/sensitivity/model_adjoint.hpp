@@ -1,5 +1,5 @@
-// The adjoint (reverse) counterparts of the direct method's per-variable derivatives (issue 11,
-// docs/sensitivity.md "Adjoint"). Where the direct method pushes one design variable forward through
+// The adjoint (reverse) counterparts of the direct method's per-variable derivatives
+// (docs/sensitivity.md "Adjoint"). Where the direct method pushes one design variable forward through
 // the stages (BladeModelSensitivity, BaseStateDerivative), the adjoint pulls one function back: its
 // partial derivatives with respect to the design-dependent data of each stage, with the states held
 // fixed. Every design variable then costs element-local work only:

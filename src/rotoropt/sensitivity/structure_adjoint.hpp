@@ -1,4 +1,4 @@
-// Adjoint of the structure stage (issue 11, docs/sensitivity.md "Adjoint"): df/dD_j for every design
+// Adjoint of the structure stage (docs/sensitivity.md "Adjoint"): df/dD_j for every design
 // variable from one reverse pass per scalar function f, at element-local cost per variable.
 //
 // Eigenproblem adjoint per seeded mode i (λ = ω², per rev; mass-normalised φ; dK, dM the symmetric
