@@ -1,6 +1,6 @@
-// The adjoint method's pieces against the direct method (issue 11): each adjoint, contracted with the
-// direct method's per-variable derivatives (model_adjoint.hpp: contract), must give the direct
-// gradient. The whole adjoint gradient against fourth-order central differences is in
+// The adjoint method's pieces against the direct method (docs/sensitivity.md "Adjoint"): each adjoint,
+// contracted with the direct method's per-variable derivatives (model_adjoint.hpp: contract), must give the
+// direct gradient. The whole adjoint gradient against fourth-order central differences is in
 // test_direct_sensitivity.cpp, beside the direct method's.
 #include <gtest/gtest.h>
 

@@ -463,7 +463,7 @@ TEST(CliSensitivity, AdjointAndAutoMethods) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// rotoropt optimize (issue 12)
+// rotoropt optimize (docs/optimization.md)
 
 namespace {
 

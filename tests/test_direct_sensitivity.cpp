@@ -1,6 +1,6 @@
 // The direct analytical sensitivities (docs/sensitivity.md) against fourth-order central differences of
 // the whole analysis, computed here with the function values read independently of the library's
-// function table. Done-when of issue 10: every gradient entry within 1e-5 × that function's largest entry.
+// function table. The requirement: every gradient entry within 1e-5 × that function's largest entry.
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
@@ -84,7 +84,7 @@ double refined_frequency(const pipeline::Analysis& a, int mode) {
 struct Check {
   std::string worst_function, worst_variable;
   double worst = 0.0;  // |direct − fd| / max_j |fd_j|
-  // The adjoint method (issue 11) on the same differences, and against the direct method.
+  // The adjoint method on the same differences, and against the direct method.
   double worst_adjoint = 0.0, adjoint_vs_direct = 0.0;
   std::string worst_adjoint_function, adjoint_vs_direct_function;
   std::string table;  // per function: worst error, variable, largest entry
@@ -216,7 +216,7 @@ input::CaseInput read(const std::string& rel) {
   return input::read_case(test::source_path(rel));
 }
 
-// Issue 10's and issue 11's done-when: direct and adjoint within 1e-5 of the differences, the adjoint
+// The requirement on both methods: direct and adjoint within 1e-5 of the differences, the adjoint
 // within 1e-8 of the direct method, each relative to the function's largest entry.
 void expect_agreement(const Check& r) {
   std::printf("direct: worst relative error %.2e (%s / %s)\n", r.worst, r.worst_function.c_str(),
@@ -266,7 +266,7 @@ TEST(DirectSensitivity, ArticulatedPreconedTwistedDreesWindTunnelCase) {
   expect_agreement(r);
 }
 
-// Issue 11: the 50-element generic blade (300 variables) converges, and both methods' gradients pass
+// The 50-element generic blade (300 variables) converges, and both methods' gradients pass
 // the same check on a seeded random subset of 20 of its variables.
 TEST(DirectSensitivity, FiftyElementGenericBladeOnARandomSubset) {
   // The code paths of the 5-element blades at ten times their size: under the sanitizer (memory

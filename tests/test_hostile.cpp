@@ -1,5 +1,5 @@
-// Hostile input (issue 8): every case in tests/hostile/, every shipped case with each of its values
-// replaced by something hostile, and a few files made here (a folder, a FIFO, a 50 MB file) go
+// Hostile input (docs/input.md, "Plausibility"): every case in tests/hostile/, every shipped case with each
+// of its values replaced by something hostile, and a few files made here (a folder, a FIFO, a 50 MB file) go
 // through the command-line program with a wall-clock limit. Each must exit 0, 2 or 3 — never 1 (an
 // internal error), never hang — print no NaN, and leave no result file behind on exit 2 or 3.
 #include <fcntl.h>
@@ -127,9 +127,10 @@ void remove_plausibility_notice(std::string& s) {
   if (const auto at = s.find(line); at != std::string::npos) s.erase(at, line.size());
 }
 
-// Runs `command` on `case_path` and checks everything the issue asks of hostile input. Returns a
-// failure description, or "" when the run was well-behaved. Gives the run's outcome in `*outcome` if
-// asked.
+// Runs `command` on `case_path` and checks everything asked of hostile input: an answer within the
+// time limit, exit 0, 2 or 3, no non-finite number printed, no temporary file left, a JSON result
+// only on exit 0, otherwise a one-line message. Returns a failure description, or "" when the run
+// was well-behaved. Gives the run's outcome in `*outcome` if asked.
 std::string check_case(const std::string& command, const std::string& case_path, const fs::path& dir,
                        Outcome* outcome = nullptr) {
   const fs::path json = dir / "result.json";

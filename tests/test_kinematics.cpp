@@ -1,7 +1,7 @@
-// Issue 9: second-order section kinematics. The rigid blade against exact-kinematics references
-// (tests/reference/exact_rigid_blade.hpp): flapping in forward flight (tip harmonics, and the error
-// falling as θ⁵), flap–lag in hover (Floquet roots); and, for a bent blade, the section velocities
-// and resolved airloads against the exact rotation of the section frame (error ~ ε³).
+// Second-order section kinematics (docs/model.md, "Kinematics ordering"). The rigid blade against
+// exact-kinematics references (tests/reference/exact_rigid_blade.hpp): flapping in forward flight (tip
+// harmonics, and the error falling as θ⁵), flap–lag in hover (Floquet roots); and, for a bent blade, the
+// section velocities and resolved airloads against the exact rotation of the section frame (error ~ ε³).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -23,7 +23,7 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-// Articulated stiff blade, hinges on the axis (issue 9): EI_y = EI_z = GJ = 100, root springs
+// Articulated stiff blade, hinges on the axis: EI_y = EI_z = GJ = 100, root springs
 // K_β = (ν_β² − 1) I_b and K_ζ = ν_ζ² I_b (I_b = 1/3, no centrifugal lag stiffness at e = 0), a chord
 // small enough that the pitch-rate lift and moment vanish; prescribed collective and inflow.
 input::CaseInput stiff_blade(double nu_beta, double nu_zeta, double gamma, double cd0, double mu,
@@ -46,8 +46,8 @@ input::CaseInput stiff_blade(double nu_beta, double nu_zeta, double gamma, doubl
   return c;
 }
 
-// Flapping case of item 1: ν_β = 1, a stiff lag hinge (ν_ζ ≈ 12), no drag (it does not enter the
-// reference's flap moment), γ = 5.5, μ = 0.3.
+// Flapping case (flapping in forward flight): ν_β = 1, a stiff lag hinge (ν_ζ ≈ 12), no drag (it does not
+// enter the reference's flap moment), γ = 5.5, μ = 0.3.
 input::CaseInput flapping_case(double theta0_deg, double lambda) {
   return stiff_blade(1.0, std::sqrt(150.0), 5.5, 0.0, 0.3, theta0_deg, lambda);
 }
@@ -74,8 +74,9 @@ TipHarmonics exact_tip(double theta0_deg, double lambda) {
 
 }  // namespace
 
-// Item 1: every tip harmonic of the articulated stiff blade within 1 % of the exact-kinematics
-// rigid blade, λ = 0 and 0.04, θ0 = 2°, 4°, 8° (before issue 9: sin 1/rev 13 % off at 8°, λ = 0).
+// Flapping in forward flight: every tip harmonic of the articulated stiff blade within 1 % of the
+// exact-kinematics rigid blade, λ = 0 and 0.04, θ0 = 2°, 4°, 8° (with the cubic slope terms not ordered
+// consistently: sin 1/rev 13 % off at 8°, λ = 0).
 TEST(KinematicsRigidFlap, TipHarmonicsMatchExactKinematics) {
   for (double lambda : {0.0, 0.04})
     for (double th : {2.0, 4.0, 8.0}) {
@@ -91,8 +92,8 @@ TEST(KinematicsRigidFlap, TipHarmonicsMatchExactKinematics) {
     }
 }
 
-// Item 1, the order: the departure from the exact rigid blade is odd in θ (θ → −θ with λ = 0 flips
-// the motion), so after the linear-limit discretisation error d (measured at θ0 = 0.5°) it falls as
+// Flapping in forward flight, the order: the departure from the exact rigid blade is odd in θ (θ → −θ with λ
+// = 0 flips the motion), so after the linear-limit discretisation error d (measured at θ0 = 0.5°) it falls as
 // θ⁵ if every cubic term is exact, as θ³ if not. The relative error e(θ) − d then scales as θ⁴:
 // doubling θ0 from 8° to 16° must multiply it by more than 2^3.5 (a θ³ error would give 2²).
 TEST(KinematicsRigidFlap, ErrorFallsAsThetaToTheFifth) {
@@ -111,7 +112,7 @@ TEST(KinematicsRigidFlap, ErrorFallsAsThetaToTheFifth) {
   }
 }
 
-// Item 3: rigid flap–lag blade in hover (ν_β = 1.15, ν_ζ = 0.7 and 1.4, γ = 5, c_d0 = 0.01,
+// Flap–lag in hover: rigid flap–lag blade (ν_β = 1.15, ν_ζ = 0.7 and 1.4, γ = 5, c_d0 = 0.01,
 // λ = 0.05): rotoropt's Floquet 1L and 1F roots against the exact hinge kinematics (lag, then flap),
 // equilibrium and numerical linearization inside the reference. Lag damping within 2 %, flap 1 %.
 TEST(KinematicsFlapLag, HoverRootsMatchExactHingeKinematics) {
@@ -145,8 +146,8 @@ TEST(KinematicsFlapLag, HoverRootsMatchExactHingeKinematics) {
     }
 }
 
-// Item 4 (bent blade): prescribed deflections with slopes varying along the span, amplitude ε
-// (v', w' ~ ε, with rates). u_T, u_P, u_R and the airload resolved to frame b (section_air, the
+// Bent blade, section velocities and airloads: prescribed deflections with slopes varying along the span,
+// amplitude ε (v', w' ~ ε, with rates). u_T, u_P, u_R and the airload resolved to frame b (section_air, the
 // path of section_loads) against the exact rotation of the section frame (lag ζ, then flap β,
 // sin β = w', cos β sin ζ = v') and the exact foreshortening ∫ (√(1 − v'² − w'²) − 1). The
 // relative error must fall as ε³ (a first-order frame leaves ε²), shown at three amplitudes.
@@ -236,13 +237,13 @@ TEST(KinematicsSection, BentBladeVelocitiesAndForcesMatchExactFrameToThirdOrder)
   EXPECT_LT(e[0][1], 1e-4);
 }
 
-// Item 2 for a bent blade: the centrifugal generalized force of a hingeless blade bent in its own
-// flap modes (slope varying from zero at the root), in vacuum, static, zero pitch. Its cubic part in
-// the amplitude ε (odd part, by Richardson from ±ε, ±2ε) against the inextensible beam,
-// u' = √(1 − w'²) − 1: dV/dε = ∫ N ε φ'² / √(1 − ε² φ'²), N(x) = ∫ₓᴸ m (e + ξ + u) dξ, whose ε³
-// coefficient is ∫ [½ T φ'⁴ + φ'² ΔN] dx with T = ∫ₓᴸ m (e + ξ) and ΔN = −½ ∫ₓᴸ m ∫₀^ξ φ'².
-// The foreshortening's centrifugal force (ΔN) alone, or neither term, would be exact only for a
-// uniform slope. Elastic forces (H–D, ½ EI w''²) are linear here and drop out of the cubic part.
+// Centrifugal stiffening of a bent blade: the centrifugal generalized force of a hingeless blade bent in its
+// own flap modes (slope varying from zero at the root), in vacuum, static, zero pitch. Its cubic part in the
+// amplitude ε (odd part, by Richardson from ±ε, ±2ε) against the inextensible beam, u' = √(1 − w'²) − 1:
+// dV/dε = ∫ N ε φ'² / √(1 − ε² φ'²), N(x) = ∫ₓᴸ m (e + ξ + u) dξ, whose ε³ coefficient is ∫ [½ T φ'⁴ + φ'²
+// ΔN] dx with T = ∫ₓᴸ m (e + ξ) and ΔN = −½ ∫ₓᴸ m ∫₀^ξ φ'². The foreshortening's centrifugal force (ΔN)
+// alone, or neither term, would be exact only for a uniform slope. Elastic forces (H–D, ½ EI w''²) are linear
+// here and drop out of the cubic part.
 TEST(KinematicsCentrifugal, BentBladeCubicTermMatchesInextensibleBeam) {
   auto c = test::uniform_case(5, 1.0, 0.0108, 0.0268, 0.00615, 1e4, 0.0132, 0.0247, 0.0);
   c.rotor.hub_offset = 0.05;

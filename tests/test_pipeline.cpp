@@ -1,4 +1,4 @@
-// The pipeline's API (issue 10 groundwork): a Problem built once per case, warm starts from a
+// The pipeline's API (docs/model.md, "Pipeline"): a Problem built once per case, warm starts from a
 // converged state, the contracts at the boundary, and a perturbation model that outlives the
 // Analysis it was built from.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Periodic response, trim and hub loads (issue 3) against closed forms, independent references,
+// Periodic response, trim and hub loads (docs/model.md §4-6) against closed forms, independent references,
 // equilibrium and finite differences.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Issue 8, solver side: every iterative loop bounded and NaN-safe. Hostile values go in through the
+// Robustness, solver side: every iterative loop bounded and NaN-safe. Hostile values go in through the
 // library API (an optimizer reaches designs no input range covers); each must end in a
 // ConvergenceError (exit 3) naming the stage, quickly, never a hang, another exception or NaN.
 #include <gtest/gtest.h>
@@ -175,7 +175,7 @@ TEST(Robustness, HostileStructureEndsInANamedConvergenceError) {
   EXPECT_FALSE(msg.empty());
 }
 
-// The rest of the issue's repros: each ends in exit 3, quickly, and names a stage.
+// The other hostile trim and flight values: each ends in exit 3, quickly, and names a stage.
 TEST(Robustness, HostileTrimAndFlightEndInANamedConvergenceError) {
   struct Repro {
     const char* what;
@@ -256,7 +256,7 @@ TEST(Robustness, UnreachableToleranceStopsAtStagnation) {
   EXPECT_TRUE(has(msg, "stagnated")) << msg;
 }
 
-// Issue 8's path-dependent outcome: the generic case at μ = 0.999 exited 1 for 13–15-character paths
+// A path-dependent outcome, now fixed: the generic case at μ = 0.999 exited 1 for 13–15-character paths
 // and hung for 19–47 (uninitialised eigenvalues of a failed EigenSolver, docs/model.md). Now every
 // path gives exit 3 and the same message: no trim beyond the fold. μ = 0.45 takes the same route
 // (direct failure, continuation, fold) and stays valid should the input ranges refuse 0.999 (exit 2).

@@ -1,4 +1,4 @@
-// Floquet stability (issue 4) against closed forms, an independent reference integration of the
+// Floquet stability (docs/model.md §7) against closed forms, an independent reference integration of the
 // rigid flapping equation with periodic coefficients, and step refinement.
 #include <gtest/gtest.h>
 
@@ -51,7 +51,8 @@ input::CaseInput rigid_blade(double nu, double mu, double theta0_deg, double the
 
 }  // namespace
 
-// Hover, zero pitch: β'' + (γ/8) β' + ν² β = 0, roots −γ/16 ± i √(ν² − (γ/16)²) (docs/model.md §10).
+// Hover, zero pitch: β'' + (γ/8) β' + ν² β = 0, roots −γ/16 ± i √(ν² − (γ/16)²) (rigid blade, γ = Lock
+// number).
 TEST(Floquet, HoverRigidFlapRootsMatchClosedForm) {
   const double gamma = 5.5;
   for (double nu : {1.0, 1.1}) {

@@ -1,4 +1,4 @@
-// Structural model and rotating modes against published numbers and closed forms (docs/model.md §10).
+// Structural model and rotating modes against published numbers (Lim & Chopra) and closed forms.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -63,7 +63,7 @@ TEST(RotatingBeam, TorsionClosedForm) {
   EXPECT_NEAR(freq(modes_of(c), "1T") / expected - 1.0, 0.0, 2e-3);
 }
 
-// Paper: 1.13/rev flap, 0.70/rev lag, 4.47/rev torsion (docs/model.md §10).
+// Paper (Lim & Chopra, generic blade): 1.13/rev flap, 0.70/rev lag, 4.47/rev torsion.
 TEST(GenericBlade, BaselineFlapAndLagFrequencies) {
   const auto m = modes_of(test::generic_case(5));
   EXPECT_NEAR(freq(m, "1F") / 1.13 - 1.0, 0.0, 0.01);

@@ -185,7 +185,8 @@ TEST(BoxBeam, BaselineNondimensionalSection) {
   EXPECT_NEAR(sec[0].EA / (10.5e6 * 2.52 / (m0 * omega * omega * R * R)), 1.0, 1e-12);
 }
 
-// Paper Table 2 text: 0.73/rev lag, 1.10/rev flap, 4.25/rev torsion (docs/model.md §10: 0.729, 1.101, 4.251).
+// Paper Table 2 text: 0.73/rev lag, 1.10/rev flap, 4.25/rev torsion (the reference values tested:
+// 0.729, 1.101, 4.251).
 TEST(BoxBeam, BaselineFrequencies) {
   const auto c = test::boxbeam_case();
   const auto mesh = structure::make_blade_mesh(c);

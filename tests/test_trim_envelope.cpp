@@ -1,8 +1,8 @@
-// Issue 8 item 4: propulsive trim across the speed range, both shipped blades, uniform and Drees
-// inflow (stability skipped). Every trim is checked against the vehicle's equilibrium written here
-// independently of the solver; the limit is a fold of the trim branch, shown by two distinct trims
-// (each balancing the vehicle) just below it and none just above. The printed table is the one in
-// docs/model.md ("Trim envelope").
+// Trim envelope (docs/model.md, "Trim envelope"): propulsive trim across the speed range, both shipped
+// blades, uniform and Drees inflow (stability skipped). Every trim is checked against the vehicle's
+// equilibrium written here independently of the solver; the limit is a fold of the trim branch, shown by two
+// distinct trims (each balancing the vehicle) just below it and none just above. The printed table is the one
+// in docs/model.md ("Trim envelope").
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
