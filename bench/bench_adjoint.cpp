@@ -1,4 +1,4 @@
-// The adjoint method against the direct method (issue 11), gradients alone (the baseline analysis
+// The adjoint method against the direct method, gradients alone (the baseline analysis
 // with its kept tangent is set up outside the timing), and the analysis they are measured against:
 //   - the box beam (cases/boxbeam.toml, 30 variables): the optimizer's functions of the paper's
 //     problem (objective, α and ω of 1L, 1F, 1T, autorotation) against one trimmed analysis with

@@ -2,7 +2,7 @@
 // forward finite differences against the direct method, at 5 design variables (m_ns on every element)
 // and 30 (all six on every element), once for the response functions (objective, 4/rev hub loads,
 // trim, frequencies, autorotation) and once for all functions with the Floquet roots. Each timing
-// includes the baseline analysis (the comparison with the paper's Fig. 2).
+// includes the baseline analysis (as in the paper's Fig. 2 comparison).
 #include <benchmark/benchmark.h>
 
 #include <stdexcept>

@@ -40,8 +40,8 @@ static void BM_AssembleOnly(benchmark::State& state) {
 }
 BENCHMARK(BM_AssembleOnly)->Arg(5)->Arg(20)->Unit(benchmark::kMicrosecond);
 
-// Issue 11, item 5: the eigen-solution alone, by candidate, on the generic blade with k_A = 0
-// (the issue's statement). K and M are the symmetric parts that rotating_modes solves with.
+// The eigen-solution alone, by candidate, on the generic blade with k_A = 0
+// (the stiffness-parameter study). K and M are the symmetric parts that rotating_modes solves with.
 #include <Eigen/Eigenvalues>
 #ifdef ROTOROPT_BENCH_LAPACKE  // liblapacke-dev + libopenblas-serial-dev (CMakeLists.txt)
 #include <lapacke.h>

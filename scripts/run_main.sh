@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Fresh machine: install, build, run the main job: the box-beam case 3 optimization of Lim & Chopra
-# (MODEL.md §9; docs/optimization.md), written to results/boxbeam-case3/ (a previous run there is
+# (docs/model.md §9; docs/optimization.md), written to results/boxbeam-case3/ (a previous run there is
 # replaced), then the optimum re-checked by `analyze`, then its report (figures and page).
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -7,7 +7,7 @@ PACKAGES=(build-essential cmake pkg-config clang-format
   pybind11-dev python3-dev python3-pybind11 python3-matplotlib python3-numpy python3-scipy python3-pytest
   chromium fonts-dejavu-core
   valgrind clang libfuzzer-14-dev
-  liblapacke-dev libopenblas-serial-dev libspectra-dev)  # bench only: the eigen-solution candidates (issue 11)
+  liblapacke-dev libopenblas-serial-dev libspectra-dev)  # bench only: the eigen-solution candidates
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")

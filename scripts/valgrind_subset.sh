@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# A fast Valgrind memcheck subset of the tests (issue 8): ASan/UBSan do not see reads of
+# A fast Valgrind memcheck subset of the tests: ASan/UBSan do not see reads of
 # uninitialised memory, which is what made one case's outcome depend on its path length (an
 # EigenSolver's eigenvalues read after its QR iteration failed). Builds an -O1 -g tree in
 # ${BUILD_DIR:-build-vg} if needed, then runs the stages end to end (modes, response and trim,

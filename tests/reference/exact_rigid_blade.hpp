@@ -1,12 +1,12 @@
 // tests/reference/exact_rigid_blade.hpp
 //
-// INDEPENDENT references for the rigid blade with EXACT (large-angle) hinge kinematics, for issue 9.
+// INDEPENDENT references for the rigid blade with EXACT (large-angle) hinge kinematics.
 // Header-only, standard library and Eigen only; nothing from the rotoropt library.
 // Units and frames as in rigid_flap.hpp: lengths by R, time by 1/Ω (ψ = t), m = 1 per length,
 // rotating frame x out, y toward the leading edge, z up; hinges on the rotation axis (e = 0),
 // I_b = ∫ x² dx = 1/3.
 //
-// (1) Flapping in forward flight (issue 9, item 1). Flap angle β about the hinge, linear lift
+// (1) Flapping in forward flight. Flap angle β about the hinge, linear lift
 //     with a small inflow angle, pitch-rate lift at the three-quarter chord:
 //       β'' + sin β cos β + (K_β / I_b) sin β cos β = (γ/2) ∫₀¹ x (u_T² θ − u_P¾ u_T) dx,
 //       u_T = x cos β + μ sin ψ,  u_P¾ = λ cos β + x β' + μ sin β cos ψ − (c/2) θ',
@@ -14,7 +14,7 @@
 //     if any, is ½ K_β sin²β, a spring on the root slope w' = sin β). Periodic orbit by Newton
 //     shooting on RK4 over one revolution; tip w = sin β (the blade is inextensible, length 1).
 //
-// (2) Flap–lag in hover (issue 9, item 3). Lag ζ about z first, then flap β about the lagged −y:
+// (2) Flap–lag in hover. Lag ζ about z first, then flap β about the lagged −y:
 //       e1 = (cβ cζ, cβ sζ, sβ),  e2 = (−sζ, cζ, 0),  e3 = (−sβ cζ, −sβ sζ, cβ),
 //     element at r = x e1, so the root slopes are w' = sin β, v' = cos β sin ζ. Root springs
 //     ½ K_β w'² + ½ K_ζ v'² (on the slopes). Equations by virtual work, δr = x (cβ e2 δζ + e3 δβ):
