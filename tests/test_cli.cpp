@@ -14,6 +14,7 @@
 #include <set>
 #include <string>
 
+#include "cli_runner.hpp"
 #include "rotoropt/core/output.hpp"
 #include "test_support.hpp"
 
@@ -24,29 +25,15 @@ struct CliRun {
   std::string out;
 };
 
-// Per-test scratch folder and stderr file, so that tests running in parallel (ctest -j) do not
-// share files.
+// Per-test scratch folder and stderr file (cli_runner.hpp).
 std::filesystem::path scratch() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const auto dir = std::filesystem::temp_directory_path() /
-                   (std::string("rotoropt_cli_") + info->name() + "_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir;
+  return rotoropt::test::test_scratch("rotoropt_cli_");
 }
 
 // `env`: variable assignments for the shell, e.g. "NAME=value" (empty: none).
 CliRun run(const std::string& args, const std::string& env = "") {
-  const std::string cmd = (env.empty() ? "" : env + " ") + std::string(ROTOROPT_CLI) + " " + args + " 2>" +
-                          (scratch() / "stderr").string();
-  CliRun r{-1, {}};
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
+  const rotoropt::test::CliProcess p = rotoropt::test::run_cli(args, scratch() / "stderr", env);
+  return {p.status, p.out};
 }
 
 std::string stderr_text() {

@@ -11,41 +11,24 @@
 #include <regex>
 #include <string>
 
+#include "cli_runner.hpp"
 #include "test_support.hpp"
 
 namespace {
 
-struct Process {
-  int status = -1;
-  std::string out, err;
-};
+using Process = rotoropt::test::CliProcess;
 
 std::filesystem::path scratch() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const auto dir = std::filesystem::temp_directory_path() /
-                   (std::string("rotoropt_flags_") + info->name() + "_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir;
+  return rotoropt::test::test_scratch("rotoropt_flags_");
 }
 
-// A shell command's exit status, standard output and standard error.
+// A shell command (git, cmake) with its output.
 Process shell(const std::string& command) {
-  const auto err_path = scratch() / "stderr";
-  Process r;
-  FILE* p = popen((command + " 2>" + err_path.string()).c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  std::ifstream in(err_path);
-  r.err.assign(std::istreambuf_iterator<char>(in), {});
-  return r;
+  return rotoropt::test::run_shell(command, scratch() / "stderr");
 }
 
 Process cli(const std::string& args) {
-  return shell(std::string(ROTOROPT_CLI) + " " + args);
+  return rotoropt::test::run_cli(args, scratch() / "stderr");
 }
 
 std::string source(const char* path) {

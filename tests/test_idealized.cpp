@@ -9,6 +9,7 @@
 #include <functional>
 #include <string>
 
+#include "cli_runner.hpp"
 #include "rotoropt/core/errors.hpp"
 #include "rotoropt/input/case_input.hpp"
 #include "rotoropt/input/plausibility.hpp"
@@ -274,19 +275,10 @@ TEST(Idealized, ProgramPrintsTheNoticeOnStderr) {
     std::fwrite(text.data(), 1, text.size(), f);
     std::fclose(f);
   }
-  const std::string err = path + ".err";
-  const std::string cmd = std::string(ROTOROPT_CLI) + " modes " + path + " --json - 2>" + err;
-  std::FILE* p = popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::string out;
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
-  EXPECT_EQ(pclose(p), 0);
-  std::string stderr_text;
-  if (std::FILE* e = std::fopen(err.c_str(), "r")) {
-    for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, e)) > 0;) stderr_text.append(buf, n);
-    std::fclose(e);
-  }
+  const test::CliProcess r = test::run_cli("modes " + path + " --json -", path + ".err");
+  EXPECT_EQ(r.status, 0);
+  const std::string& out = r.out;
+  const std::string& stderr_text = r.err;
   const input::CaseInput c = input::parse_case(idealized(kNearRigid), kFile);
   EXPECT_EQ(stderr_text, *input::plausibility_notice(c) + "\n");
   ASSERT_FALSE(out.empty());

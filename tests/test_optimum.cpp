@@ -15,6 +15,7 @@
 #include <regex>
 #include <string>
 
+#include "cli_runner.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -33,17 +34,8 @@ fs::path scratch_root() {
 }
 
 CliRun run(const std::string& args) {
-  const std::string cmd =
-      std::string(ROTOROPT_CLI) + " " + args + " 2>" + (scratch_root() / "stderr").string();
-  CliRun r{-1, {}};
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
+  const rotoropt::test::CliProcess p = rotoropt::test::run_cli(args, scratch_root() / "stderr");
+  return {p.status, p.out};
 }
 
 std::string read_text(const fs::path& p) {
