@@ -32,15 +32,17 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(SQLite3 REQUIRED)
 
-# report/figures.py, the figure script of `rotoropt report`, embedded in the program as a string.
+# report/report_page.py and report/figures.py, the script of `rotoropt report`, embedded in the program
+# as one string.
 set(ROTOROPT_GENERATED ${CMAKE_BINARY_DIR}/generated)
 add_custom_command(
   OUTPUT ${ROTOROPT_GENERATED}/rotoropt/report/figures_py.hpp
-  COMMAND ${CMAKE_COMMAND} -DINPUT=${CMAKE_SOURCE_DIR}/src/rotoropt/report/figures.py
+  COMMAND ${CMAKE_COMMAND} -DPREPEND=${CMAKE_SOURCE_DIR}/src/rotoropt/report/report_page.py
+          -DINPUT=${CMAKE_SOURCE_DIR}/src/rotoropt/report/figures.py
           -DOUTPUT=${ROTOROPT_GENERATED}/rotoropt/report/figures_py.hpp -DNAME=kFiguresPy
           -P ${CMAKE_SOURCE_DIR}/cmake/embed_text.cmake
-  DEPENDS src/rotoropt/report/figures.py cmake/embed_text.cmake
-  COMMENT "Embedding report/figures.py")
+  DEPENDS src/rotoropt/report/report_page.py src/rotoropt/report/figures.py cmake/embed_text.cmake
+  COMMENT "Embedding report/report_page.py and report/figures.py")
 
 file(GLOB_RECURSE ROTOROPT_SOURCES CONFIGURE_DEPENDS src/rotoropt/*.cpp)
 add_library(rotoropt_lib STATIC ${ROTOROPT_SOURCES} ${ROTOROPT_GENERATED}/rotoropt/report/figures_py.hpp)

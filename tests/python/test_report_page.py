@@ -19,7 +19,7 @@ import pytest  # noqa: E402
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
 import browser  # noqa: E402
 
-SCRIPT = pathlib.Path(__file__).parents[2] / "src/rotoropt/report/figures.py"
+REPORT = pathlib.Path(__file__).parents[2] / "src/rotoropt/report"
 FIGURES = ["objective_history", "damping_history", "frequency_history",
            "hub_loads_4p", "design_variables", "time_per_iteration"]
 
@@ -30,9 +30,22 @@ needs_chromium = pytest.mark.skipif(
 
 
 def run_figures(data, out):
-    source = SCRIPT.read_text(encoding="utf-8")
+    """The report script as the program runs it: report_page.py then figures.py, one `-c` source."""
+    source = "\n".join((REPORT / name).read_text(encoding="utf-8")
+                       for name in ("report_page.py", "figures.py"))
     return subprocess.run([sys.executable, "-c", source, str(data), str(out)],
                           capture_output=True, text=True, timeout=120)
+
+
+def test_figures_py_runs_as_a_file_beside_report_page(tmp_path):
+    """Run as a file (python3 figures.py), the script finds report_page.py beside it: bad data
+    gives its one-line error, not an ImportError."""
+    bad = tmp_path / "data.json"
+    bad.write_text("[]")
+    p = subprocess.run([sys.executable, str(REPORT / "figures.py"), str(bad), str(tmp_path / "out")],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2, p.stderr
+    assert p.stderr.startswith(f"error: {bad}: (top level): expected an object"), p.stderr
 
 
 def tiny_png(path):
