@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <limits>
 #include <numbers>
 
@@ -10,6 +11,7 @@
 #include "rotoropt/core/output.hpp"
 #include "rotoropt/hubloads/hub_loads.hpp"
 #include "rotoropt/pipeline/analysis.hpp"
+#include "rotoropt/response/trim_limits.hpp"
 #include "rotoropt/sensitivity/functions.hpp"
 
 namespace rotoropt::commands {
@@ -66,6 +68,9 @@ Report analyze(const input::CaseInput& c, bool with_stability, const Eigen::Vect
   const auto vehicle = response::make_vehicle_model(c);
   const auto settings = response::make_response_settings(c);
   const Eigen::MatrixXd tip = hubloads::tip_response(blade, r, 5);
+  // The model has no stall: a trim beyond it says so on stderr (a --json - on stdout stays JSON).
+  if (const auto w = response::stall_warning(r, vehicle, c.flight->advance_ratio))
+    std::cerr << "warning: " << *w << "\n";
 
   Report rep;
   auto& j = rep.json;

@@ -6,6 +6,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace rotoropt::input {
@@ -101,11 +102,20 @@ struct AeroInput {
   double cm0 = 0.0;
   InflowModel inflow = InflowModel::uniform;
   ReverseFlowModel reverse_flow = ReverseFlowModel::linear;
+  // Mean lift coefficient at which the trim warns of stall (the model has none; docs/input.md).
+  double stall_lift_coefficient = 1.2;
 };
 
 struct FlightInput {
   double advance_ratio = 0.30;
 };
+
+// The ranges of the trim controls and tilts (degrees) and of the inflow ratio: both the input's
+// initial guesses and the trim the analysis accepts (docs/model.md, "Trim limits").
+inline constexpr std::pair<double, double> kCollectiveRangeDeg{-20.0, 40.0};
+inline constexpr std::pair<double, double> kCyclicRangeDeg{-30.0, 30.0};
+inline constexpr std::pair<double, double> kTiltRangeDeg{-30.0, 30.0};  // shaft and lateral
+inline constexpr std::pair<double, double> kInflowRatioRange{-0.5, 0.5};
 
 struct TrimInput {
   TrimType type = TrimType::propulsive;

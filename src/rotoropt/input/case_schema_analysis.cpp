@@ -30,15 +30,17 @@ constexpr EnumName<Plausibility> kPlausibilityNames[] = {{"real", Plausibility::
 }  // namespace
 
 AeroInput read_aero(const TableView& t) {
-  check_unknown_keys(
-      t, {"lock_number", "solidity", "chord", "cl_alpha", "cd0", "cm0", "inflow", "reverse_flow"});
+  check_unknown_keys(t, {"lock_number", "solidity", "chord", "cl_alpha", "cd0", "cm0", "inflow",
+                         "reverse_flow", "stall_lift_coefficient"});
   AeroInput a;
   a.lock_number = require_number(t, "lock_number", closed(kLockRange.first, kLockRange.second));
   a.solidity = require_number(t, "solidity", closed(0.01, 0.3));
   a.chord = require_number(t, "chord", closed(0.01, kMaxChord));
-  constexpr RealKey<AeroInput> kOptional[] = {{"cl_alpha", closed(1.0, 10.0), &AeroInput::cl_alpha},
-                                              {"cd0", closed(0.0, 0.1), &AeroInput::cd0},
-                                              {"cm0", closed(-0.2, 0.2), &AeroInput::cm0}};
+  constexpr RealKey<AeroInput> kOptional[] = {
+      {"cl_alpha", closed(1.0, 10.0), &AeroInput::cl_alpha},
+      {"cd0", closed(0.0, 0.1), &AeroInput::cd0},
+      {"cm0", closed(-0.2, 0.2), &AeroInput::cm0},
+      {"stall_lift_coefficient", open_closed(0.0, 4.0), &AeroInput::stall_lift_coefficient}};
   read_optional(t, a, kOptional);
   a.inflow = get_string_enum(t, "inflow", kInflowNames).value_or(a.inflow);
   a.reverse_flow = get_string_enum(t, "reverse_flow", kReverseFlowNames).value_or(a.reverse_flow);
@@ -78,11 +80,11 @@ TrimInput read_trim(const TableView& t) {
   constexpr RealKey<TrimInput> kOptional[] = {
       {"fuselage_drag", closed(0.0, 0.1), &TrimInput::fuselage_drag},
       {"cg_below_hub", closed(-0.5, 1.0), &TrimInput::cg_below_hub},
-      {"theta0_deg", closed(-20.0, 40.0), &TrimInput::theta0_deg},
-      {"theta1c_deg", closed(-30.0, 30.0), &TrimInput::theta1c_deg},
-      {"theta1s_deg", closed(-30.0, 30.0), &TrimInput::theta1s_deg},
-      {"shaft_tilt_deg", closed(-30.0, 30.0), &TrimInput::shaft_tilt_deg},
-      {"inflow_ratio", closed(-0.5, 0.5), &TrimInput::inflow_ratio}};
+      {"theta0_deg", closed(kCollectiveRangeDeg.first, kCollectiveRangeDeg.second), &TrimInput::theta0_deg},
+      {"theta1c_deg", closed(kCyclicRangeDeg.first, kCyclicRangeDeg.second), &TrimInput::theta1c_deg},
+      {"theta1s_deg", closed(kCyclicRangeDeg.first, kCyclicRangeDeg.second), &TrimInput::theta1s_deg},
+      {"shaft_tilt_deg", closed(kTiltRangeDeg.first, kTiltRangeDeg.second), &TrimInput::shaft_tilt_deg},
+      {"inflow_ratio", closed(kInflowRatioRange.first, kInflowRatioRange.second), &TrimInput::inflow_ratio}};
   read_optional(t, tr, kOptional);
   return tr;
 }

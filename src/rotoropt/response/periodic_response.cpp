@@ -13,6 +13,7 @@
 #include "rotoropt/core/errors.hpp"
 #include "rotoropt/core/jet.hpp"
 #include "rotoropt/core/quadrature.hpp"
+#include "rotoropt/response/trim_limits.hpp"
 
 namespace rotoropt::response {
 
@@ -120,6 +121,7 @@ VehicleModel make_vehicle_model(const input::CaseInput& c) {
   v.cg_below_hub = c.trim->cg_below_hub;
   const double a = c.aero ? c.aero->cl_alpha : 2 * kPi, gamma = c.aero ? c.aero->lock_number : 5.5;
   v.force_per_coefficient_over_sigma = gamma * c.rotor.blades / (3.0 * a);
+  if (c.aero) v.stall_lift_coefficient = c.aero->stall_lift_coefficient;
   return v;
 }
 
@@ -473,6 +475,10 @@ PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleM
     throw ConvergenceError("periodic response: non-finite mean hub loads at the solution");
   out.nodes = Eigen::Map<const Eigen::MatrixXd>(z.data(), m, time.nodes());
   out.trim = unpack_trim(z, nx, tidx, initial);
+  // A converged trim is accepted only within its physical limits (docs/model.md, "Trim limits").
+  wrap_tilts(out.trim);
+  if (const auto violation = trim_limit_violation(out.trim, vehicle.type, model.aero.advance_ratio))
+    throw ConvergenceError(*violation);
   out.hub_mean = sys.hub_mean;
   out.beta1c = sys.beta1c;
   out.beta1s = sys.beta1s;

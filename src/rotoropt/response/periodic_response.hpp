@@ -50,6 +50,7 @@ struct VehicleModel {
   double cg_below_hub = 0.2;
   // Force (m0 Ω² R²) of a thrust coefficient: F = C / σ · γ N_b / (3 a).
   double force_per_coefficient_over_sigma = 0.0;
+  double stall_lift_coefficient = 1.2;  // for the stall warning only (trim_limits.hpp)
 };
 
 VehicleModel make_vehicle_model(const input::CaseInput& c);
@@ -121,7 +122,9 @@ ResponseSettings make_response_settings(const input::CaseInput& c);
 // Solve. std::invalid_argument for initial_nodes or initial_tangent of the wrong size. Throws
 // ConvergenceError naming the residual that failed and its value: not converged in max_iterations, stagnated
 // (kStagnationWindow), or a non-finite residual, tangent or step (named by iteration, mode and time node or
-// trim equation). Never returns non-finite results.
+// trim equation); or, for a converged trim outside its physical limits, naming the unknown, by how much
+// and the limit (trim_limits.hpp). The tilts of the result are wrapped into (−π, π]. Never returns
+// non-finite results.
 PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleModel& vehicle,
                                          const TrimVariables& initial, const ResponseSettings& settings);
 
