@@ -64,7 +64,7 @@ std::optional<std::string> trim_limit_violation(const TrimVariables& t, input::T
     const char* unit = l.angle ? " deg" : "";
     // A pitch angle is not periodic in the model (the lift is linear in it): it is said as the angle
     // in (−180, 180] deg and the whole turns beyond.
-    std::string value = fmt::format("{:.1f}{}", raw, unit);
+    std::string value = l.angle ? fmt::format("{:.1f} deg", raw) : fmt::format("{:.3g}", raw);
     if (l.angle && std::abs(raw) > 180.0) {
       const double wrapped = wrap_angle(component(t, l.index)) * kDegreesPerRadian;
       const long turns = std::lround((raw - wrapped) / 360.0);
