@@ -79,7 +79,9 @@ std::optional<std::string> trim_limit_violation(const TrimVariables& t, input::T
 
 std::optional<std::string> stall_warning(const PeriodicResponse& r, const VehicleModel& vehicle,
                                          double advance_ratio) {
-  const double cl = mean_lift_coefficient(r.CT_over_sigma);
+  // Compared at the three decimals it is printed with, so that the line never says "1.200 exceeds 1.2"
+  // (C_W/σ = 0.2, the input's largest, trims at 6 C_T/σ = 1.2004 and stays silent).
+  const double cl = std::round(mean_lift_coefficient(r.CT_over_sigma) * 1e3) / 1e3;
   if (!(cl > vehicle.stall_lift_coefficient)) return std::nullopt;
   return fmt::format(
       "trim: mean lift coefficient 6 C_T/sigma = {:.3f} exceeds the stall lift coefficient {:.3g} "

@@ -32,8 +32,8 @@ inline double mean_lift_coefficient(double CT_over_sigma) {
   return 6.0 * CT_over_sigma;
 }
 
-// A warning line when c̄_l of the converged trim exceeds the stall lift coefficient (the model has no
-// stall); nothing otherwise.
+// A warning line when c̄_l of the converged trim, to three decimals, exceeds the stall lift coefficient
+// (the model has no stall); nothing otherwise.
 std::optional<std::string> stall_warning(const PeriodicResponse& r, const VehicleModel& vehicle,
                                          double advance_ratio);
 
