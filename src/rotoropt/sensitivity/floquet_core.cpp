@@ -99,8 +99,7 @@ void batch(int k, const PassInput& in, Chunk ch, int v0, int count, TangentJacob
 void tangent_jacobian(const ChunkPlan& plan, const PassInput& in, int nv, TangentJacobian& out) {
   const int coords = 3 * static_cast<int>(in.point->BR.cols());
   out.Jg.resize(kSlots, coords), out.JN.resize(coords);
-  out.dJg.resize(nv), out.dJN.resize(nv), out.dN.resize(nv);
-  for (int c = 0; c < nv; ++c) out.dJg[c].resize(kSlots, coords), out.dJN[c].resize(coords);
+  out.dJg.resize(kSlots, coords * nv), out.dJN.resize(coords * nv), out.dN.resize(nv);
   auto run = [&](int k, Chunk ch, int v0, int count) {
     switch (plan.jet) {
       case 6:

@@ -99,8 +99,10 @@ struct TangentJacobian {
   Eigen::Matrix<double, kSlots, Eigen::Dynamic> Jg;  // ∂g/∂(δp, δṗ, δp̈)
   Eigen::RowVectorXd JN;                             // ∂N_x/∂(...)
   double N = 0.0;
-  std::vector<Eigen::Matrix<double, kSlots, Eigen::Dynamic>> dJg;  // per direction
-  std::vector<Eigen::RowVectorXd> dJN;
+  // Their design derivatives, direction c in the columns [3n c, 3n (c + 1)) (one wide block, so that
+  // the contraction onto [K C M] is one product for all directions).
+  Eigen::Matrix<double, kSlots, Eigen::Dynamic> dJg;
+  Eigen::RowVectorXd dJN;
   std::vector<double> dN;
 };
 // The chunk [c0, c0 + len) (len ≤ L) for the directions [v0, v0 + count) (count ≤ K).

@@ -54,11 +54,12 @@ void tangent_pass(const PassInput& in, Chunk ch, int v0, int count, TangentJacob
   for (int k = 0; k < kSlots; ++k) out.Jg.row(k).segment(ch.c0, ch.len) = o.g[k].a.v.head(ch.len).transpose();
   out.JN.segment(ch.c0, ch.len) = o.axial_load.a.v.head(ch.len).transpose();
   out.N = o.axial_load.a.a;
+  const int coords = 3 * static_cast<int>(sp.BR.cols());
   for (int j = 0; j < count; ++j) {
-    const int c = v0 + j;
+    const int c = v0 + j, at = coords * c + ch.c0;
     for (int k = 0; k < kSlots; ++k)
-      out.dJg[c].row(k).segment(ch.c0, ch.len) = o.g[k].dv.col(j).head(ch.len).transpose();
-    out.dJN[c].segment(ch.c0, ch.len) = o.axial_load.dv.col(j).head(ch.len).transpose();
+      out.dJg.row(k).segment(at, ch.len) = o.g[k].dv.col(j).head(ch.len).transpose();
+    out.dJN.segment(at, ch.len) = o.axial_load.dv.col(j).head(ch.len).transpose();
     out.dN[c] = o.axial_load.da[j];
   }
 }

@@ -64,19 +64,19 @@ class TangentSensitivity {
     // The stacked basis derivatives: rows [dB_1; …; dB_nv] and [dG_1; …; dG_nv] per point, and their
     // stability columns dB_R, rows and columns dG_RR, which do not depend on ψ (gathered once).
     const std::size_t np = b.points.size();
-    dBv_.resize(np), dGv_.resize(np), dBR_.resize(np * nv_), dGRR_.resize(np * nv_);
+    dBv_.resize(np), dGv_.resize(np), dBRt_.resize(np), dGRR_.resize(np * nv_);
     for (std::size_t q = 0; q < np; ++q) {
       dBv_[q].resize(kSlots * nv_, m_), dGv_[q].resize(m_ * nv_, m_);
+      dBRt_[q].resize(n_ * nv_, kSlots);
       for (int c = 0; c < nv_; ++c) {
         const auto& dB = s.basis[c].dB[q];
         const auto& dG = s.basis[c].dG[q];
         dBv_[q].middleRows(kSlots * c, kSlots) = dB;
         dGv_[q].middleRows(m_ * c, m_) = dG;
-        auto& dBR = dBR_[q * nv_ + c];
         auto& dGRR = dGRR_[q * nv_ + c];
-        dBR.resize(kSlots, n_), dGRR.resize(n_, n_);
+        dGRR.resize(n_, n_);
         for (int i = 0; i < n_; ++i) {
-          dBR.col(i) = dB.col(R_[i]);
+          dBRt_[q].row(n_ * c + i) = dB.col(R_[i]).transpose();
           for (int j = 0; j < n_; ++j) dGRR(i, j) = dG(R_[i], R_[j]);
         }
       }
@@ -95,8 +95,7 @@ class TangentSensitivity {
     base_state(psi);
     const std::vector<double>& xe = model_.element_ends;
     val_.setZero(n, 3 * n);
-    dval_.resize(nv);
-    for (auto& d : dval_) d.setZero(n, 3 * n);
+    dH_.setZero(n, 3 * n * nv), dV_.setZero(n * nv, 3 * n), dGpRv_.resize(n * nv);
     Q_.col(0) = P_, Q_.col(1) = Pd_, Q_.col(2) = Pdd_;
     for (int c = 0; c < nv; ++c)
       dQ_.col(c) = dP_[c], dQ_.col(nv + c) = dPd_[c], dQ_.col(2 * nv + c) = dPdd_[c];
@@ -128,7 +127,8 @@ class TangentSensitivity {
         dGpdd_ = DGQ_.block(m * c, 2, m, 1) + GdQ_.col(2 * nv + c);
         for (int i = 0; i < n; ++i)
           dr.dGpR[i] = dGp_[R_[i]], dr.dGpdR[i] = dGpd_[R_[i]], dr.dGpddR[i] = dGpdd_[R_[i]];
-        response::state_map(dBR_[q * nv + c], dr.dGpR, dr.dGpdR, dr.dGpddR, dr.dS);
+        dGpRv_.segment(n * c, n) = dr.dGpR;
+        response::state_map(dBRt_[q].middleRows(n * c, n).transpose(), dr.dGpR, dr.dGpdR, dr.dGpddR, dr.dS);
         const int e = s_.element[c];
         const double dm = s_.dsection[c].mass;
         dr.own = e == pe;
@@ -146,21 +146,23 @@ class TangentSensitivity {
       Jr_.noalias() += sp_.GpR.lazyProduct(tj_.JN);
       val_ += w * Jr_;
       val_.leftCols(n) += (w * N) * sp_.GRR;
-      for (int c = 0; c < nv; ++c) {
-        const floquet::PointDirection& dr = dir_[c];
-        const auto& dBR = dBR_[q * nv + c];
-        Jr_.noalias() = dBR.transpose().lazyProduct(tj_.Jg);
-        Jr_.noalias() += sp_.BR.transpose().lazyProduct(tj_.dJg[c]);
-        Jr_.noalias() += dr.dGpR.lazyProduct(tj_.JN);
-        Jr_.noalias() += sp_.GpR.lazyProduct(tj_.dJN[c]);
-        dval_[c] += w * Jr_;
-        dval_[c].leftCols(n) += w * (tj_.dN[c] * sp_.GRR + N * dGRR_[q * nv + c]);
-      }
+      // Its design derivative for all directions in four products (Eq. 11): the state-map change
+      // dB_Rᵀ Jg + dGp_R JN stacked by rows (direction c: rows [n c, n (c + 1))), the output change
+      // B_Rᵀ dJg + Gp_R dJN by columns (direction c: columns [3n c, 3n (c + 1))).
+      dH_.noalias() += (w * sp_.BR).transpose() * tj_.dJg;
+      dH_.noalias() += (w * sp_.GpR) * tj_.dJN;
+      dV_.noalias() += dBRt_[q] * (w * tj_.Jg);
+      dV_.noalias() += dGpRv_ * (w * tj_.JN);
+      for (int c = 0; c < nv; ++c)
+        dV_.block(n * c, 0, n, n) += w * (tj_.dN[c] * sp_.GRR + N * dGRR_[q * nv + c]);
     }
     out.value.K = val_.leftCols(n), out.value.C = val_.middleCols(n, n), out.value.M = val_.rightCols(n);
-    for (int c = 0; c < nv; ++c)
-      out.d[c].K = dval_[c].leftCols(n), out.d[c].C = dval_[c].middleCols(n, n),
-      out.d[c].M = dval_[c].rightCols(n);
+    for (int c = 0; c < nv; ++c) {
+      const auto dH = dH_.middleCols(3 * n * c, 3 * n);
+      const auto dV = dV_.middleRows(n * c, n);
+      out.d[c].K = dH.leftCols(n) + dV.leftCols(n), out.d[c].C = dH.middleCols(n, n) + dV.middleCols(n, n),
+      out.d[c].M = dH.rightCols(n) + dV.rightCols(n);
+    }
     add_root_and_damping(out);
   }
 
@@ -230,13 +232,14 @@ class TangentSensitivity {
   floquet::StabilityPoint sp_;
   std::vector<floquet::PointDirection> dir_;
   floquet::TangentJacobian tj_;
-  Eigen::MatrixXd val_, Jr_;
-  std::vector<Eigen::MatrixXd> dval_;
+  Eigen::MatrixXd val_, Jr_, dH_, dV_;
+  Eigen::VectorXd dGpRv_;
   // Row-major: the three-column products below are dot products of contiguous rows.
   using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   std::vector<RowMajorMatrix> dBv_, dGv_;
-  std::vector<Eigen::Matrix<double, kSlots, Eigen::Dynamic>> dBR_;  // [q · nv + c]
-  std::vector<Eigen::MatrixXd> dGRR_;
+  std::vector<Eigen::Matrix<double, Eigen::Dynamic, kSlots>>
+      dBRt_;                           // per point, rows [n c, n (c + 1)): dB_Rᵀ
+  std::vector<Eigen::MatrixXd> dGRR_;  // [q · nv + c]
   Eigen::MatrixXd Q_, dQ_, DBQ_, DGQ_, GdQ_, Din_;
 };
 
