@@ -163,7 +163,8 @@ void chain_to_states(const JL& Jl, const BM& B, const V& Gp, const V& Gpd, const
 // S itself on n chosen stability coordinates (δp, δṗ, δp̈ of n modes): with BR = B's columns and GpR,
 // GpdR, GpddR the entries of Gp, Gṗ, Gp̈ there, row i holds ∂x_i/∂(δp, δṗ, δp̈) (the Jet seeds of the
 // Floquet tangents). S is linear in (BR, Gp…): with their design derivatives it gives dS.
-using StateMap = Eigen::Matrix<double, kLocal, Eigen::Dynamic>;
+// Row-major: the passes seed each local input from a segment of its row.
+using StateMap = Eigen::Matrix<double, kLocal, Eigen::Dynamic, Eigen::RowMajor>;
 template <class BR, class V>
 void state_map(const BR& B, const V& GpR, const V& GpdR, const V& GpddR, StateMap& S) {
   using L = LocalInputs;
