@@ -11,6 +11,7 @@
 #include <numbers>
 #include <string>
 
+#include "reference/trim_equilibrium.hpp"
 #include "rotoropt/core/errors.hpp"
 #include "rotoropt/input/case_input.hpp"
 #include "rotoropt/pipeline/analysis.hpp"
@@ -28,29 +29,6 @@ input::CaseInput envelope_case(const char* name, input::InflowModel inflow, doub
   c.aero->inflow = inflow;
   c.flight->advance_ratio = mu;
   return c;
-}
-
-// Level-frame force and c.g. moment balance and Glauert's inflow equation (docs/model.md §5), from the
-// mean hub loads; the largest residual, as a fraction of the weight.
-double equilibrium_error(const input::CaseInput& c, const response::PeriodicResponse& r) {
-  const double a = c.aero->cl_alpha, gamma = c.aero->lock_number, sigma = c.aero->solidity,
-               mu = c.flight->advance_ratio;
-  const double Fc = gamma * c.rotor.blades / (3 * a);
-  const double W = c.trim->CW_over_sigma * Fc;
-  const double as = r.trim.alpha_s, ps = r.trim.phi_s, h = c.trim->cg_below_hub;
-  const auto& F = r.hub_mean;
-  const Eigen::Matrix3d Rx = Eigen::AngleAxisd(-ps, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  const Eigen::Matrix3d Ry = Eigen::AngleAxisd(-as, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  const Eigen::Vector3d Fl = Ry * Rx * F.head<3>();
-  const double drag = Fc / sigma * 0.5 * c.trim->fuselage_drag * std::pow(mu / std::cos(as), 2);
-  const double lam = r.trim.lambda, CT = sigma * F[2] / Fc;
-  double e = std::abs(Fl[0] + drag) / W;
-  e = std::max(e, std::abs(Fl[1]) / W);
-  e = std::max(e, std::abs(Fl[2] - W) / W);
-  e = std::max(e, std::abs(F[3] - h * F[1]) / W);
-  e = std::max(e, std::abs(F[4] + h * F[0]) / W);
-  e = std::max(e, std::abs(lam - mu * std::tan(as) - CT / (2 * std::sqrt(mu * mu + lam * lam))));
-  return e;
 }
 
 const char* inflow_name(input::InflowModel m) {
@@ -74,7 +52,7 @@ TEST(TrimEnvelope, PropulsiveTrimConvergesToPointFourAndEndsAtAFold) {
         const auto c = envelope_case(name, inflow, mu);
         const auto a = pipeline::run(c, {true, false, false});
         const auto& t = a.response->trim;
-        EXPECT_LT(equilibrium_error(c, *a.response), 1e-6) << name << " mu " << mu;
+        EXPECT_LT(test::equilibrium_error(c, *a.response), 1e-6) << name << " mu " << mu;
         if (mu >= 0.3) {
           EXPECT_GT(t.theta0, theta0_prev) << "collective rises with speed on the back side";
         }
@@ -120,8 +98,8 @@ TEST(TrimEnvelope, TwoTrimsBelowTheFoldNoneAbove) {
     auto warm = settings;
     warm.initial_nodes = path.branch.back().nodes;
     const auto second = response::solve_periodic_response(blade, vehicle, upper, warm);
-    EXPECT_LT(equilibrium_error(c, lower), 1e-6) << name;
-    EXPECT_LT(equilibrium_error(c, second), 1e-6) << name;
+    EXPECT_LT(test::equilibrium_error(c, lower), 1e-6) << name;
+    EXPECT_LT(test::equilibrium_error(c, second), 1e-6) << name;
     EXPECT_GT(second.trim.alpha_s - lower.trim.alpha_s, 2.0 / kRad) << name << ": the same trim twice";
     std::printf("%s: fold at mu %.4f; at mu %.4f shaft tilt %.2f and %.2f deg, theta0 %.2f and %.2f deg\n",
                 name, path.mu_limit, c.flight->advance_ratio, lower.trim.alpha_s * kRad,
@@ -152,7 +130,7 @@ TEST(TrimEnvelope, ContinuationReachesATrimTheDirectSolutionMisses) {
         ConvergenceError);
   }
   const auto a = pipeline::run(c, {true, false, false});
-  EXPECT_LT(equilibrium_error(c, *a.response), 1e-6);
+  EXPECT_LT(test::equilibrium_error(c, *a.response), 1e-6);
   EXPECT_NEAR(a.response->trim.theta0, reference.response->trim.theta0, 1e-7);
   EXPECT_NEAR(a.response->trim.alpha_s, reference.response->trim.alpha_s, 1e-7);
 }

@@ -5,8 +5,6 @@
 // The blade: tests/cases/softinplane-cw015.toml (the soft-inplane hingeless blade of
 // softinplane-opt.toml at C_W/σ 0.15).
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -18,6 +16,8 @@
 #include <regex>
 #include <string>
 
+#include "cli_runner.hpp"
+#include "reference/trim_equilibrium.hpp"
 #include "rotoropt/core/errors.hpp"
 #include "rotoropt/input/case_input.hpp"
 #include "rotoropt/pipeline/analysis.hpp"
@@ -49,30 +49,6 @@ input::CaseInput far_start(double mu) {
   return c;
 }
 
-// Level-frame force and c.g. moment balance and Glauert's inflow equation (docs/model.md §5) from
-// the mean hub loads, written here independently of the solver; the largest residual, as a fraction
-// of the weight (as tests/test_trim_envelope.cpp).
-double equilibrium_error(const input::CaseInput& c, const response::PeriodicResponse& r) {
-  const double a = c.aero->cl_alpha, gamma = c.aero->lock_number, sigma = c.aero->solidity,
-               mu = c.flight->advance_ratio;
-  const double Fc = gamma * c.rotor.blades / (3 * a);
-  const double W = c.trim->CW_over_sigma * Fc;
-  const double as = r.trim.alpha_s, ps = r.trim.phi_s, h = c.trim->cg_below_hub;
-  const auto& F = r.hub_mean;
-  const Eigen::Matrix3d Rx = Eigen::AngleAxisd(-ps, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  const Eigen::Matrix3d Ry = Eigen::AngleAxisd(-as, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  const Eigen::Vector3d Fl = Ry * Rx * F.head<3>();
-  const double drag = Fc / sigma * 0.5 * c.trim->fuselage_drag * std::pow(mu / std::cos(as), 2);
-  const double lam = r.trim.lambda, CT = sigma * F[2] / Fc;
-  double e = std::abs(Fl[0] + drag) / W;
-  e = std::max(e, std::abs(Fl[1]) / W);
-  e = std::max(e, std::abs(Fl[2] - W) / W);
-  e = std::max(e, std::abs(F[3] - h * F[1]) / W);
-  e = std::max(e, std::abs(F[4] + h * F[0]) / W);
-  e = std::max(e, std::abs(lam - mu * std::tan(as) - CT / (2 * std::sqrt(mu * mu + lam * lam))));
-  return e;
-}
-
 // The limits, written here from docs/model.md ("Trim limits"), on an accepted trim.
 void expect_within_limits(const response::TrimVariables& t, double mu) {
   EXPECT_GE(t.theta0, -20 * kDeg) << mu;
@@ -91,17 +67,10 @@ const std::regex kLimitLine(
     "trim: [a-z ]+ (theta_0|theta_1c|theta_1s|alpha_s|phi_s|lambda) = -?[0-9.]+( deg)? left its range "
     "\\[-?[0-9.]+, -?[0-9.]+\\]( deg)? by [0-9.e+-]+( deg)? at advance_ratio [0-9.]+");
 
-struct CliRun {
-  int status = -1;
-  std::string out, err;
-};
+using CliRun = test::CliProcess;
 
 std::filesystem::path scratch() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const auto dir = std::filesystem::temp_directory_path() /
-                   (std::string("rotoropt_trim_limits_") + info->name() + "_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir;
+  return test::test_scratch("rotoropt_trim_limits_");
 }
 
 // `rotoropt analyze --no-stability --json -` of the case file with `edits` (key = value lines) put at
@@ -121,19 +90,7 @@ CliRun analyze(const std::vector<std::pair<std::string, std::string>>& edits) {
   const auto dir = scratch();
   const auto path = dir / "case.toml";
   std::ofstream(path) << text;
-  const std::string cmd = std::string(ROTOROPT_CLI) + " analyze " + path.string() +
-                          " --no-stability --json - 2>" + (dir / "stderr").string();
-  CliRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  std::ifstream e(dir / "stderr");
-  r.err.assign(std::istreambuf_iterator<char>(e), {});
-  return r;
+  return test::run_cli("analyze " + path.string() + " --no-stability --json -", dir / "stderr");
 }
 
 }  // namespace
@@ -193,7 +150,7 @@ TEST(TrimLimits, PropulsiveSweepTrimsWithinLimitsOrFailsNamingTheLimit) {
         const auto a = pipeline::run(c, {true, false, false});
         const response::PeriodicResponse& r = *a.response;
         expect_within_limits(r.trim, mu);
-        EXPECT_LT(equilibrium_error(c, r), 1e-6) << mu;
+        EXPECT_LT(test::equilibrium_error(c, r), 1e-6) << mu;
         EXPECT_NEAR(r.CT_over_sigma, kCW, 0.005) << mu;
         ++accepted;
         std::printf("| %s | %.2f | %.3f | %.3f | %.3f | %.3f | %.3f | %.5f | accepted |\n",
