@@ -490,7 +490,7 @@ TEST(CaseInputErrors, OtherRangeAndConsistencyChecks) {
 }
 
 // Plausibility (docs/input.md): values that are valid numbers but no rotor has.
-TEST(CasePlausibility, EveryIssueReproIsRefusedWithItsKeyAndRange) {
+TEST(CasePlausibility, EveryReviewReproIsRefusedWithItsKeyAndRange) {
   struct Repro {
     std::string_view from, to, key, range;
   };
