@@ -125,6 +125,35 @@ TEST(Cli, AnalyzeThatCannotConvergeExitsThreeAndWritesNothing) {
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
+// An unstable root is said in words: the box beam in hover has 2L at about +0.004/rev (docs/model.md),
+// at mu 0.3 every root is stable. The text names exactly the roots whose alpha the JSON gives as > 0.
+TEST(Cli, AnalyzeSaysWhichRootsAreUnstable) {
+  const auto dir = scratch();
+  std::ifstream in(rotoropt::test::source_path("cases/boxbeam.toml"));
+  const std::string base((std::istreambuf_iterator<char>(in)), {});
+  for (const char* mu : {"0.0", "0.3"}) {
+    std::string text = base;
+    const auto at = text.find("\nadvance_ratio = ");
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at, text.find('\n', at + 1) - at, std::string("\nadvance_ratio = ") + mu);
+    const auto path = dir / (std::string("mu_") + mu + ".toml"),
+               json = dir / (std::string("mu_") + mu + ".json");
+    std::ofstream(path) << text;
+    const CliRun r = run("analyze " + path.string() + " --json " + json.string());
+    ASSERT_EQ(r.status, 0) << stderr_text();
+    std::ifstream jf(json);
+    const auto j = nlohmann::json::parse(jf);
+    int unstable = 0;
+    for (const auto& root : j["stability"]) {
+      const bool said =
+          r.out.find("UNSTABLE: root " + root["label"].get<std::string>() + " ") != std::string::npos;
+      EXPECT_EQ(said, root["real"].get<double>() > 0.0) << mu << " " << root["label"] << "\n" << r.out;
+      unstable += root["real"].get<double>() > 0.0;
+    }
+    EXPECT_EQ(unstable > 0, std::string(mu) == "0.0") << r.out;
+  }
+}
+
 TEST(Cli, AnalyzeReportsStabilityUnlessSwitchedOff) {
   const std::string path = rotoropt::test::source_path("cases/boxbeam.toml");
   const CliRun r = run("analyze " + path + " --json -");

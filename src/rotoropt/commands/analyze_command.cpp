@@ -115,6 +115,13 @@ Report analyze(const input::CaseInput& c, bool with_stability, const Eigen::Vect
       stab_table += fmt::format("    {:<5} {} {} {}\n", root.label, format_number(root.real, 5, 12),
                                 format_number(root.imag, 4, 13), format_number(root.damping_ratio, 5, 15));
     }
+    // An unstable root is said in words, not left to the sign of a number.
+    for (const auto& root : f.roots)
+      if (root.real > 0.0)
+        stab_table += fmt::format(
+            "    UNSTABLE: root {} has alpha = +{}/rev (a growing oscillation at {}/rev): the blade is "
+            "unstable at this flight condition\n",
+            root.label, format_number(root.real, 5), format_number(root.imag, 4));
     j["stability"] = list;
   }
 
