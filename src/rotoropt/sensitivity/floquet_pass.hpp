@@ -9,6 +9,17 @@
 
 namespace rotoropt::sensitivity::floquet {
 
+// The value and the Jet part (the chunk's entries of the map S) of every local input, written into
+// LocalState entries that start at zero.
+template <class MD>
+void seed_chunk(const StabilityPoint& sp, Chunk ch, const std::array<MD*, kLocal>& e) {
+  for (int i = 0; i < kLocal; ++i) {
+    MD& x = *e[i];
+    x.a.a = sp.base.x[i];
+    x.a.v.head(ch.len) = sp.S.row(i).segment(ch.c0, ch.len).transpose();
+  }
+}
+
 // The Jet parts are ∂(g, N_x)/∂(δp, δṗ, δp̈) of the chunk (s = B(p + δp), u_f = −½ (p + δp)ᵀG(p + δp),
 // ...), the dual parts their design derivatives along the directions [v0, v0 + count).
 template <int L, int K>
@@ -22,11 +33,7 @@ void tangent_pass(const PassInput& in, Chunk ch, int v0, int count, TangentJacob
   // Seeded in place (the entries start at zero): the chunk's entries of S and dS, no temporaries.
   response::LocalState<MD> st;
   const std::array<MD*, kLocal> e = response::local_entries(st);
-  for (int i = 0; i < kLocal; ++i) {
-    MD& x = *e[i];
-    x.a.a = pb.x[i];
-    x.a.v.head(ch.len) = sp.S.row(i).segment(ch.c0, ch.len).transpose();
-  }
+  seed_chunk(sp, ch, e);
   for (int j = 0; j < count; ++j) {
     const PointDirection& d = dirs[v0 + j];
     for (int i = 0; i < kLocal; ++i) {
@@ -76,12 +83,8 @@ void second_order_pass(const PassInput& in, Chunk ch, TangentSecondOrder& out) {
   // Seeded in place (the entries start at zero): the chunk's entries of S, a unit outer direction each.
   response::LocalState<MD> st;
   const std::array<MD*, kLocal> e = response::local_entries(st);
-  for (int i = 0; i < kLocal; ++i) {
-    MD& x = *e[i];
-    x.a.a = pb.x[i];
-    x.a.v.head(ch.len) = sp.S.row(i).segment(ch.c0, ch.len).transpose();
-    x.da[i] = 1.0;
-  }
+  seed_chunk(sp, ch, e);
+  for (int i = 0; i < kLocal; ++i) e[i]->da[i] = 1.0;
   section::SectionProperties<MD> sec;
   for (int i = 0; i < kSec; ++i) {
     sec[i] = MD(Jet<L>(model.sections[pe][i]));
