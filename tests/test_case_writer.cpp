@@ -180,6 +180,7 @@ void expect_same_case_except_design(const CaseInput& a, const CaseInput& b) {
   EXPECT_EQ(a.analysis.time_order, b.analysis.time_order);
   EXPECT_EQ(a.analysis.stability_modes, b.analysis.stability_modes);
   EXPECT_EQ(a.analysis.floquet_steps, b.analysis.floquet_steps);
+  EXPECT_EQ(a.analysis.floquet_samples, b.analysis.floquet_samples);
   EXPECT_EQ(a.analysis.structural_damping, b.analysis.structural_damping);
   EXPECT_EQ(a.analysis.tolerance, b.analysis.tolerance);
   EXPECT_EQ(a.analysis.max_iterations, b.analysis.max_iterations);

@@ -247,13 +247,14 @@ TEST(FloquetSensitivity, GenericBladeMatchesCentralDifferences) {
   check_roots(s, 1e-6);
 }
 
-// Box-beam blade: b_s, h_s, t_b, t_h and the non-structural mass.
+// Box-beam blade: b_s, h_s, t_b, t_h and the non-structural mass. The step is 5e-4: the 2L frequency's
+// fourth-order difference has a truncation error of 1.2e-6 at 1e-3 and 2e-5 at 2e-3 (h⁴), 7e-8 here.
 TEST(FloquetSensitivity, BoxBeamBladeMatchesCentralDifferences) {
   const auto c = input::read_case(test::source_path("cases/boxbeam.toml"));
   const auto a = pipeline::run(c, {true, false});
   std::vector<int> vars = element_variables(0, {2, 3, 4, 5});
   for (int j : element_variables(2, {0, 1, 4})) vars.push_back(j);
-  const StabilityCase s = make_setup(c, vars, &*a.response, 1e-3);
+  const StabilityCase s = make_setup(c, vars, &*a.response, 5e-4);
   check_matrices(s, {1.0, 3.7}, 1e-6);
   check_roots(s, 1e-6);
 }
@@ -286,15 +287,14 @@ TEST(FloquetSensitivity, MatchesMultiplierDerivativeAndChecksSizes) {
   const StabilityCase s = make_setup(c, element_variables(1, {4}), &*a.response, 1e-3);
   const auto rs = sensitivity::floquet_root_sensitivity(*s.pm, s.floquet, s.bms, s.dbase);
   const auto& prop = s.floquet.propagation;
-  const auto cg = stability::magnus_gauss_points();
-  std::vector<std::array<Eigen::MatrixXd, 2>> dA(prop.steps.size());
-  for (std::size_t j = 0; j < prop.steps.size(); ++j)
-    for (int g = 0; g < 2; ++g) {
-      const double psi = (static_cast<double>(j) + cg[g]) * prop.h;
-      const auto pms = sensitivity::perturbation_matrices_sensitivity(*s.pm, s.bms, s.dbase, psi);
-      dA[j][g] = sensitivity::state_matrix_derivative(
-          pms.value.M, g == 0 ? prop.steps[j].A1 : prop.steps[j].A2, pms.d[0].M, pms.d[0].C, pms.d[0].K);
-    }
+  const int ns = static_cast<int>(s.floquet.samples.size());
+  ASSERT_EQ(ns, 24);
+  std::vector<sensitivity::PerturbationMatricesSensitivity> smp;
+  for (int i = 0; i < ns; ++i)
+    smp.push_back(sensitivity::perturbation_matrices_sensitivity(*s.pm, s.bms, s.dbase,
+                                                                 stability::sample_azimuth(ns, i)));
+  const std::vector<std::array<Eigen::MatrixXd, 2>> dA =
+      reference::sampled_state_matrix_derivatives(s.floquet, smp)[0];
   for (std::size_t k = 0; k < s.floquet.roots.size(); ++k) {
     const auto& r = s.floquet.roots[k];
     const auto sw = sensitivity::multiplier_sweep(prop, s.floquet.right.col(r.eigen_index),

@@ -487,6 +487,8 @@ TEST(CaseInputErrors, OtherRangeAndConsistencyChecks) {
       rejects(replace(kGeneric, "modes = 10", "modes = 10\nfloquet_steps = 2"), {"analysis.floquet_steps"}));
   EXPECT_TRUE(rejects(replace(kGeneric, "modes = 10", "modes = 10\nfloquet_steps = 8.5"),
                       {"analysis.floquet_steps"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "modes = 10", "modes = 10\nfloquet_samples = 4"),
+                      {"analysis.floquet_samples", "8"}));
 }
 
 // Plausibility (docs/input.md): values that are valid numbers but no rotor has.
@@ -581,19 +583,21 @@ TEST(CasePlausibility, ProblemsTooLargeAreRefusedNamingTheSizeKeys) {
   EXPECT_TRUE(
       rejects(replace(kGeneric, "modes = 10", "modes = 40\ntime_elements = 20\ntime_order = 8"),
               {"analysis.modes", "analysis.time_elements = 20", "6407 response unknowns", "run time"}));
-  // 1024 Magnus steps over 50 elements (measured: 28 s for 4096).
-  EXPECT_TRUE(rejects(replace(replace(replace(kGeneric, "modes = 10", "modes = 10\nfloquet_steps = 1024"),
+  // 1024 Floquet samples over 50 elements, within a 3 s allowance (an estimated 4 s; a Jet pass of the
+  // section loads per spanwise point and sample).
+  EXPECT_TRUE(rejects(replace(replace(replace(kGeneric, "modes = 10",
+                                              "modes = 10\nfloquet_samples = 1024\nmax_run_seconds = 3"),
                                       "elements = 4", "elements = 50"),
                               "m_ns = [0.0, 0.0, 0.01, 0.02]", "m_ns = 0.01"),
-                      {"analysis.floquet_steps", "blade.elements = 50", "run time"}));
+                      {"analysis.floquet_samples", "blade.elements = 50", "run time"}));
   // The same case with the run-time allowance raised by the user is admitted; a tiny allowance refuses
   // even the default case.
-  EXPECT_NO_THROW(parse_case(
-      replace(
-          replace(replace(kGeneric, "modes = 10", "modes = 10\nfloquet_steps = 1024\nmax_run_seconds = 600"),
-                  "elements = 4", "elements = 50"),
-          "m_ns = [0.0, 0.0, 0.01, 0.02]", "m_ns = 0.01"),
-      kFile));
+  EXPECT_NO_THROW(
+      parse_case(replace(replace(replace(kGeneric, "modes = 10",
+                                         "modes = 10\nfloquet_samples = 1024\nmax_run_seconds = 600"),
+                                 "elements = 4", "elements = 50"),
+                         "m_ns = [0.0, 0.0, 0.01, 0.02]", "m_ns = 0.01"),
+                 kFile));
   EXPECT_TRUE(
       rejects(replace(kGeneric, "modes = 10", "modes = 10\nmax_run_seconds = 0.1\ntime_elements = 60"),
               {"analysis.max_run_seconds", "run time"}));
@@ -603,6 +607,7 @@ TEST(CasePlausibility, ProblemsTooLargeAreRefusedNamingTheSizeKeys) {
                              kFile));
   EXPECT_NO_THROW(parse_case(replace(kGeneric, "modes = 10", "modes = 40\nstability_modes = 40"), kFile));
   EXPECT_NO_THROW(parse_case(replace(kGeneric, "modes = 10", "modes = 10\nfloquet_steps = 1024"), kFile));
+  EXPECT_NO_THROW(parse_case(replace(kGeneric, "modes = 10", "modes = 10\nfloquet_samples = 1024"), kFile));
   // The memory estimate against a given budget: the default case needs a few MB.
   const CaseInput c = parse_case(kGeneric, kFile);
   const ProblemSize z = estimate_size(c);

@@ -174,7 +174,8 @@ TEST(MagnusSensitivity, RootDerivativesMatchCentralDifferences) {
 }
 
 // The stability stage keeps its Magnus steps (stability/magnus.hpp), and they are the fourth-order
-// Magnus method written out here independently (Gauss points ½ ∓ √3/6, the commutator term, exp):
+// Magnus method on the interpolated samples written out here independently (Gauss points ½ ∓ √3/6, the
+// commutator term, exp):
 // each step's A₁, A₂, Ω, E and the kept Φ = E_N ⋯ E_1 are the FloquetResult's transition matrix, so
 // the derivative of the kept steps is that of the Φ whose eigenvalues are the roots.
 TEST(MagnusSensitivity, FloquetResultKeepsTheMagnusStepsOfItsTransitionMatrix) {
@@ -187,10 +188,29 @@ TEST(MagnusSensitivity, FloquetResultKeepsTheMagnusStepsOfItsTransitionMatrix) {
   ASSERT_EQ(static_cast<int>(prop.steps.size()), steps);
   const double h = 2 * std::numbers::pi / steps, r3 = std::sqrt(3.0);
   EXPECT_DOUBLE_EQ(prop.h, h);
+  // A at a Magnus point: M, C, K at the 24 samples 2π i / 24, interpolated by the periodic sinc
+  // sin(12 t) / (24 tan(t / 2)), then the state form; within 1e-5 of the exact A there (about 2e-6: the
+  // base state's 12–16/rev content aliases; over a revolution it moves the roots by 1e-9).
+  constexpr int N = 24;
+  std::vector<stability::PerturbationMatrices> smp;
+  for (int i = 0; i < N; ++i) smp.push_back(pm.at(2 * std::numbers::pi * i / N));
+  const auto A_at = [&](double psi) {
+    stability::PerturbationMatrices x{Eigen::MatrixXd::Zero(6, 6), Eigen::MatrixXd::Zero(6, 6),
+                                      Eigen::MatrixXd::Zero(6, 6)};
+    for (int i = 0; i < N; ++i) {
+      const double t = psi - 2 * std::numbers::pi * i / N, w = std::sin(N * t / 2) / (N * std::tan(t / 2));
+      x.M += w * smp[i].M, x.C += w * smp[i].C, x.K += w * smp[i].K;
+    }
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(12, 12);
+    A.topRightCorner(6, 6).setIdentity();
+    A.bottomLeftCorner(6, 6) = -x.M.lu().solve(x.K);
+    A.bottomRightCorner(6, 6) = -x.M.lu().solve(x.C);
+    EXPECT_LT((A - pm.state_matrix(psi)).norm(), 1e-5 * A.norm()) << "psi " << psi;
+    return A;
+  };
   Eigen::MatrixXd Phi = Eigen::MatrixXd::Identity(12, 12);
   for (int j = 0; j < steps; ++j) {
-    const Eigen::MatrixXd A1 = pm.state_matrix((j + 0.5 - r3 / 6) * h),
-                          A2 = pm.state_matrix((j + 0.5 + r3 / 6) * h);
+    const Eigen::MatrixXd A1 = A_at((j + 0.5 - r3 / 6) * h), A2 = A_at((j + 0.5 + r3 / 6) * h);
     const Eigen::MatrixXd Omega = h / 2 * (A1 + A2) + r3 / 12 * h * h * (A2 * A1 - A1 * A2);
     const Eigen::MatrixXd E = Omega.exp();
     const stability::MagnusStep& s = prop.steps[j];

@@ -224,7 +224,8 @@ TEST(Robustness, NonFiniteFloquetInputIsNamed) {
   const stability::PerturbationModel pm(*a.blade, a.mesh, a.structure.modes, *a.response,
                                         c.analysis.stability_modes);
   try {
-    stability::floquet_stability(pm, {c.analysis.stability_modes, c.analysis.floquet_steps});
+    stability::floquet_stability(
+        pm, {c.analysis.stability_modes, c.analysis.floquet_steps, c.analysis.floquet_samples});
     FAIL() << "expected ConvergenceError";
   } catch (const ConvergenceError& e) {
     EXPECT_TRUE(has(e.what(), "Floquet stability: non-finite")) << e.what();

@@ -17,6 +17,7 @@
 #include "rotoropt/sensitivity/floquet_core.hpp"
 #include "rotoropt/sensitivity/floquet_sensitivity.hpp"
 #include "rotoropt/sensitivity/magnus_sensitivity.hpp"
+#include "rotoropt/stability/periodic_interpolation.hpp"
 
 namespace rotoropt::reference {
 
@@ -160,23 +161,44 @@ inline sensitivity::PerturbationMatricesSensitivity perturbation_matrices_sensit
 }
 
 // dα, dω of every root by one multiplier_derivative per variable (Eq. 10-12).
-inline std::vector<sensitivity::RootSensitivity> floquet_root_sensitivity_reference(
-    const stability::PerturbationModel& pm, const stability::FloquetResult& floquet,
-    const sensitivity::BladeModelSensitivity& s, const std::vector<sensitivity::BaseStateDerivative>& dbase) {
+// dA at every Magnus point of `floquet` (dA[c][j][g]) for each variable c: the derivatives of M, C, K
+// at the samples, interpolated to the point as the stability stage interpolates the values
+// (stability/periodic_interpolation.hpp), then the state form with the interpolated M.
+inline std::vector<std::vector<std::array<Eigen::MatrixXd, 2>>> sampled_state_matrix_derivatives(
+    const stability::FloquetResult& floquet,
+    const std::vector<sensitivity::PerturbationMatricesSensitivity>& smp) {
   const stability::MagnusPropagation& prop = floquet.propagation;
-  const int nv = static_cast<int>(s.variables.size());
+  const int nv = static_cast<int>(smp.at(0).d.size()), ns = static_cast<int>(smp.size());
   const auto cg = stability::magnus_gauss_points();
   std::vector<std::vector<std::array<Eigen::MatrixXd, 2>>> dA(
       nv, std::vector<std::array<Eigen::MatrixXd, 2>>(prop.steps.size()));
   for (std::size_t j = 0; j < prop.steps.size(); ++j)
     for (int g = 0; g < 2; ++g) {
       const double psi = (static_cast<double>(j) + cg[g]) * prop.h;
-      const auto pms = perturbation_matrices_sensitivity_reference(pm, s, dbase, psi);
+      const Eigen::VectorXd w = stability::periodic_interpolation_weights(ns, psi);
+      Eigen::MatrixXd M = Eigen::MatrixXd::Zero(smp[0].value.M.rows(), smp[0].value.M.cols());
+      for (int i = 0; i < ns; ++i) M += w[i] * floquet.samples[i].M;
       const Eigen::MatrixXd& A = g == 0 ? prop.steps[j].A1 : prop.steps[j].A2;
-      for (int c = 0; c < nv; ++c)
-        dA[c][j][g] =
-            sensitivity::state_matrix_derivative(pms.value.M, A, pms.d[c].M, pms.d[c].C, pms.d[c].K);
+      for (int c = 0; c < nv; ++c) {
+        Eigen::MatrixXd dM = Eigen::MatrixXd::Zero(M.rows(), M.cols()), dC = dM, dK = dM;
+        for (int i = 0; i < ns; ++i)
+          dM += w[i] * smp[i].d[c].M, dC += w[i] * smp[i].d[c].C, dK += w[i] * smp[i].d[c].K;
+        dA[c][j][g] = sensitivity::state_matrix_derivative(M, A, dM, dC, dK);
+      }
     }
+  return dA;
+}
+
+inline std::vector<sensitivity::RootSensitivity> floquet_root_sensitivity_reference(
+    const stability::PerturbationModel& pm, const stability::FloquetResult& floquet,
+    const sensitivity::BladeModelSensitivity& s, const std::vector<sensitivity::BaseStateDerivative>& dbase) {
+  const stability::MagnusPropagation& prop = floquet.propagation;
+  const int nv = static_cast<int>(s.variables.size()), ns = static_cast<int>(floquet.samples.size());
+  std::vector<sensitivity::PerturbationMatricesSensitivity> smp;
+  for (int i = 0; i < ns; ++i)
+    smp.push_back(
+        perturbation_matrices_sensitivity_reference(pm, s, dbase, stability::sample_azimuth(ns, i)));
+  const auto dA = sampled_state_matrix_derivatives(floquet, smp);
   std::vector<sensitivity::RootSensitivity> out;
   for (const stability::StabilityRoot& r : floquet.roots) {
     const sensitivity::MultiplierSweep sw = sensitivity::multiplier_sweep(

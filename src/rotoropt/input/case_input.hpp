@@ -136,6 +136,7 @@ struct AnalysisInput {
   int time_order = 5;  // polynomial order in each time element (docs/model.md: why not 4)
   int stability_modes = 6;
   int floquet_steps = 64;           // Magnus steps for the transition matrix
+  int floquet_samples = 24;         // azimuths where M, C, K are evaluated (interpolated between)
   double structural_damping = 0.0;  // viscous damping ratio added to every mode
   double tolerance = 1e-8;          // Newton convergence on the residual norms
   int max_iterations = 50;

@@ -95,13 +95,14 @@ std::optional<Plausibility> read_plausibility(const TableView& t) {
 
 AnalysisInput read_analysis(const TableView& t) {
   check_unknown_keys(
-      t, {"modes", "time_elements", "time_order", "stability_modes", "floquet_steps", "structural_damping",
-          "tolerance", "max_iterations", "max_run_seconds", "plausibility"});
+      t, {"modes", "time_elements", "time_order", "stability_modes", "floquet_steps", "floquet_samples",
+          "structural_damping", "tolerance", "max_iterations", "max_run_seconds", "plausibility"});
   AnalysisInput a;
   constexpr IntKey<AnalysisInput> kInts[] = {{"modes", {1, 40}, &AnalysisInput::modes},
                                              {"time_elements", {1, 100}, &AnalysisInput::time_elements},
                                              {"time_order", {1, 8}, &AnalysisInput::time_order},
                                              {"floquet_steps", {4, 1024}, &AnalysisInput::floquet_steps},
+                                             {"floquet_samples", {8, 1024}, &AnalysisInput::floquet_samples},
                                              {"stability_modes", {1, 40}, &AnalysisInput::stability_modes},
                                              {"max_iterations", {1, 200}, &AnalysisInput::max_iterations}};
   constexpr RealKey<AnalysisInput> kReals[] = {

@@ -93,7 +93,10 @@ std::optional<Implausible> check_size(const CaseInput& c, double memory_budget) 
           fmt::format(" with analysis.time_elements = {}, analysis.time_order = {}: {:.0f} response unknowns",
                       a.time_elements, a.time_order, z.response_unknowns);
     } else if (z.stability_seconds >= z.modes_seconds) {
-      key = "analysis.floquet_steps";
+      const double E = c.blade.elements;
+      key = 6.5e-5 * a.floquet_samples * E >= 4e-8 * a.floquet_steps * sm * sm * sm
+                ? "analysis.floquet_samples"
+                : "analysis.floquet_steps";
       with = fmt::format(" with analysis.stability_modes = {} (used: {}) and blade.elements = {}",
                          a.stability_modes, sm, c.blade.elements);
     }
@@ -221,11 +224,11 @@ ProblemSize estimate_size(const CaseInput& c) {
   const double n = z.response_unknowns, d = z.structure_dofs, s2 = 2.0 * sm, E = c.blade.elements;
   // Measured: the modes eigenproblems (solved twice by analyze) grow as dofs³; the response as the
   // dense factorisations (N³) plus the residual assembly over the elements (E·N); the stability as
-  // the Magnus steps, each evaluating the perturbation matrices over the elements and exponentiating a
-  // (2·modes)² matrix.
+  // the samples, each evaluating the perturbation matrices over the elements, and the Magnus steps, each
+  // exponentiating a (2·modes)² matrix.
   z.modes_seconds = 3e-9 * d * d * d;
   z.response_seconds = 1.2e-10 * n * n * n + 2.7e-5 * E * n;
-  z.stability_seconds = a.floquet_steps * (1.3e-4 * E + 4e-8 * sm * sm * sm);
+  z.stability_seconds = 6.5e-5 * a.floquet_samples * E + 4e-8 * a.floquet_steps * sm * sm * sm;
   // The coupled tangent and its copies (Jacobian, LU), the modes eigenproblem (K, M, shapes, parents,
   // workspace), the Floquet state and transition matrices.
   z.memory_bytes = 8.0 * (3.0 * n * n + 10.0 * d * d + 20.0 * s2 * s2);

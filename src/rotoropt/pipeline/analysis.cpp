@@ -159,7 +159,8 @@ Analysis run(const Problem& p, const Eigen::VectorXd& design, const Options& opt
   if (!options.stability) return a;
   const stability::PerturbationModel pm(*a.blade, a.mesh, a.structure.modes, *a.response,
                                         c.analysis.stability_modes);
-  a.stability = stability::floquet_stability(pm, {c.analysis.stability_modes, c.analysis.floquet_steps});
+  a.stability = stability::floquet_stability(
+      pm, {c.analysis.stability_modes, c.analysis.floquet_steps, c.analysis.floquet_samples});
   return a;
 }
 

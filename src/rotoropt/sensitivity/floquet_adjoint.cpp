@@ -12,6 +12,7 @@
 #include "rotoropt/response/periodic_response.hpp"
 #include "rotoropt/sensitivity/floquet_core.hpp"
 #include "rotoropt/sensitivity/magnus_sensitivity.hpp"
+#include "rotoropt/stability/periodic_interpolation.hpp"
 
 namespace rotoropt::sensitivity {
 
@@ -197,40 +198,26 @@ std::vector<RootAdjoint> floquet_root_adjoint(const stability::PerturbationModel
   }
   const int nf = 2 * nr;  // f = 2k: α, 2k + 1: ω
   TangentAdjoint ta(pm, nf);
-  const auto cg = stability::magnus_gauss_points();
-  const double h = prop.h, kc = std::sqrt(3.0) / 12.0 * h * h;
-  std::vector<Eigen::MatrixXd> Ob(nf);
-  std::vector<Eigen::MatrixXd> W(nf, Eigen::MatrixXd::Zero(n, 3 * n));
-  Eigen::MatrixXd Ab, YK, YC;
+  // Ω̄ of α and ω per step: Re, ±Im of Z/λ over T, Z = L_exp(Ωᵀ, a bᵀ) (Eq. 10, 12); pulled back through
+  // the Magnus points onto the sampled [K C M] (floquet_core.hpp), then through the samples' tangents.
+  const std::vector<floquet::MagnusPoint> points = floquet::magnus_points(floquet);
+  std::vector<std::vector<Eigen::MatrixXd>> W(nf);
+  Eigen::MatrixXd Ob;
   for (std::size_t j = 0; j < prop.steps.size(); ++j) {
     const stability::MagnusStep& step = prop.steps[j];
-    // Ω̄ of α and ω: Re, ±Im of Z/λ over T, Z = L_exp(Ωᵀ, a bᵀ) (Eq. 10, 12).
     for (int k = 0; k < nr; ++k) {
       const Eigen::MatrixXcd Zl = floquet::step_frechet_adjoint(step.Omega, sweep[k], j) * inv_lambda[k];
-      Ob[2 * k] = Zl.real() / floquet::kTwoPi;
-      Ob[2 * k + 1] = sweep[k].wsign * Zl.imag() / floquet::kTwoPi;
+      Ob = Zl.real() / floquet::kTwoPi;
+      floquet::add_sample_adjoint<double>(floquet, points, j, Ob, W[2 * k]);
+      Ob = sweep[k].wsign * Zl.imag() / floquet::kTwoPi;
+      floquet::add_sample_adjoint<double>(floquet, points, j, Ob, W[2 * k + 1]);
     }
-    for (int g = 0; g < 2; ++g) {
-      const double psi = (static_cast<double>(j) + cg[g]) * h;
-      const Eigen::MatrixXd& A = g == 0 ? step.A1 : step.A2;
-      const Eigen::MatrixXd& Ao = g == 0 ? step.A2 : step.A1;
-      const Eigen::PartialPivLU<Eigen::MatrixXd> lu(pm.at(psi).M.transpose());
-      for (int f = 0; f < nf; ++f) {
-        // Adjoint of dΩ = h/2 (dA₁ + dA₂) + κh² (dA₂A₁ + A₂dA₁ − dA₁A₂ − A₁dA₂).
-        if (g == 0)
-          Ab = 0.5 * h * Ob[f] + kc * (Ao.transpose() * Ob[f] - Ob[f] * Ao.transpose());
-        else
-          Ab = 0.5 * h * Ob[f] + kc * (Ob[f] * Ao.transpose() - Ao.transpose() * Ob[f]);
-        // Adjoint of dA = −M⁻¹[dK + dM A_K, dC + dM A_C] (lower blocks).
-        YK = -lu.solve(Ab.bottomLeftCorner(n, n));
-        YC = -lu.solve(Ab.bottomRightCorner(n, n));
-        W[f].leftCols(n) = YK;
-        W[f].middleCols(n, n) = YC;
-        W[f].rightCols(n) =
-            YK * A.bottomLeftCorner(n, n).transpose() + YC * A.bottomRightCorner(n, n).transpose();
-      }
-      ta.at(psi, W);
-    }
+  }
+  const int ns = static_cast<int>(floquet.samples.size());
+  std::vector<Eigen::MatrixXd> Wi(nf);
+  for (int i = 0; i < ns; ++i) {
+    for (int f = 0; f < nf; ++f) Wi[f] = W[f].empty() ? Eigen::MatrixXd::Zero(n, 3 * n) : W[f][i];
+    ta.at(stability::sample_azimuth(ns, i), Wi);
   }
   ta.finish();
   std::vector<RootAdjoint> out(nr);

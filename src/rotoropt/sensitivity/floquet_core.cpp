@@ -6,6 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "rotoropt/stability/periodic_interpolation.hpp"
+
 namespace rotoropt::sensitivity::floquet {
 
 void check_floquet_result(const stability::PerturbationModel& pm, const stability::FloquetResult& floquet,
@@ -51,6 +53,70 @@ Eigen::MatrixXcd step_frechet_adjoint(const Eigen::MatrixXd& Omega, const RootSw
   }
   return Z[0].cast<std::complex<double>>() + std::complex<double>(0.0, 1.0) * Z[1];
 }
+
+std::vector<MagnusPoint> magnus_points(const stability::FloquetResult& floquet) {
+  const stability::MagnusPropagation& prop = floquet.propagation;
+  const int ns = static_cast<int>(floquet.samples.size());
+  if (ns == 0) throw std::invalid_argument("Floquet sensitivity: the Floquet result has no samples");
+  const auto cg = stability::magnus_gauss_points();
+  std::vector<MagnusPoint> out(2 * prop.steps.size());
+  for (std::size_t j = 0; j < prop.steps.size(); ++j)
+    for (int g = 0; g < 2; ++g) {
+      MagnusPoint& p = out[2 * j + g];
+      p.psi = (static_cast<double>(j) + cg[g]) * prop.h;
+      p.weights = stability::periodic_interpolation_weights(ns, p.psi);
+      Eigen::MatrixXd M = p.weights[0] * floquet.samples[0].M;
+      for (int i = 1; i < ns; ++i) M += p.weights[i] * floquet.samples[i].M;
+      p.lu_Mt.compute(M.transpose());
+      p.A = g == 0 ? &prop.steps[j].A1 : &prop.steps[j].A2;
+    }
+  return out;
+}
+
+namespace {
+
+Eigen::MatrixXd lu_solve(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::MatrixXd& b) {
+  return lu.solve(b);
+}
+Eigen::MatrixXcd lu_solve(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::MatrixXcd& b) {
+  const Eigen::MatrixXd re = lu.solve(Eigen::MatrixXd(b.real())), im = lu.solve(Eigen::MatrixXd(b.imag()));
+  return re.cast<std::complex<double>>() + std::complex<double>(0.0, 1.0) * im.cast<std::complex<double>>();
+}
+
+}  // namespace
+
+template <class Scalar>
+void add_sample_adjoint(const stability::FloquetResult& floquet, const std::vector<MagnusPoint>& points,
+                        std::size_t step, const MatrixX<Scalar>& Ob, std::vector<MatrixX<Scalar>>& samples) {
+  const stability::MagnusPropagation& prop = floquet.propagation;
+  const double h = prop.h, kc = std::sqrt(3.0) / 12.0 * h * h;
+  const int n = static_cast<int>(Ob.rows()) / 2;
+  const std::size_t ns = floquet.samples.size();
+  if (samples.size() != ns) samples.assign(ns, MatrixX<Scalar>::Zero(n, 3 * n));
+  const Eigen::MatrixXd& A1 = prop.steps[step].A1;
+  const Eigen::MatrixXd& A2 = prop.steps[step].A2;
+  MatrixX<Scalar> W(n, 3 * n);
+  for (int g = 0; g < 2; ++g) {
+    const MagnusPoint& pt = points[2 * step + g];
+    const MatrixX<Scalar> Ab =
+        g == 0 ? MatrixX<Scalar>(0.5 * h * Ob + kc * (A2.transpose() * Ob - Ob * A2.transpose()))
+               : MatrixX<Scalar>(0.5 * h * Ob + kc * (Ob * A1.transpose() - A1.transpose() * Ob));
+    const MatrixX<Scalar> YK = -lu_solve(pt.lu_Mt, MatrixX<Scalar>(Ab.bottomLeftCorner(n, n)));
+    const MatrixX<Scalar> YC = -lu_solve(pt.lu_Mt, MatrixX<Scalar>(Ab.bottomRightCorner(n, n)));
+    const Eigen::MatrixXd& A = *pt.A;
+    W.leftCols(n) = YK;
+    W.middleCols(n, n) = YC;
+    W.rightCols(n) = YK * A.bottomLeftCorner(n, n).transpose() + YC * A.bottomRightCorner(n, n).transpose();
+    for (std::size_t i = 0; i < ns; ++i) samples[i] += pt.weights[static_cast<int>(i)] * W;
+  }
+}
+
+template void add_sample_adjoint<double>(const stability::FloquetResult&, const std::vector<MagnusPoint>&,
+                                         std::size_t, const MatrixX<double>&, std::vector<MatrixX<double>>&);
+template void add_sample_adjoint<std::complex<double>>(const stability::FloquetResult&,
+                                                       const std::vector<MagnusPoint>&, std::size_t,
+                                                       const MatrixX<std::complex<double>>&,
+                                                       std::vector<MatrixX<std::complex<double>>>&);
 
 ChunkPlan chunk_plan(int coordinates) {
   constexpr int kMaxJet = 24;  // the adjoint pass's MultiDual<Jet<24>, 41>: ~8 kB a number

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 #include <complex>
 #include <numbers>
 #include <string>
@@ -49,6 +50,28 @@ RootSweep root_sweep(const stability::PerturbationModel& pm, const stability::Fl
 // Z = L_exp(Ωᵀ, a bᵀ) of step j (a, b: the backward and forward sweeps), real and imaginary parts each
 // scaled to Ω's 1-norm so that the exponential's scaling follows Ω: ⟨Z, dΩ⟩ = a_jᵀ L_exp(Ω_j, dΩ_j) b_j.
 Eigen::MatrixXcd step_frechet_adjoint(const Eigen::MatrixXd& Omega, const RootSweep& root, std::size_t j);
+
+// The Magnus points of a Floquet result (two per step, 2j + g): azimuth, interpolation weights on the
+// samples (stability/periodic_interpolation.hpp), the interpolated M's transposed factorization, and A.
+struct MagnusPoint {
+  double psi = 0.0;
+  Eigen::VectorXd weights;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu_Mt;
+  const Eigen::MatrixXd* A = nullptr;
+};
+std::vector<MagnusPoint> magnus_points(const stability::FloquetResult& floquet);
+
+// The adjoint of the sampled, interpolated Magnus propagation (Eq. 10-11): given Ω̄_j per step (the
+// weight of ⟨Ω̄_j, dΩ_j⟩), per Magnus point Ā_1 = h/2 Ω̄ + κh² (A₂ᵀΩ̄ − Ω̄A₂ᵀ), Ā_2 = h/2 Ω̄ + κh² (Ω̄A₁ᵀ −
+// A₁ᵀΩ̄), κ = √3/12; Y_K, Y_C = −M⁻ᵀ Ā (lower blocks); W = [Y_K, Y_C, Y_K A_Kᵀ + Y_C A_Cᵀ] (n × 3n), so
+// that ⟨Ā, dA⟩ = ⟨W, [dK dC dM]⟩; and W_i = Σ_g S_N(ψ_g − ψ_i) W_g onto the samples. Scalar: double or
+// std::complex<double> (bilinear products, no conjugation). Adds to `samples` (N entries, n × 3n each).
+template <class Scalar>
+using MatrixX = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+template <class Scalar>
+void add_sample_adjoint(const stability::FloquetResult& floquet, const std::vector<MagnusPoint>& points,
+                        std::size_t step, const MatrixX<Scalar>& Omega_bar,
+                        std::vector<MatrixX<Scalar>>& samples);
 
 // The chunks [c0, c0 + len) of the 3n stability coordinates and the Jet size L of their passes.
 struct Chunk {

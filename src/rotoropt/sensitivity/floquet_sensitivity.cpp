@@ -11,6 +11,7 @@
 #include "rotoropt/response/periodic_response.hpp"
 #include "rotoropt/sensitivity/floquet_core.hpp"
 #include "rotoropt/sensitivity/magnus_sensitivity.hpp"
+#include "rotoropt/stability/periodic_interpolation.hpp"
 
 namespace rotoropt::sensitivity {
 
@@ -247,7 +248,7 @@ std::vector<RootSensitivity> roots(const stability::PerturbationModel& pm,
                                    const stability::FloquetResult& floquet, const BladeModelSensitivity& s,
                                    const std::vector<BaseStateDerivative>& dbase) {
   const stability::MagnusPropagation& prop = floquet.propagation;
-  const int nroots = static_cast<int>(floquet.roots.size());
+  const int nroots = static_cast<int>(floquet.roots.size()), n = pm.size();
   floquet::check_floquet_result(pm, floquet, "Floquet sensitivity");
   TangentSensitivity ts(pm, s, dbase);
   const int nv = ts.variables();
@@ -262,41 +263,64 @@ std::vector<RootSensitivity> roots(const stability::PerturbationModel& pm,
   }
   if (nv == 0) return out;
   Eigen::MatrixXcd dlambda = Eigen::MatrixXcd::Zero(nroots, nv);
-  const auto cg = stability::magnus_gauss_points();
-  PerturbationMatricesSensitivity pms;
-  std::vector<std::array<Eigen::MatrixXd, 2>> dA(nv);
-  Eigen::VectorXcd dEb;
-  std::vector<Eigen::MatrixXcd> Zk(nroots);
-  for (std::size_t j = 0; j < prop.steps.size(); ++j) {
-    const stability::MagnusStep& step = prop.steps[j];
-    for (int g = 0; g < 2; ++g) {
-      // dA at the Gauss point (Eq. 11): the tangent's blocks and their derivatives, then the state form.
-      const double psi = (static_cast<double>(j) + cg[g]) * prop.h;
-      ts.at(psi, pms);
-      const Eigen::MatrixXd& A = g == 0 ? step.A1 : step.A2;
-      for (int c = 0; c < nv; ++c)
-        dA[c][g] = state_matrix_derivative(pms.value.M, A, pms.d[c].M, pms.d[c].C, pms.d[c].K);
+  // M, C, K and their derivatives at the samples; the Magnus points interpolate them (floquet.hpp).
+  const int ns = static_cast<int>(floquet.samples.size());
+  const std::vector<floquet::MagnusPoint> points = floquet::magnus_points(floquet);
+  std::vector<PerturbationMatricesSensitivity> smp(ns);
+  for (int i = 0; i < ns; ++i) ts.at(stability::sample_azimuth(ns, i), smp[i]);
+  // With more variables than twice the roots, per root the adjoint ⟨a bᵀ, L(Ω, E)⟩ = ⟨L(Ωᵀ, a bᵀ), E⟩:
+  // two Fréchet derivatives per step, pulled back onto the samples' [K C M] (floquet_core.hpp), then
+  // one inner product per sample and variable (Eq. 10).
+  if (2 * nroots < nv) {
+    std::vector<Eigen::MatrixXcd> Wk;
+    for (int k = 0; k < nroots; ++k) {
+      Wk.clear();
+      for (std::size_t j = 0; j < prop.steps.size(); ++j) {
+        const Eigen::MatrixXcd Z = floquet::step_frechet_adjoint(prop.steps[j].Omega, sweep[k], j);
+        floquet::add_sample_adjoint<std::complex<double>>(floquet, points, j, Z, Wk);
+      }
+      for (int i = 0; i < ns; ++i) {
+        const Eigen::MatrixXd Wr = Wk[i].real(), Wi = Wk[i].imag();
+        for (int c = 0; c < nv; ++c) {
+          const stability::PerturbationMatrices& d = smp[i].d[c];
+          const auto dot = [&](const Eigen::MatrixXd& W) {
+            return W.leftCols(n).cwiseProduct(d.K).sum() + W.middleCols(n, n).cwiseProduct(d.C).sum() +
+                   W.rightCols(n).cwiseProduct(d.M).sum();
+          };
+          dlambda(k, c) += std::complex<double>(dot(Wr), dot(Wi));
+        }
+      }
     }
-    // dλ_k += a_jᵀ L_exp(Ω_j, dΩ_j) b_j (Eq. 10). With more variables than twice the roots, by the
-    // adjoint ⟨a bᵀ, L(Ω, E)⟩ = ⟨L(Ωᵀ, a bᵀ), E⟩: two Fréchet derivatives per step and root, then one
-    // inner product per variable.
-    if (2 * nroots < nv) {
-      for (int k = 0; k < nroots; ++k) Zk[k] = floquet::step_frechet_adjoint(step.Omega, sweep[k], j);
+  } else {
+    // Else one Fréchet derivative per step and variable, shared by the roots (multiplier_derivative,
+    // with the exponential's derivative not repeated); dA at the Magnus points from the interpolated
+    // derivatives of the samples.
+    std::vector<std::array<Eigen::MatrixXd, 2>> dA(nv);
+    Eigen::VectorXcd dEb;
+    stability::PerturbationMatrices dX;
+    for (std::size_t j = 0; j < prop.steps.size(); ++j) {
+      const stability::MagnusStep& step = prop.steps[j];
+      for (int g = 0; g < 2; ++g) {
+        const floquet::MagnusPoint& pt = points[2 * j + g];
+        const Eigen::MatrixXd M = pt.lu_Mt.reconstructedMatrix().transpose();
+        for (int c = 0; c < nv; ++c) {
+          dX.M.setZero(n, n), dX.C.setZero(n, n), dX.K.setZero(n, n);
+          for (int i = 0; i < ns; ++i) {
+            const double w = pt.weights[i];
+            const stability::PerturbationMatrices& d = smp[i].d[c];
+            dX.M += w * d.M, dX.C += w * d.C, dX.K += w * d.K;
+          }
+          dA[c][g] = state_matrix_derivative(M, *pt.A, dX.M, dX.C, dX.K);
+        }
+      }
       for (int c = 0; c < nv; ++c) {
         const Eigen::MatrixXd dOmega =
             magnus_exponent_derivative(step.A1, step.A2, dA[c][0], dA[c][1], prop.h);
-        for (int k = 0; k < nroots; ++k) dlambda(k, c) += Zk[k].cwiseProduct(dOmega).sum();
-      }
-      continue;
-    }
-    // Else one Fréchet derivative per step and variable, shared by the roots (multiplier_derivative,
-    // with the exponential's derivative not repeated).
-    for (int c = 0; c < nv; ++c) {
-      const Eigen::MatrixXd dOmega = magnus_exponent_derivative(step.A1, step.A2, dA[c][0], dA[c][1], prop.h);
-      const Eigen::MatrixXd dE = exp_frechet(step.Omega, dOmega).frechet;
-      for (int k = 0; k < nroots; ++k) {
-        dEb.noalias() = dE * sweep[k].sweep.forward[j];
-        dlambda(k, c) += sweep[k].sweep.backward[j].cwiseProduct(dEb).sum();
+        const Eigen::MatrixXd dE = exp_frechet(step.Omega, dOmega).frechet;
+        for (int k = 0; k < nroots; ++k) {
+          dEb.noalias() = dE * sweep[k].sweep.forward[j];
+          dlambda(k, c) += sweep[k].sweep.backward[j].cwiseProduct(dEb).sum();
+        }
       }
     }
   }

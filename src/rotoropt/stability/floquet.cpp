@@ -10,7 +10,9 @@
 #include <fmt/format.h>
 
 #include "rotoropt/core/assignment.hpp"
+#include "rotoropt/core/contract.hpp"
 #include "rotoropt/core/errors.hpp"
+#include "rotoropt/stability/periodic_interpolation.hpp"
 
 namespace rotoropt::stability {
 
@@ -72,8 +74,11 @@ PerturbationMatrices PerturbationModel::at(double psi) const {
 }
 
 Eigen::MatrixXd PerturbationModel::state_matrix(double psi) const {
-  const PerturbationMatrices pm = at(psi);
-  const int n = size();
+  return stability::state_matrix(at(psi));
+}
+
+Eigen::MatrixXd state_matrix(const PerturbationMatrices& pm) {
+  const int n = static_cast<int>(pm.M.rows());
   const Eigen::PartialPivLU<Eigen::MatrixXd> lu(pm.M);
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * n, 2 * n);
   A.topRightCorner(n, n).setIdentity();
@@ -90,13 +95,38 @@ Eigen::MatrixXd transition_matrix(const PerturbationModel& pm, int steps) {
   return propagate(pm, steps).transition;
 }
 
+std::vector<PerturbationMatrices> sample_matrices(const PerturbationModel& pm, int samples) {
+  ROTOROPT_DEMAND(samples >= 1);
+  std::vector<PerturbationMatrices> out;
+  out.reserve(samples);
+  for (int i = 0; i < samples; ++i) out.push_back(pm.at(sample_azimuth(samples, i)));
+  return out;
+}
+
+PerturbationMatrices interpolate_matrices(const std::vector<PerturbationMatrices>& samples, double psi) {
+  const Eigen::VectorXd w = periodic_interpolation_weights(static_cast<int>(samples.size()), psi);
+  PerturbationMatrices out{w[0] * samples[0].M, w[0] * samples[0].C, w[0] * samples[0].K};
+  for (std::size_t i = 1; i < samples.size(); ++i)
+    out.M += w[i] * samples[i].M, out.C += w[i] * samples[i].C, out.K += w[i] * samples[i].K;
+  return out;
+}
+
 FloquetResult floquet_stability(const PerturbationModel& pm, const StabilitySettings& settings) {
+  std::vector<PerturbationMatrices> samples = sample_matrices(pm, settings.samples);
+  MagnusPropagation prop = magnus_propagate(
+      [&](double psi) { return state_matrix(interpolate_matrices(samples, psi)); }, settings.steps);
+  FloquetResult out = floquet_roots(pm, std::move(prop));
+  out.samples = std::move(samples);
+  return out;
+}
+
+FloquetResult floquet_roots(const PerturbationModel& pm, MagnusPropagation propagation) {
   FloquetResult out;
   const int n = pm.size();
   out.labels = pm.labels();
   out.omega = pm.omega();
-  out.steps = settings.steps;
-  out.propagation = propagate(pm, settings.steps);
+  out.steps = static_cast<int>(propagation.steps.size());
+  out.propagation = std::move(propagation);
   out.transition = out.propagation.transition;
   if (!out.transition.allFinite()) throw ConvergenceError("Floquet stability: non-finite transition matrix");
   Eigen::EigenSolver<Eigen::MatrixXd> es(out.transition);

@@ -3,10 +3,14 @@
 //
 //   M(ψ) δp̈ + C(ψ) δṗ + K(ψ) δp = 0,  M = ∂r/∂p̈, C = ∂r/∂ṗ, K = ∂r/∂p   (the exact tangent of the
 // response's modal residual, restricted to the stability modes: 2L, 2F, 2T by default). In state
-// form x = (δp, δṗ), x' = A(ψ) x. The transition matrix Φ(2π, 0) is integrated by the fourth-order
-// Magnus method with two Gauss points per step (stability/magnus.hpp, kept per step for Eq. 10-12),
+// form x = (δp, δṗ), x' = A(ψ) x. M, C, K are evaluated exactly at N equispaced azimuths (`samples`) and
+// interpolated trigonometrically (periodic_interpolation.hpp) to the Magnus points; the transition
+// matrix Φ(2π, 0) is integrated by the fourth-order Magnus method with two Gauss points per step
+// (stability/magnus.hpp, kept per step for Eq. 10-12),
 //   Ω = h/2 (A₁ + A₂) + (√3/12) h² (A₂ A₁ − A₁ A₂),  Φ ← exp(Ω) Φ,
-// which is exact for constant A and whose error comes only from the variation of A over a step.
+// which is exact for constant A and whose error comes only from the variation of A over a step. The
+// defaults (24 samples, 64 steps) keep every root within 1e-6 per rev of the converged value
+// (docs/model.md, "Stability": the convergence study).
 // Characteristic exponents s = ln λ / T, α = ln|λ| / T (Eq. 2), T = 2π; the frequency is
 // arg λ / T + n with the integer n that puts it nearest the rotating frequency of the mode the root
 // continues. Left eigenvectors are normalised so that yᵀ x = 1 (for Eq. 10).
@@ -26,8 +30,14 @@
 namespace rotoropt::stability {
 
 struct StabilitySettings {
-  int modes = 6;   // stability modes, lag, flap and torsion families in turn
-  int steps = 64;  // Magnus steps over one revolution
+  int modes = 6;     // stability modes, lag, flap and torsion families in turn
+  int steps = 64;    // Magnus steps over one revolution
+  int samples = 24;  // azimuths at which M, C, K are evaluated exactly
+};
+
+// The periodic coefficient matrices at azimuth ψ.
+struct PerturbationMatrices {
+  Eigen::MatrixXd M, C, K;
 };
 
 struct StabilityRoot {
@@ -40,20 +50,16 @@ struct StabilityRoot {
 };
 
 struct FloquetResult {
-  std::vector<std::string> labels;  // stability modes, in order of the perturbation coordinates
-  Eigen::VectorXd omega;            // their rotating frequencies, per rev
-  Eigen::MatrixXd transition;       // Φ(2π, 0), 2n × 2n
-  MagnusPropagation propagation;    // the Magnus steps that gave Φ (A₁, A₂, Ω, exp Ω each)
+  std::vector<std::string> labels;            // stability modes, in order of the perturbation coordinates
+  Eigen::VectorXd omega;                      // their rotating frequencies, per rev
+  Eigen::MatrixXd transition;                 // Φ(2π, 0), 2n × 2n
+  std::vector<PerturbationMatrices> samples;  // M, C, K at ψ_i = 2π i / N (sample_azimuth)
+  MagnusPropagation propagation;              // the Magnus steps that gave Φ (A₁, A₂, Ω, exp Ω each)
   Eigen::VectorXcd multipliers;
   Eigen::MatrixXcd right, left;      // columns x_k, y_k with y_kᵀ x_k = 1
   std::vector<StabilityRoot> roots;  // one per stability mode, in label order of `labels`
   int steps = 0;
   const StabilityRoot* find(const std::string& label) const;
-};
-
-// The periodic coefficient matrices at azimuth ψ (for the sensitivity stage and for tests).
-struct PerturbationMatrices {
-  Eigen::MatrixXd M, C, K;
 };
 
 // Holds by value what it needs of the response (its harmonic content and controls), so it stays
@@ -90,10 +96,22 @@ class PerturbationModel {
 // sensitivities, the function names and the commands use.
 std::vector<int> stability_mode_selection(const structure::RotatingModes& modes, int stability_modes);
 
-// Φ(2π, 0) of the perturbation equations by magnus_propagate, with every step kept; and Φ alone.
+// A = [0 I; −M⁻¹K −M⁻¹C] of given blocks.
+Eigen::MatrixXd state_matrix(const PerturbationMatrices& pm);
+
+// M, C, K at the N sample azimuths, and their trigonometric interpolation at ψ.
+std::vector<PerturbationMatrices> sample_matrices(const PerturbationModel& pm, int samples);
+PerturbationMatrices interpolate_matrices(const std::vector<PerturbationMatrices>& samples, double psi);
+
+// Φ(2π, 0) of the perturbation equations by magnus_propagate with A(ψ) evaluated exactly at every
+// Magnus point (the reference of the convergence tests), with every step kept; and Φ alone.
 MagnusPropagation propagate(const PerturbationModel& pm, int steps);
 Eigen::MatrixXd transition_matrix(const PerturbationModel& pm, int steps);
 
+// The stability stage: samples, interpolated propagation, then floquet_roots.
 FloquetResult floquet_stability(const PerturbationModel& pm, const StabilitySettings& settings);
+
+// The multipliers, eigenvectors and identified roots of a given propagation (result.samples empty).
+FloquetResult floquet_roots(const PerturbationModel& pm, MagnusPropagation propagation);
 
 }  // namespace rotoropt::stability
