@@ -49,15 +49,16 @@ Method choose_method(const std::vector<std::string>& functions, int variables, s
 }
 
 Method choose_method(const std::vector<FunctionId>& functions, int variables, std::string& reason) {
-  // Measured costs in units of one analysis with stability (docs/performance.md, "Adjoint", box beam):
-  // direct: per variable a back-substitution and force-summation column, and with Floquet roots a
-  // fixed part and a directional second derivative of the tangent at every Magnus point; adjoint: one
-  // pull-back of the response (a little more per function), and with roots one forward-over-forward
-  // pass at every Magnus point shared by the roots (plus a sweep per root).
-  constexpr double kDirectResponse = 0.1, kDirectResponsePerVariable = 0.015;
-  constexpr double kDirectFloquet = 1.25, kDirectFloquetPerVariable = 0.21;
-  constexpr double kAdjointResponse = 0.4, kAdjointResponsePerFunction = 0.03;
-  constexpr double kAdjointFloquet = 7.6, kAdjointPerRoot = 0.55, kAdjointPerVariable = 0.001;
+  // Measured costs in units of one analysis with stability (docs/performance.md, "Cost model", box
+  // beam, 24 Floquet samples, 64 Magnus steps): direct: per variable a back-substitution and
+  // force-summation column, and with Floquet roots a fixed part and a directional second derivative of
+  // the tangent at every sample; adjoint: one pull-back of the response (a little more per function),
+  // and with roots one forward-over-forward pass at every sample shared by the roots (plus the Magnus
+  // sweeps and Fréchet derivatives per root).
+  constexpr double kDirectResponse = 0.16, kDirectResponsePerVariable = 0.024;
+  constexpr double kDirectFloquet = 0.62, kDirectFloquetPerVariable = 0.07;
+  constexpr double kAdjointResponse = 0.63, kAdjointResponsePerFunction = 0.05;
+  constexpr double kAdjointFloquet = 2.4, kAdjointPerRoot = 0.09, kAdjointPerVariable = 0.0016;
   const std::vector<std::string> labels = root_labels(functions);
   // Frequencies and autorotation are structure-only: element-local in both methods.
   const int state_functions = static_cast<int>(std::count_if(
