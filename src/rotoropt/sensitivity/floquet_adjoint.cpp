@@ -73,10 +73,21 @@ class TangentAdjoint {
       a.WK += W[f].leftCols(n), a.WC += W[f].middleCols(n, n);
     }
     const floquet::PassInput in{&model_, &sp_, &pm_.controls(), psi, nullptr};
+    const std::size_t nf = acc_.size();
+    U_.resize(nf), cN_.resize(nf);
     for (std::size_t q = 0; q < b.points.size(); ++q) {
       floquet::make_stability_point(model_, T_outer_, R_, q, P_, Pd_, Pdd_, sp_);
-      floquet::tangent_second_order(plan_, in, so_);
-      for (std::size_t f = 0; f < acc_.size(); ++f) pull_back(static_cast<int>(q), W[f], acc_[f]);
+      // Output weights on (g, N_x) per stability coordinate, and on N_x's value (the G_RR term).
+      const double w = sp_.base.pt.weight;
+      for (std::size_t f = 0; f < nf; ++f) {
+        U_[f].resize(kOut, 3 * n);
+        U_[f].topRows(kSlots).noalias() = w * sp_.BR * W[f];
+        U_[f].row(kSlots).noalias() = w * sp_.GpR.transpose() * W[f];
+        cN_[f] = w * W[f].leftCols(n).cwiseProduct(sp_.GRR).sum();
+      }
+      floquet::tangent_reverse(plan_, in, U_, cN_, rev_);
+      for (std::size_t f = 0; f < nf; ++f)
+        pull_back(static_cast<int>(q), W[f], rev_.xb[f], rev_.Sb[f], acc_[f]);
     }
     // p = H₀ + Σ_n cos nψ a_n + sin nψ b_n and its rates: the transpose onto the harmonics.
     const int nh = static_cast<int>((pm_.harmonics().cols() - 1) / 2);
@@ -120,30 +131,22 @@ class TangentAdjoint {
 
  private:
   // Φ = w [⟨W, BRᵀ Jg + GpR JN⟩ + N ⟨W_K, GRR⟩] (Eq. 11) pulled back to the inputs, the maps BR, Gp,
-  // GRR, then to B_q, G_q, p, ṗ, p̈, the sections, the tension and the controls.
-  void pull_back(int q, const Eigen::MatrixXd& W, Accumulator& a) {
+  // GRR, then to B_q, G_q, p, ṗ, p̈, the sections, the tension and the controls. xb = ∂Φ/∂(inputs) and
+  // S̄ = ∂Φ/∂S come from the reverse pass (second order and through the seed map).
+  void pull_back(int q, const Eigen::MatrixXd& W, const InRow& xb,
+                 const Eigen::Matrix<double, kLocal, Eigen::Dynamic>& Sb, Accumulator& a) {
     const response::ModalBasis& b = model_.basis;
     const auto& B = b.B[q];
     const auto& G = b.G[q];
     const response::PointBase& pb = sp_.base;
     const int n = n_, pe = pb.pt.element;
     const double w = pb.pt.weight;
-    const floquet::TangentSecondOrder& o = so_;
-    // Output weights on (g, N_x) per stability coordinate.
-    U_.resize(kOut, 3 * n);
-    U_.topRows(kSlots).noalias() = w * sp_.BR * W;
-    U_.row(kSlots).noalias() = w * sp_.GpR.transpose() * W;
-    const double cN = w * W.leftCols(n).cwiseProduct(sp_.GRR).sum();
-    // Second order: ∂Φ/∂x = Σ_{k,c} U_kc ∂²out_k/∂δ_c∂x + cN ∂N/∂x.
-    InRow xb = cN * o.dN;
-    for (int k = 0; k < kOut; ++k) xb.noalias() += U_.row(k) * o.H[k];
-    // First order through the seed map S (Jout = J_x S): S̄ = J_xᵀ U.
-    Sb_.noalias() = o.Jx.transpose() * U_;
+    const floquet::TangentReverse& o = rev_;
     // Output map: ∂Φ/∂BR = w Jg Wᵀ, ∂Φ/∂GpR = w W JNᵀ, ∂Φ/∂GRR = w N W_K; then the seed map's.
     BRb_.noalias() = w * o.Jg * W.transpose();
     gp_.noalias() = w * W * o.JN.transpose();
     gpd_.setZero(n), gpdd_.setZero(n);
-    response::add_state_map_adjoint(Sb_, BRb_, gp_, gpd_, gpdd_);
+    response::add_state_map_adjoint(Sb, BRb_, gp_, gpd_, gpdd_);
     // The local inputs (s = B p, ..., u_f) onto B_q, G_q and the states.
     auto& Bb = a.model.B[q];
     auto& Gb = a.model.G[q];
@@ -173,9 +176,9 @@ class TangentAdjoint {
   Eigen::VectorXd p_, pd_, pdd_, P_, Pd_, Pdd_, tmp_, gp_, gpd_, gpdd_;
   // The current point and its passes' outputs; work space of the pull-back.
   floquet::StabilityPoint sp_;
-  floquet::TangentSecondOrder so_;
-  Eigen::MatrixXd U_;
-  Eigen::Matrix<double, kLocal, Eigen::Dynamic> Sb_;
+  floquet::TangentReverse rev_;
+  std::vector<Eigen::MatrixXd> U_;
+  std::vector<double> cN_;
   Eigen::Matrix<double, kSlots, Eigen::Dynamic> BRb_;
 };
 

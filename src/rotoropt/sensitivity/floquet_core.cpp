@@ -214,4 +214,31 @@ void tangent_second_order(const ChunkPlan& plan, const PassInput& in, TangentSec
     }
 }
 
+void tangent_reverse(const ChunkPlan& plan, const PassInput& in, const std::vector<Eigen::MatrixXd>& U,
+                     const std::vector<double>& c, TangentReverse& out) {
+  const int coords = 3 * static_cast<int>(in.point->BR.cols());
+  const std::size_t nf = U.size();
+  out.Jg.resize(kSlots, coords), out.JN.resize(coords);
+  out.xb.resize(nf), out.Sb.resize(nf);
+  for (std::size_t f = 0; f < nf; ++f) out.xb[f].setZero(), out.Sb[f].resize(kLocal, coords);
+  bool first = true;
+  for (const Chunk& ch : plan.chunks) {
+    switch (plan.jet) {
+      case 6:
+        reverse_pass<6>(in, ch, first, U, c, out);
+        break;
+      case 12:
+        reverse_pass<12>(in, ch, first, U, c, out);
+        break;
+      case 18:
+        reverse_pass<18>(in, ch, first, U, c, out);
+        break;
+      default:
+        reverse_pass<24>(in, ch, first, U, c, out);
+        break;
+    }
+    first = false;
+  }
+}
+
 }  // namespace rotoropt::sensitivity::floquet

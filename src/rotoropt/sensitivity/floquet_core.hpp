@@ -149,9 +149,27 @@ struct TangentSecondOrder {
 template <int L>
 void second_order_pass(const PassInput& in, Chunk chunk, TangentSecondOrder& out);
 
+// The adjoint pass by reverse mode over the Jet (core/jet_tape.hpp): for weight sets f, U_f (kOut × 3n)
+// on the outputs' Jet parts and c_f on N_x, the gradient of Φ_f = Σ_{k,c} U_f[k,c] ∂out_k/∂δ_c + c_f N_x
+// over the kIn inputs (xb_f = c_f ∂N/∂in + Σ_k U_f[k,:] H[k] of the forward-over-forward pass) and over
+// the seeds, S̄_f = ∂Φ_f/∂S = J_xᵀ U_f (kLocal × 3n); and the Jet parts Jg, JN, N as the passes above.
+struct TangentReverse {
+  Eigen::Matrix<double, kSlots, Eigen::Dynamic> Jg;
+  Eigen::RowVectorXd JN;
+  double N = 0.0;
+  std::vector<Eigen::Matrix<double, 1, kIn>> xb;                  // per weight set
+  std::vector<Eigen::Matrix<double, kLocal, Eigen::Dynamic>> Sb;  // per weight set
+};
+template <int L>
+void reverse_pass(const PassInput& in, Chunk chunk, bool first, const std::vector<Eigen::MatrixXd>& U,
+                  const std::vector<double>& c, TangentReverse& out);
+
 // All chunks of the plan (dispatch on L): the direct pass for the directions in batches of at most
-// 30 (rounded up to 4, 8, 16 or 30), the adjoint pass.
+// 30 (rounded up to 4, 8, 16 or 30), the adjoint pass forward over forward (the reference of the
+// reverse pass's test) and by reverse mode (what the adjoint runs).
 void tangent_jacobian(const ChunkPlan& plan, const PassInput& in, int directions, TangentJacobian& out);
 void tangent_second_order(const ChunkPlan& plan, const PassInput& in, TangentSecondOrder& out);
+void tangent_reverse(const ChunkPlan& plan, const PassInput& in, const std::vector<Eigen::MatrixXd>& U,
+                     const std::vector<double>& c, TangentReverse& out);
 
 }  // namespace rotoropt::sensitivity::floquet

@@ -4,6 +4,7 @@
 
 #include "rotoropt/core/dual.hpp"
 #include "rotoropt/core/jet.hpp"
+#include "rotoropt/core/jet_tape.hpp"
 #include "rotoropt/response/blade_section.hpp"
 #include "rotoropt/sensitivity/floquet_core.hpp"
 
@@ -111,14 +112,66 @@ void second_order_pass(const PassInput& in, Chunk ch, TangentSecondOrder& out) {
   out.N = o.axial_load.a.a;
 }
 
+// The reverse pass: the inputs as tape nodes 0 … kIn − 1 in the order of the layout (local inputs,
+// sections, tension, controls), the Jet parts the chunk's entries of S; one sweep for all weight sets.
+template <int L>
+void reverse_pass(const PassInput& in, Chunk ch, bool first, const std::vector<Eigen::MatrixXd>& U,
+                  const std::vector<double>& c, TangentReverse& out) {
+  using TJ = TapedJet<L>;
+  thread_local JetTape<L> tape;
+  tape.clear();
+  const typename JetTape<L>::Scope scope(tape);
+  const StabilityPoint& sp = *in.point;
+  const response::PointBase& pb = sp.base;
+  const response::BladeModel& model = *in.model;
+  const int pe = pb.pt.element;
+  response::LocalState<TJ> st;
+  const std::array<TJ*, kLocal> e = response::local_entries(st);
+  for (int i = 0; i < kLocal; ++i) {
+    Jet<L> x(sp.base.x[i]);
+    x.v.head(ch.len) = sp.S.row(i).segment(ch.c0, ch.len).transpose();
+    *e[i] = TJ::input(x);
+  }
+  section::SectionProperties<TJ> sec;
+  for (int i = 0; i < kSec; ++i) sec[i] = TJ::input(Jet<L>(model.sections[pe][i]));
+  const TJ T = TJ::input(Jet<L>(pb.pt.tension));
+  const auto& ctl = *in.controls;
+  const TJ c0 = TJ::input(Jet<L>(ctl[0])), c1 = TJ::input(Jet<L>(ctl[1])), c2 = TJ::input(Jet<L>(ctl[2])),
+           c3 = TJ::input(Jet<L>(ctl[3])), c4 = TJ::input(Jet<L>(ctl[4]));
+  const response::Controls<TJ> cd{c0, c1, c2, c3, c4};
+  const response::LocalOutput<TJ> o =
+      response::section_loads_at_tension<TJ, TJ>(pb.pt, sec, model.rotor, model.aero, st, cd, in.psi, T);
+  for (int k = 0; k < kSlots; ++k) out.Jg.row(k).segment(ch.c0, ch.len) = o.g[k].x.v.head(ch.len).transpose();
+  out.JN.segment(ch.c0, ch.len) = o.axial_load.x.v.head(ch.len).transpose();
+  out.N = o.axial_load.x.a;
+  const int nf = static_cast<int>(U.size());
+  tape.reset_adjoints(nf);
+  for (int f = 0; f < nf; ++f) {
+    for (int k = 0; k < kSlots; ++k)
+      if (o.g[k].id >= 0) tape.jet_adjoint(o.g[k].id, f).head(ch.len) += U[f].row(k).segment(ch.c0, ch.len);
+    if (o.axial_load.id >= 0) {
+      tape.jet_adjoint(o.axial_load.id, f).head(ch.len) += U[f].row(kSlots).segment(ch.c0, ch.len);
+      if (first) tape.value_adjoint(o.axial_load.id, f) += c[f];
+    }
+  }
+  tape.sweep();
+  for (int f = 0; f < nf; ++f) {
+    for (int i = 0; i < kIn; ++i) out.xb[f][i] += tape.value_adjoint(i, f);
+    for (int i = 0; i < kLocal; ++i)
+      out.Sb[f].row(i).segment(ch.c0, ch.len) = tape.jet_adjoint(i, f).head(ch.len).transpose();
+  }
+}
+
 }  // namespace rotoropt::sensitivity::floquet
 
 // The explicit instantiations of one Jet size (the batch sizes of tangent_jacobian).
-#define ROTOROPT_FLOQUET_PASSES(L)                                                        \
-  namespace rotoropt::sensitivity::floquet {                                              \
-  template void tangent_pass<L, 4>(const PassInput&, Chunk, int, int, TangentJacobian&);  \
-  template void tangent_pass<L, 8>(const PassInput&, Chunk, int, int, TangentJacobian&);  \
-  template void tangent_pass<L, 16>(const PassInput&, Chunk, int, int, TangentJacobian&); \
-  template void tangent_pass<L, 30>(const PassInput&, Chunk, int, int, TangentJacobian&); \
-  template void second_order_pass<L>(const PassInput&, Chunk, TangentSecondOrder&);       \
+#define ROTOROPT_FLOQUET_PASSES(L)                                                                  \
+  namespace rotoropt::sensitivity::floquet {                                                        \
+  template void tangent_pass<L, 4>(const PassInput&, Chunk, int, int, TangentJacobian&);            \
+  template void tangent_pass<L, 8>(const PassInput&, Chunk, int, int, TangentJacobian&);            \
+  template void tangent_pass<L, 16>(const PassInput&, Chunk, int, int, TangentJacobian&);           \
+  template void tangent_pass<L, 30>(const PassInput&, Chunk, int, int, TangentJacobian&);           \
+  template void second_order_pass<L>(const PassInput&, Chunk, TangentSecondOrder&);                 \
+  template void reverse_pass<L>(const PassInput&, Chunk, bool, const std::vector<Eigen::MatrixXd>&, \
+                                const std::vector<double>&, TangentReverse&);                       \
   }
