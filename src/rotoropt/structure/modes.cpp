@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
@@ -69,20 +70,24 @@ Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> solve_generalized(cons
 // Measured on the 50-element blade: dφ_1F/dm_ns by central differences at steps 1e-6, 1e-7, 1e-8 gives
 // 0.313, 0.493, 6.82 with the dense modes (noise 1.4e-7), 0.2958, 0.2957, 0.2968 refined.
 constexpr int kRefinedModes = 24;
-void refine_lowest_modes(const Eigen::MatrixXd& K, const Eigen::MatrixXd& M, RotatingModes& m) {
+void refine_lowest_modes(const Eigen::MatrixXd& K, const Eigen::MatrixXd& M,
+                         const Eigen::SparseMatrix<double>& Ms, RotatingModes& m) {
   // Only where the dense solve's error matters: a mesh with many more DOFs than the subspace (λ_max
   // grows as the fourth power of the element count); on coarse meshes the subspace would be the whole
   // space and the Ritz problem as noisy as the dense one.
   if (K.rows() < 4 * kRefinedModes) return;
   const int n = static_cast<int>(K.rows());
   const int sub = std::min(n, 2 * kRefinedModes), keep = std::min(n, kRefinedModes);
-  const Eigen::LLT<Eigen::MatrixXd> llt(K + M);
+  // K + M is banded like K and M: a sparse Cholesky factorization.
+  const Eigen::SparseMatrix<double> KM = (K + M).sparseView();
+  const Eigen::SimplicialLLT<Eigen::SparseMatrix<double>> llt(KM);
   if (llt.info() != Eigen::Success) return;  // K + M indefinite: the divergence test reports it
   // K X from (K + M) X = M Φ_s, not by a product with K: XᵀKX formed directly would carry an absolute
   // error of ε ‖K‖ (the stiff modes' scale), the very error this removes.
-  const Eigen::MatrixXd MPhi = M * m.shapes.leftCols(sub);
+  // Products with M go sparse (M is banded): O(nnz n), not O(n³).
+  const Eigen::MatrixXd MPhi = Ms * m.shapes.leftCols(sub);
   Eigen::MatrixXd X = llt.solve(MPhi);
-  Eigen::MatrixXd MX = M * X;
+  Eigen::MatrixXd MX = Ms * X;
   Eigen::MatrixXd KX = MPhi - MX;
   // Each column M-normalised (the solve shrinks mode j by 1/(ω_j² + 1)): a well-conditioned Ritz problem.
   for (int j = 0; j < sub; ++j) {
@@ -94,7 +99,7 @@ void refine_lowest_modes(const Eigen::MatrixXd& K, const Eigen::MatrixXd& M, Rot
       0.5 * (Kr + Kr.transpose()), 0.5 * (Mr + Mr.transpose()), Eigen::ComputeEigenvectors | Eigen::Ax_lBx);
   if (rr.info() != Eigen::Success || !rr.eigenvectors().allFinite()) return;
   const Eigen::MatrixXd Y = X * rr.eigenvectors().leftCols(keep);
-  const Eigen::MatrixXd overlap = m.shapes.leftCols(keep).transpose() * M * Y;
+  const Eigen::MatrixXd overlap = m.shapes.leftCols(keep).transpose() * (Ms * Y);
   for (int i = 0; i < keep; ++i) {
     m.shapes.col(i) = overlap(i, i) < 0.0 ? Eigen::VectorXd(-Y.col(i)) : Eigen::VectorXd(Y.col(i));
     m.omega2[i] = rr.eigenvalues()[i];
@@ -104,9 +109,9 @@ void refine_lowest_modes(const Eigen::MatrixXd& K, const Eigen::MatrixXd& M, Rot
   if (keep < n) {
     auto low = m.shapes.leftCols(keep);
     auto high = m.shapes.rightCols(n - keep);
-    const Eigen::MatrixXd C = low.transpose() * (M * high);
+    const Eigen::MatrixXd C = (Ms * low).transpose() * high;
     high.noalias() -= low * C;
-    const Eigen::MatrixXd Mh = M * high;
+    const Eigen::MatrixXd Mh = Ms * high;
     for (int k = 0; k < n - keep; ++k) high.col(k) /= std::sqrt(high.col(k).dot(Mh.col(k)));
   }
 }
@@ -145,10 +150,9 @@ RotatingModes rotating_modes(const BladeMesh& mesh, const StructuralMatrices<dou
         "rotating modes: the rotating blade is statically divergent (lowest omega^2 = {:.4e} /rev^2 < 0)",
         out.omega2[0]));
   out.shapes = es.eigenvectors();  // M-normalised by the solver
-  refine_lowest_modes(K, M, out);
-
   // M is banded (element couplings only), so products with it go sparse: O(nnz n), not O(n³).
   const Eigen::SparseMatrix<double> Ms = M.sparseView();
+  refine_lowest_modes(K, M, Ms, out);
   const Eigen::MatrixXd MPhi = Ms * out.shapes;  // (Φᵀ M)ᵀ, M symmetric
 
   // Uncoupled families: the eigenvectors of the diagonal blocks of each motion type. The mass-weighted
