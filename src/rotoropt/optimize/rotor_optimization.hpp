@@ -66,7 +66,7 @@ struct PointRecord {
 
 struct RotorOptimizationOptions {
   Algorithm algorithm = Algorithm::slsqp;
-  sensitivity::Method method = sensitivity::Method::direct;
+  sensitivity::Method method = sensitivity::Method::automatic;
   int max_iterations = 30;
   double ftol_rel = 1e-3, ftol_abs = 1e-6;
   // On each scaled constraint as given, (f − bound)/scale ≤ feasibility_tolerance (docs/optimization.md).
