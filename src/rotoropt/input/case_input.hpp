@@ -165,7 +165,7 @@ struct FrequencyWindowInput {
 };
 struct OptimizationInput {
   bool given = false;
-  std::string optimizer = "slsqp";     // slsqp | ccsaq | ipopt
+  std::string optimizer = "slsqp";   // slsqp | ccsaq | ipopt
   std::string sensitivity = "auto";  // direct | adjoint | auto | fd
   int max_iterations = 30;
   double ftol_rel = 1e-3, ftol_abs = 1e-6;  // the paper's termination (docs/model.md §9)
