@@ -338,6 +338,59 @@ BladeEvaluation evaluate_blade(const BladeModel& model, const Eigen::VectorXd& p
   return out;
 }
 
+ModalTangent modal_tangent(const BladeModel& model, const Eigen::VectorXd& p, const Eigen::VectorXd& pd,
+                           const Eigen::VectorXd& pdd, const Eigen::Matrix<double, kControls, 1>& controls,
+                           double psi, const std::vector<int>& R) {
+  using JL = Jet<kLocal>;  // the local inputs only: the controls are fixed here
+  const ModalBasis& b = model.basis;
+  const int n = static_cast<int>(R.size());
+  ModalTangent out{Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Zero(n, n)};
+  const std::vector<double> T_outer = outer_tension(model);
+  std::vector<section::SectionProperties<JL>> sec_jet;
+  for (const auto& sct : model.sections) sec_jet.push_back(sct.cast<JL>());
+  const Controls<JL> c{JL(controls[0]), JL(controls[1]), JL(controls[2]), JL(controls[3]), JL(controls[4])};
+  Eigen::Matrix<double, 6, Eigen::Dynamic> Brate(6, n);
+  Eigen::Matrix<double, kSlots, Eigen::Dynamic> BR(kSlots, n);
+  Eigen::VectorXd GpR(n), GpdR(n), GpddR(n);
+  Eigen::MatrixXd Jm(kSlots + 1, 3 * n), Jr(n, 3 * n);
+  constexpr int kOut = kSlots + 1;  // g (10) and the axial load
+  Eigen::Matrix<double, kOut, kLocal> Jl;
+  PointBase pb;
+  for (std::size_t q = 0; q < b.points.size(); ++q) {
+    make_point_base(model, T_outer, q, p, pd, pdd, pb);
+    const SectionPoint& pt = pb.pt;
+    const auto& B = b.B[q];
+    const auto& G = b.G[q];
+    for (int i = 0; i < n; ++i)
+      BR.col(i) = B.col(R[i]), GpR[i] = pb.Gp[R[i]], GpdR[i] = pb.Gpd[R[i]], GpddR[i] = pb.Gpdd[R[i]];
+    const LocalState<JL> st = seeded_local_state<JL>(pb.x, 0);
+    const LocalOutput<JL> o = section_loads<JL>(pt, sec_jet[pt.element], model.rotor, model.aero, st, c, psi);
+    for (int k = 0; k < kSlots; ++k) Jl.row(k) = o.g[k].v.transpose();
+    Jl.row(kSlots) = o.axial_load.v.transpose();
+    const double Nx = o.axial_load.a, w = pt.weight;
+    chain_to_states(Jl, BR, GpR, GpdR, GpddR, Brate, Jm);
+    Jr.noalias() = BR.transpose().lazyProduct(Jm.topRows(kSlots));
+    Jr.noalias() += GpR * Jm.row(kSlots);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) out.K(i, j) += w * (Jr(i, j) + Nx * G(R[i], R[j]));
+    out.C += w * Jr.middleCols(n, n);
+    out.M += w * Jr.rightCols(n);
+  }
+  // Root springs and lag damper (articulated), and modal structural damping (as evaluate_blade).
+  for (int i = 0; i < n; ++i) {
+    const int ri = R[i];
+    if (model.articulated)
+      for (int j = 0; j < n; ++j) {
+        const int rj = R[j];
+        out.K(i, j) += model.flap_spring * b.root_dw[ri] * b.root_dw[rj] +
+                       model.lag_spring * b.root_dv[ri] * b.root_dv[rj];
+        out.C(i, j) += model.lag_damper * b.root_dv[ri] * b.root_dv[rj];
+      }
+    if (model.structural_damping > 0.0) out.C(i, i) += 2.0 * model.structural_damping * b.omega[ri];
+  }
+  return out;
+}
+
 }  // namespace rotoropt::response
 
 namespace rotoropt::response {

@@ -100,6 +100,16 @@ BladeEvaluation evaluate_blade(const BladeModel& model, const Eigen::VectorXd& p
                                const Eigen::Matrix<double, kControls, 1>& controls, double psi,
                                bool with_jacobian);
 
+// The blocks ∂r_R/∂(p_R, ṗ_R, p̈_R) of evaluate_blade's Jacobian on the modes R alone (the Floquet
+// perturbation matrices K, C, M): the same point kernel, its local Jacobian chained to the columns R
+// only and without the controls' directions (equal to evaluate_blade's entries to round-off).
+struct ModalTangent {
+  Eigen::MatrixXd K, C, M;  // |R| × |R|
+};
+ModalTangent modal_tangent(const BladeModel& model, const Eigen::VectorXd& p, const Eigen::VectorXd& pd,
+                           const Eigen::VectorXd& pdd, const Eigen::Matrix<double, kControls, 1>& controls,
+                           double psi, const std::vector<int>& R);
+
 // Rotating-frame root loads of the blade at azimuth ψ to the hub-fixed frame H (Eq. 9).
 Vector6 to_hub_frame(const Vector6& root, double psi);
 // The same rotation as a 6 × 6 matrix (forces and moments each about z by ψ), for Jacobians.

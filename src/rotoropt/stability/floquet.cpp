@@ -61,16 +61,8 @@ PerturbationMatrices PerturbationModel::at(double psi) const {
   const int m = model_.basis.modes;
   Eigen::VectorXd P = Eigen::VectorXd::Zero(m), Pd = P, Pdd = P;
   P.head(response_modes_) = p, Pd.head(response_modes_) = pd, Pdd.head(response_modes_) = pdd;
-  const auto ev = response::evaluate_blade(model_, P, Pd, Pdd, controls_, psi, true);
-  const int n = size();
-  PerturbationMatrices out{Eigen::MatrixXd(n, n), Eigen::MatrixXd(n, n), Eigen::MatrixXd(n, n)};
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      out.M(i, j) = ev.jac->r_a(rows_[i], rows_[j]);
-      out.C(i, j) = ev.jac->r_v(rows_[i], rows_[j]);
-      out.K(i, j) = ev.jac->r_p(rows_[i], rows_[j]);
-    }
-  return out;
+  response::ModalTangent t = response::modal_tangent(model_, P, Pd, Pdd, controls_, psi, rows_);
+  return PerturbationMatrices{std::move(t.M), std::move(t.C), std::move(t.K)};
 }
 
 Eigen::MatrixXd PerturbationModel::state_matrix(double psi) const {
