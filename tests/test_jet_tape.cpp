@@ -120,3 +120,17 @@ TEST(JetTape, FloquetReversePassMatchesForwardOverForwardBoxBeam) {
 TEST(JetTape, FloquetReversePassMatchesForwardOverForwardTwoChunks) {
   check_reverse_pass(input::read_case(test::source_path("cases/generic.toml")), 9, 2);
 }
+
+// A recorded number used after its tape's scope ended is a bug: a ContractError, not a crash.
+TEST(JetTape, NumberOutsideItsScopeIsAContractError) {
+  TapedJet<2> x;
+  {
+    JetTape<2> tape;
+    const JetTape<2>::Scope scope(tape);
+    x = TapedJet<2>::input(Jet<2>(1.5, 0));
+  }
+  EXPECT_THROW((void)(x * 2.0), ContractError);
+  EXPECT_THROW((void)TapedJet<2>::input(Jet<2>(1.0)), ContractError);
+  const TapedJet<2> c(3.0);  // a constant needs no tape
+  EXPECT_EQ(value_of(c * 2.0), 6.0);
+}

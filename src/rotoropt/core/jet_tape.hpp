@@ -12,7 +12,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <vector>
 
 #include "rotoropt/core/contract.hpp"
@@ -58,11 +60,17 @@ class JetTape {
   // per node); seed them (seed_value, seed_jet) after reset, then sweep.
   void reset_adjoints(int columns) {
     cols_ = columns;
-    abar_.assign(std::size_t(size()) * cols_, 0.0);
-    vbar_.assign(std::size_t(size()) * cols_ * L, 0.0);
+    abar_.resize(std::size_t(size()) * cols_);
+    vbar_.resize(std::size_t(size()) * cols_ * L);
+    reached_.assign(size(), 0);
   }
-  double& value_adjoint(int node, int col) { return abar_[std::size_t(node) * cols_ + col]; }
+  // A seed (or, after the sweep, the result) of a node; a seeded node is swept.
+  double& value_adjoint(int node, int col) {
+    reach(node);
+    return abar_[std::size_t(node) * cols_ + col];
+  }
   Eigen::Map<Vec> jet_adjoint(int node, int col) {
+    reach(node);
     return Eigen::Map<Vec>(vbar_.data() + (std::size_t(node) * cols_ + col) * L);
   }
 
@@ -72,25 +80,29 @@ class JetTape {
     Eigen::RowVectorXd dxi(cols_), dxj(cols_);
     for (int n = size() - 1; n >= 0; --n) {
       const Node& nd = nodes_[n];
-      if (nd.i < 0 && nd.j < 0) continue;  // an input
+      // An input, or a node no seed reaches (the root loads, say, when only g and N_x are seeded).
+      if ((nd.i < 0 && nd.j < 0) || !reached_[n]) continue;
       const Cols zv(vbar_.data() + std::size_t(n) * cols_ * L, L, cols_);
       const Row za(abar_.data() + std::size_t(n) * cols_, cols_);
-      if (nd.curved) {  // an argument without a node (j = −1) has no second partial
+      const bool curved = L > 0 && nd.curved;  // L = 0: plain reverse mode, no Jet parts
+      if (curved) {                            // an argument without a node (j = −1) has no second partial
         if (nd.i >= 0) dxi.noalias() = v_[nd.i].transpose() * zv;
         if (nd.j >= 0) dxj.noalias() = v_[nd.j].transpose() * zv;
       }
       if (nd.i >= 0) {
+        reach(nd.i);
         Cols(vbar_.data() + std::size_t(nd.i) * cols_ * L, L, cols_) += nd.fx * zv;
         Row ia(abar_.data() + std::size_t(nd.i) * cols_, cols_);
         ia += nd.fx * za;
-        if (nd.curved) ia += nd.fxx * dxi;
-        if (nd.curved && nd.j >= 0) ia += nd.fxy * dxj;
+        if (curved) ia += nd.fxx * dxi;
+        if (curved && nd.j >= 0) ia += nd.fxy * dxj;
       }
       if (nd.j >= 0) {
+        reach(nd.j);
         Cols(vbar_.data() + std::size_t(nd.j) * cols_ * L, L, cols_) += nd.fy * zv;
         Row ja(abar_.data() + std::size_t(nd.j) * cols_, cols_);
         ja += nd.fy * za;
-        if (nd.curved) ja += nd.fxy * dxi + nd.fyy * dxj;  // j ≥ 0: a binary node, i ≥ 0 too
+        if (curved) ja += nd.fxy * dxi + nd.fyy * dxj;  // j ≥ 0: a binary node, i ≥ 0 too
       }
     }
   }
@@ -101,7 +113,17 @@ class JetTape {
   std::vector<Node> nodes_;
   std::vector<Vec, Eigen::aligned_allocator<Vec>> v_;
   int cols_ = 0;
+  // A node's adjoints start at zero when a seed or the sweep first reaches it (no clearing of the
+  // whole tape's adjoints per pass).
+  void reach(int node) {
+    if (reached_[node]) return;
+    reached_[node] = 1;
+    std::fill_n(abar_.begin() + std::ptrdiff_t(node) * cols_, cols_, 0.0);
+    std::fill_n(vbar_.begin() + std::ptrdiff_t(node) * cols_ * L, std::ptrdiff_t(cols_) * L, 0.0);
+  }
+
   std::vector<double> abar_, vbar_;
+  std::vector<char> reached_;  // per node: some seed's adjoint flows into it
 };
 
 template <int L>
@@ -115,13 +137,17 @@ struct TapedJet {
   TapedJet() = default;
   TapedJet(double value) : x(value) {}  // NOLINT: implicit from double, like a constant
 
-  // A new input node with this value and Jet part.
-  static TapedJet input(const J& value) {
+  // The thread's active tape: a recorded number used outside the Scope that recorded it is a bug.
+  static Tape& tape() {
     Tape* t = Tape::active();
     ROTOROPT_DEMAND(t != nullptr);
+    return *t;
+  }
+  // A new input node with this value and Jet part.
+  static TapedJet input(const J& value) {
     TapedJet r;
     r.x = value;
-    r.id = t->push(Node{}, value.v);
+    r.id = tape().push(Node{}, value.v);
     return r;
   }
 
@@ -132,7 +158,7 @@ struct TapedJet {
     if (a.id >= 0) {
       Node n;
       n.i = a.id, n.fx = d1, n.fxx = d2, n.curved = d2 != 0.0;
-      r.id = Tape::active()->push(n, z.v);
+      r.id = tape().push(n, z.v);
     }
     return r;
   }
@@ -146,7 +172,7 @@ struct TapedJet {
     Node n;
     n.i = a.id, n.j = b.id, n.fx = fx, n.fy = fy, n.fxx = fxx, n.fxy = fxy, n.fyy = fyy;
     n.curved = fxx != 0.0 || fxy != 0.0 || fyy != 0.0;
-    r.id = Tape::active()->push(n, z.v);
+    r.id = tape().push(n, z.v);
     return r;
   }
 
