@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "rotoropt/core/jet.hpp"
+#include "rotoropt/core/jet_tape.hpp"
 #include "rotoropt/response/local_inputs.hpp"
 #include "rotoropt/sensitivity/model_adjoint.hpp"
 
@@ -287,8 +288,10 @@ StateAdjoint residual_adjoint(const response::BladeModel& model, const Eigen::Ve
                               const Eigen::Matrix<double, response::kControls, 1>& controls, double psi,
                               const Eigen::MatrixXd& mu, const Eigen::MatrixXd& rho,
                               std::vector<BladeModelAdjoint>& adjoints) {
-  constexpr int kCtl = kIn, kAll = kIn + response::kControls;
-  using JetR = Jet<kAll>;
+  constexpr int kCtl = kIn;
+  using TR = TapedJet<0>;  // reverse mode over the values: one sweep for all nf weight sets
+  thread_local JetTape<0> tape;
+  const JetTape<0>::Scope scope(tape);
   const response::ModalBasis& b = model.basis;
   const int m = b.modes, nf = static_cast<int>(mu.cols());
   if (mu.rows() != m || rho.rows() != 6 || rho.cols() != nf || static_cast<int>(adjoints.size()) != nf ||
@@ -305,12 +308,8 @@ StateAdjoint residual_adjoint(const response::BladeModel& model, const Eigen::Ve
   const std::vector<double>& xe = model.element_ends;
   const std::vector<double> T_outer = response::outer_tension(model);
   Eigen::MatrixXd T_outer_bar = Eigen::MatrixXd::Zero(ne, nf);
-  const response::Controls<JetR> ctl{JetR(controls[0], kCtl + 0), JetR(controls[1], kCtl + 1),
-                                     JetR(controls[2], kCtl + 2), JetR(controls[3], kCtl + 3),
-                                     JetR(controls[4], kCtl + 4)};
   Eigen::Matrix<double, kOut, Eigen::Dynamic> obar(kOut, nf);
-  Eigen::Matrix<double, kAll, Eigen::Dynamic> ibar(kAll, nf);
-  Eigen::Matrix<double, kOut, kAll> Jl;
+  Eigen::Matrix<double, kIn + response::kControls, Eigen::Dynamic> ibar(kIn + response::kControls, nf);
   Eigen::Matrix<double, kSlots, 1> g;
   Eigen::VectorXd Gmu(m);
   response::PointBase pb;
@@ -319,17 +318,38 @@ StateAdjoint residual_adjoint(const response::BladeModel& model, const Eigen::Ve
     const int pe = pb.pt.element;
     const auto& B = b.B[q];
     const auto& G = b.G[q];
-    const response::LocalOutput<JetR> o = seeded_section_loads<JetR>(model, pb, ctl, psi);
-    for (int k = 0; k < kSlots; ++k) g[k] = o.g[k].a, Jl.row(k) = o.g[k].v.transpose();
-    const double Nx = o.axial_load.a;
-    Jl.row(kSlots) = o.axial_load.v.transpose();
-    for (int k = 0; k < 6; ++k) Jl.row(kSlots + 1 + k) = o.root[k].v.transpose();
-    // r = Σ w [Bᵀ g + (G p) N_x]: the outputs' adjoints, then the inputs' (one product).
+    // The inputs as tape nodes 0 … kIn + 4 in the order of the layout (local inputs, sections, tension,
+    // controls), then the section loads recorded.
+    tape.clear();
+    response::LocalState<TR> st;
+    const std::array<TR*, kLocal> e = response::local_entries(st);
+    for (int i = 0; i < kLocal; ++i) *e[i] = TR::input(Jet<0>(pb.x[i]));
+    section::SectionProperties<TR> sec;
+    for (int i = 0; i < kSec; ++i) sec[i] = TR::input(Jet<0>(model.sections[pe][i]));
+    const TR tension = TR::input(Jet<0>(pb.pt.tension));
+    const TR c0 = TR::input(Jet<0>(controls[0])), c1 = TR::input(Jet<0>(controls[1])),
+             c2 = TR::input(Jet<0>(controls[2])), c3 = TR::input(Jet<0>(controls[3])),
+             c4 = TR::input(Jet<0>(controls[4]));
+    const response::Controls<TR> ctl{c0, c1, c2, c3, c4};
+    const response::LocalOutput<TR> o = response::section_loads_at_tension<TR, TR>(
+        pb.pt, sec, model.rotor, model.aero, st, ctl, psi, tension);
+    for (int k = 0; k < kSlots; ++k) g[k] = o.g[k].x.a;
+    const double Nx = o.axial_load.x.a;
+    // r = Σ w [Bᵀ g + (G p) N_x]: the outputs' adjoints, then the inputs' (one sweep, kCtl = kIn).
     const double w = pb.pt.weight;
     obar.topRows(kSlots).noalias() = w * B * mu;
     obar.row(kSlots).noalias() = w * pb.Gp.transpose() * mu;
     obar.bottomRows(6) = w * rho;
-    ibar.noalias() = Jl.transpose() * obar;
+    tape.reset_adjoints(nf);
+    const TR* outs[kOut] = {&o.g[0],    &o.g[1],    &o.g[2],    &o.g[3],    &o.g[4],       &o.g[5],
+                            &o.g[6],    &o.g[7],    &o.g[8],    &o.g[9],    &o.axial_load, &o.root[0],
+                            &o.root[1], &o.root[2], &o.root[3], &o.root[4], &o.root[5]};
+    for (int k = 0; k < kOut; ++k)
+      if (outs[k]->id >= 0)
+        for (int f = 0; f < nf; ++f) tape.value_adjoint(outs[k]->id, f) += obar(k, f);
+    tape.sweep();
+    for (int i = 0; i < kCtl + response::kControls; ++i)
+      for (int f = 0; f < nf; ++f) ibar(i, f) = tape.value_adjoint(i, f);
     for (int f = 0; f < nf; ++f) {
       BladeModelAdjoint& a = adjoints[f];
       const auto muf = mu.col(f);
