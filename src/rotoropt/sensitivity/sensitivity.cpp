@@ -52,12 +52,12 @@ Method choose_method(const std::vector<FunctionId>& functions, int variables, st
   // Measured costs in units of one analysis with stability (docs/performance.md, "Cost model", box
   // beam, 24 Floquet samples, 64 Magnus steps): direct: per variable a back-substitution and
   // force-summation column, and with Floquet roots a fixed part and a directional second derivative of
-  // the tangent at every sample; adjoint: one pull-back of the response (a little more per function),
+  // the tangent at every sample; adjoint: one taped pull-back of the response for all functions,
   // and with roots one taped Jet pass at every sample (core/jet_tape.hpp) and per root its reverse
   // sweeps (α and ω), the Magnus sweeps and the Fréchet derivatives.
   constexpr double kDirectResponse = 0.16, kDirectResponsePerVariable = 0.024;
   constexpr double kDirectFloquet = 0.62, kDirectFloquetPerVariable = 0.07;
-  constexpr double kAdjointResponse = 0.63, kAdjointResponsePerFunction = 0.05;
+  constexpr double kAdjointResponse = 0.41, kAdjointResponsePerFunction = 0.005;
   constexpr double kAdjointFloquet = 0.28, kAdjointPerRoot = 0.30, kAdjointPerVariable = 0.0016;
   const std::vector<std::string> labels = root_labels(functions);
   // Frequencies and autorotation are structure-only: element-local in both methods.
