@@ -57,7 +57,7 @@ class JetTape {
   }
 
   // The adjoints of `columns` weight sets: value parts (size × columns) and Jet parts (L × columns
-  // per node); seed them (seed_value, seed_jet) after reset, then sweep.
+  // per node); seed them (value_adjoint, jet_adjoint) after the reset, sweep, then read the inputs'.
   void reset_adjoints(int columns) {
     cols_ = columns;
     abar_.resize(std::size_t(size()) * cols_);
