@@ -146,3 +146,41 @@ TEST(ModalResidual, JacobianMatchesCentralDifferences) {
     EXPECT_LT((ev0.r - ev.r).cwiseAbs().maxCoeff(), 1e-12);
   }
 }
+
+// The Floquet samples' K, C, M (modal_tangent, the kernel chained to a subset R of the modes) against
+// central differences of the modal residual in those modes, on a hingeless blade (precone, offsets,
+// Drees inflow) and on the articulated test blade (root springs, lag damper, structural damping).
+TEST(ModalResidual, ModalTangentOnAModeSubsetMatchesCentralDifferences) {
+  auto hingeless = with_flight(test::generic_case(5));
+  hingeless.blade.properties.eg.values = {0.002};
+  hingeless.blade.properties.twist_deg.values = {-6.0};
+  hingeless.rotor.precone_deg = 2.0;
+  hingeless.aero->inflow = input::InflowModel::drees;
+  for (const input::CaseInput& c : {hingeless, test::articulated_case()}) {
+    auto s = setup(c, 8);
+    const int m = s.model.basis.modes;
+    const std::vector<int> R = {0, 2, 3, 5};
+    Eigen::VectorXd p(m), pd(m), pdd(m);
+    for (int k = 0; k < m; ++k)
+      p[k] = 0.01 * std::sin(1.0 + k), pd[k] = 0.02 * std::cos(2.0 + k), pdd[k] = 0.01 * std::sin(3.0 * k);
+    Eigen::Matrix<double, 5, 1> ctl;
+    ctl << 0.14, 0.02, -0.07, 0.05, 0.06;
+    const double psi = 2.2;
+    const response::ModalTangent t = response::modal_tangent(s.model, p, pd, pdd, ctl, psi, R);
+    const int n = static_cast<int>(R.size());
+    ASSERT_EQ(t.K.rows(), n);
+    for (int which = 0; which < 3; ++which)
+      for (int j = 0; j < n; ++j) {
+        const double h = 1e-6;
+        Eigen::VectorXd a[3] = {p, pd, pdd}, b[3] = {p, pd, pdd};
+        a[which][R[j]] += h, b[which][R[j]] -= h;
+        const auto ra = response::evaluate_blade(s.model, a[0], a[1], a[2], ctl, psi, false).r;
+        const auto rb = response::evaluate_blade(s.model, b[0], b[1], b[2], ctl, psi, false).r;
+        const Eigen::MatrixXd& T = which == 0 ? t.K : which == 1 ? t.C : t.M;
+        for (int i = 0; i < n; ++i) {
+          const double fd = (ra[R[i]] - rb[R[i]]) / (2 * h);
+          EXPECT_NEAR(T(i, j), fd, 1e-6 * std::max(1.0, std::abs(fd))) << which << " " << i << " " << j;
+        }
+      }
+  }
+}
