@@ -31,6 +31,8 @@ find_package(NLopt 2.7 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(SQLite3 REQUIRED)
+# oneTBB: the flight conditions of a design and the points of a sweep, analysed in parallel.
+find_package(TBB REQUIRED)
 
 # report/report_page.py and report/figures.py, the script of `rotoropt report`, embedded in the program
 # as one string.
@@ -52,7 +54,7 @@ set_target_properties(rotoropt_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # ... without giving up inlining within the library (as -fPIE, which the program would use anyway).
 target_compile_options(rotoropt_lib PRIVATE -fno-semantic-interposition)
 target_link_libraries(rotoropt_lib PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS}
-                                         PRIVATE tomlplusplus::tomlplusplus NLopt::nlopt SQLite::SQLite3)
+                                         PRIVATE tomlplusplus::tomlplusplus NLopt::nlopt SQLite::SQLite3 TBB::tbb)
 
 # IPOPT's adapter, a module the optimizer opens at run time when IPOPT is asked for
 # (src/rotoropt/optimize/ipopt_plugin.hpp), into the build folder beside the program.
