@@ -36,7 +36,7 @@ input::CaseInput stiff_blade(double nu_beta, double nu_zeta, double gamma, doubl
   c.aero->lock_number = gamma;
   c.aero->cd0 = cd0;
   c.aero->chord = 1e-5;
-  c.flight = input::FlightInput{mu};
+  c.flight = input::FlightInput{mu, std::nullopt};
   input::TrimInput t;
   t.type = input::TrimType::prescribed;
   t.theta0_deg = theta0_deg;
@@ -249,7 +249,7 @@ TEST(KinematicsCentrifugal, BentBladeCubicTermMatchesInextensibleBeam) {
   c.rotor.hub_offset = 0.05;
   c.aero = input::AeroInput{};
   c.aero->lock_number = 0.0;
-  c.flight = input::FlightInput{0.0};
+  c.flight = input::FlightInput{0.0, std::nullopt};
   const pipeline::Analysis a = pipeline::run(c, {false, false});
   response::BladeModel model = response::make_blade_model(c, a.mesh, a.structure, a.sections, 12);
   constexpr int kGp = 8;  // exact for the products of the quadratic slopes below

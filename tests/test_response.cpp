@@ -55,7 +55,7 @@ input::CaseInput rigid_blade(double mu) {
   c.rotor.lag_spring = 50.0;  // a stiff lag hinge (ν_L ≈ 12): flapping alone, as in the reference
   c.aero = input::AeroInput{};
   c.aero->cd0 = 0.0;
-  c.flight = input::FlightInput{mu};
+  c.flight = input::FlightInput{mu, std::nullopt};
   input::TrimInput t;
   t.type = input::TrimType::prescribed;
   t.theta0_deg = 8.0;

@@ -37,7 +37,7 @@ input::CaseInput rigid_blade(double nu, double mu, double theta0_deg, double the
   c.rotor.flap_spring = (nu * nu - 1.0) / 3.0;
   c.rotor.lag_spring = 50.0;
   c.aero = input::AeroInput{};
-  c.flight = input::FlightInput{mu};
+  c.flight = input::FlightInput{mu, std::nullopt};
   input::TrimInput t;
   t.type = input::TrimType::prescribed;
   t.theta0_deg = theta0_deg;

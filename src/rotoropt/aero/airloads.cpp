@@ -18,6 +18,10 @@ AeroModel make_aero_model(const input::CaseInput& c) {
   a.inflow = c.aero->inflow;
   a.reverse_flow = c.aero->reverse_flow;
   a.advance_ratio = c.flight->advance_ratio;
+  if (c.flight->flight_speed) {
+    a.free_stream = true;
+    a.flight_speed = *c.flight->flight_speed;
+  }
   return a;
 }
 

@@ -35,8 +35,23 @@ struct AeroModel {
   double solidity = 0.07;
   input::InflowModel inflow = input::InflowModel::uniform;
   input::ReverseFlowModel reverse_flow = input::ReverseFlowModel::linear;
-  double advance_ratio = 0.3;  // μ, in the hub plane
+  double advance_ratio = 0.3;  // μ, in the hub plane (a fixed μ, without free_stream)
+  // With a free-stream speed V = flight_speed (V/ΩR): μ = V cos α_s and λ_s = V sin α_s follow the
+  // shaft tilt α_s of the trim (docs/model.md §5).
+  bool free_stream = false;
+  double flight_speed = 0.0;
 };
+
+// The hub-plane advance ratio and the free-stream part of the inflow at shaft tilt α_s (forward tilt
+// positive): μ fixed and λ_s = μ tan α_s, or μ = V cos α_s and λ_s = V sin α_s.
+template <class T>
+T hub_plane_mu(const AeroModel& a, const T& alpha_s) {
+  return a.free_stream ? T(a.flight_speed * cos(alpha_s)) : T(a.advance_ratio);
+}
+template <class T>
+T free_stream_inflow(const AeroModel& a, const T& alpha_s) {
+  return a.free_stream ? T(a.flight_speed * sin(alpha_s)) : T(a.advance_ratio * tan(alpha_s));
+}
 
 AeroModel make_aero_model(const input::CaseInput& c);
 
@@ -46,16 +61,22 @@ AeroModel make_aero_model(const input::CaseInput& c);
 // χ = atan(μ / λ) the wake skew angle (ψ = 0 over the tail, where the inflow is largest).
 // With ρ = √(μ² + λ²), sin χ = μ/ρ, cos χ = λ/ρ, the form used is smooth at μ = 0 (hover, χ = 0):
 //   κ_x = (4/3) [tan(χ/2) − 1.8 μ ρ],  tan(χ/2) = μ / (ρ + λ)  (= (ρ − λ)/μ, used for λ < 0).
-template <class T>
-T inflow_at(const AeroModel& a, const T& lambda, const T& lambda_s, double r, double psi) {
+// `mu` the hub-plane advance ratio (a double for a fixed μ, or the scalar of a free-stream μ(α_s)).
+template <class T, class M>
+T inflow_at(const AeroModel& a, const T& lambda, const T& lambda_s, const M& mu, double r, double psi) {
   if (a.inflow == input::InflowModel::uniform) return lambda;
-  const double mu = a.advance_ratio;
   const T lambda_i = lambda - lambda_s;
   const T rho = sqrt(mu * mu + lambda * lambda);
   const T half = value_of(lambda) >= 0.0 ? T(mu) / (rho + lambda) : (rho - lambda) / mu;
   const T kx = (4.0 / 3.0) * (half - (1.8 * mu) * rho);
-  const double ky = -2.0 * mu;
+  const M ky = -2.0 * mu;
   return lambda_s + lambda_i * (1.0 + kx * (r * std::cos(psi)) + ky * r * std::sin(psi));
+}
+
+// At the case's fixed μ.
+template <class T>
+T inflow_at(const AeroModel& a, const T& lambda, const T& lambda_s, double r, double psi) {
+  return inflow_at<T, double>(a, lambda, lambda_s, a.advance_ratio, r, psi);
 }
 
 template <class T>

@@ -425,7 +425,7 @@ CaseInput parse_case(const std::string& toml_text, const std::string& name) {
   const toml::table root = parse_document(toml_text, name);
   const TableView top{name, &root, ""};
   check_unknown_keys(top, {"rotor", "blade", "design", "design_variables", "aero", "flight", "trim",
-                           "analysis", "optimization"});
+                           "flight_conditions", "analysis", "optimization"});
   // analysis.plausibility sets the ranges of the tables before it, so it is read first (a wrong
   // [analysis] table itself is reported in its turn, below).
   const toml::node* analysis = top.find("analysis");
@@ -441,10 +441,19 @@ CaseInput parse_case(const std::string& toml_text, const std::string& name) {
   c.design = read_design(find_table(top, "design"), c.blade);
   c.design_variables = read_design_variables(find_table(top, "design_variables"), c.blade);
   if (auto t = find_table(top, "aero")) c.aero = read_aero(*t);
-  if (auto t = find_table(top, "flight")) c.flight = read_flight(*t);
-  if (auto t = find_table(top, "trim")) c.trim = read_trim(*t);
+  // With [[flight_conditions]], [flight] and [trim] are read under each condition (and may be
+  // incomplete on their own); `flight` and `trim` then hold the first condition's.
+  c.conditions = read_flight_conditions(top);
+  if (c.conditions.empty()) {
+    if (auto t = find_table(top, "flight")) c.flight = read_flight(*t);
+    if (auto t = find_table(top, "trim")) c.trim = read_trim(*t);
+  } else {
+    c.flight = c.conditions.front().flight;
+    c.trim = c.conditions.front().trim;
+  }
   if (auto t = find_table(top, "analysis")) c.analysis = read_analysis(*t);
   if (auto t = find_table(top, "optimization")) c.optimization = read_optimization(*t);
+  check_condition_names(c);
   if (auto p = find_implausible(c)) top.fail(locate(root, p->key), p->key, p->problem);
   return c;
 }

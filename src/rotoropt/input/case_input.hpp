@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <utility>
@@ -106,8 +107,12 @@ struct AeroInput {
   double stall_lift_coefficient = 1.2;
 };
 
+// [flight]: the speed, as the hub-plane advance ratio μ (fixed; the propulsive trim then finds the shaft
+// tilt α_s for it) or as the free-stream speed V/ΩR (`flight_speed`; then μ = V cos α_s and the
+// free-stream inflow V sin α_s follow the trimmed tilt, docs/model.md §5). Exactly one is given.
 struct FlightInput {
-  double advance_ratio = 0.30;
+  double advance_ratio = 0.30;         // μ, hub plane (when flight_speed is not given)
+  std::optional<double> flight_speed;  // V/ΩR, the free stream
 };
 
 // The ranges of the trim controls and tilts (degrees) and of the inflow ratio: both the input's
@@ -154,17 +159,23 @@ struct AnalysisInput {
 // "file:line: key"), so that a problem the analysis finds later (a root label the Floquet stage does
 // not identify, a mode the basis lacks) is bad input naming its key.
 struct StabilityConstraintInput {
-  std::string label;    // Floquet root, e.g. "1L"
+  std::string label;    // Floquet root, e.g. "1L"; empty: every root of the stability analysis
   double margin = 0.0;  // ε_k of α_k + ε_k ≤ 0, per rev
   std::string at;
+  std::vector<std::string> conditions;  // the flight conditions it applies at; empty: every one
+  std::string conditions_at;            // where `conditions` was given
 };
 struct FrequencyWindowInput {
   std::string label;                // rotating mode, e.g. "1F"
   double lower = 0.0, upper = 0.0;  // per rev, ω_L ≤ ω ≤ ω_U (Eq. 3-4)
   std::string at;
 };
+enum class ConditionObjective { weighted, worst };
 struct OptimizationInput {
   bool given = false;
+  // Over several flight conditions: Σ w_i J_i / Σ w_i, or the largest J_i of a condition with w_i > 0
+  // (min–max by a bound variable, docs/optimization.md).
+  ConditionObjective objective = ConditionObjective::weighted;
   std::string optimizer = "slsqp";   // slsqp | ccsaq | ipopt
   std::string sensitivity = "auto";  // direct | adjoint | auto | fd
   int max_iterations = 30;
@@ -174,6 +185,16 @@ struct OptimizationInput {
   std::vector<FrequencyWindowInput> frequencies;
   std::optional<double> autorotation_minimum;  // I/I_b ≥ R_A (Eq. 6)
   std::string autorotation_at;
+};
+
+// [[flight_conditions]]: one flight condition of a multi-point case, [flight] and [trim] with the
+// condition's own keys over them (docs/input.md).
+struct FlightConditionInput {
+  std::string name;     // unique, [A-Za-z0-9_-]
+  double weight = 1.0;  // in the objective; 0: a condition that only constrains
+  FlightInput flight;
+  TrimInput trim;
+  std::string at;  // "file:line: flight_conditions[i]"
 };
 
 struct CaseInput {
@@ -187,7 +208,21 @@ struct CaseInput {
   std::optional<TrimInput> trim;      // required by `analyze`
   AnalysisInput analysis;
   OptimizationInput optimization;
+  // Several flight conditions; empty: one, [flight] and [trim]. With conditions, `flight` and `trim`
+  // hold the first condition's, and condition_case gives each one as a single-condition case.
+  std::vector<FlightConditionInput> conditions;
+  std::string condition;  // the name of the condition this case is (condition_case), or empty
 };
+
+// The number of flight conditions of `c` (1 without [[flight_conditions]]).
+inline std::size_t condition_count(const CaseInput& c) {
+  return c.conditions.empty() ? 1 : c.conditions.size();
+}
+// Condition i of `c` as a single-condition case: its [flight] and [trim], no `conditions`, `condition`
+// its name. Without conditions (i = 0), `c` itself.
+CaseInput condition_case(const CaseInput& c, std::size_t i);
+// The index of the condition named `name`; InputError naming the known ones otherwise.
+std::size_t condition_index(const CaseInput& c, const std::string& name);
 
 // The selection in effect: c.design_variables with `elements` filled in (every element of the blade's
 // current mesh unless design_variables.elements was given). Without a table (`given` false, also

@@ -47,16 +47,32 @@ AeroInput read_aero(const TableView& t) {
   return a;
 }
 
+const std::vector<std::string_view>& flight_keys() {
+  static const std::vector<std::string_view> k{"advance_ratio", "flight_speed"};
+  return k;
+}
+const std::vector<std::string_view>& trim_keys() {
+  static const std::vector<std::string_view> k{
+      "type",       "CW_over_sigma", "CT_over_sigma", "fuselage_drag",  "cg_below_hub",
+      "theta0_deg", "theta1c_deg",   "theta1s_deg",   "shaft_tilt_deg", "inflow_ratio"};
+  return k;
+}
+
 FlightInput read_flight(const TableView& t) {
-  check_unknown_keys(t, {"advance_ratio"});
+  check_unknown_keys(t, flight_keys());
   FlightInput f;
-  f.advance_ratio = require_number(t, "advance_ratio", closed(0.0, 0.5));
+  const std::optional<double> mu = find_number(t, "advance_ratio", closed(0.0, 0.5));
+  f.flight_speed = find_number(t, "flight_speed", closed(0.0, 0.5));
+  if (mu && f.flight_speed)
+    t.fail(t.find("flight_speed"), t.path("flight_speed"),
+           "not allowed with advance_ratio (give one: the hub-plane mu or the free-stream V/(Omega R))");
+  if (!mu && !f.flight_speed) t.missing("advance_ratio", "or flight_speed");
+  if (mu) f.advance_ratio = *mu;
   return f;
 }
 
 TrimInput read_trim(const TableView& t) {
-  check_unknown_keys(t, {"type", "CW_over_sigma", "CT_over_sigma", "fuselage_drag", "cg_below_hub",
-                         "theta0_deg", "theta1c_deg", "theta1s_deg", "shaft_tilt_deg", "inflow_ratio"});
+  check_unknown_keys(t, trim_keys());
   TrimInput tr;
   tr.type = require_string_enum(t, "type", kTrimNames);
   const std::optional<double> cw = find_number(t, "CW_over_sigma", open_closed(0.0, 0.2));
@@ -116,7 +132,7 @@ AnalysisInput read_analysis(const TableView& t) {
 }
 
 OptimizationInput read_optimization(const TableView& t) {
-  check_unknown_keys(t, {"optimizer", "sensitivity", "max_iterations", "ftol_rel", "ftol_abs",
+  check_unknown_keys(t, {"optimizer", "sensitivity", "objective", "max_iterations", "ftol_rel", "ftol_abs",
                          "feasibility_tolerance", "stability", "frequencies", "autorotation"});
   OptimizationInput o;
   o.given = true;
@@ -134,6 +150,9 @@ OptimizationInput read_optimization(const TableView& t) {
   };
   one_of("optimizer", {"slsqp", "ccsaq", "ipopt"}, o.optimizer);
   one_of("sensitivity", {"direct", "adjoint", "auto", "fd"}, o.sensitivity);
+  std::string objective = "weighted";
+  one_of("objective", {"weighted", "worst"}, objective);
+  o.objective = objective == "worst" ? ConditionObjective::worst : ConditionObjective::weighted;
   o.max_iterations = get_int(t, "max_iterations", {1, 500}, o.max_iterations);
   o.ftol_rel = get_number(t, "ftol_rel", closed(1e-12, 0.5), o.ftol_rel);
   o.ftol_abs = get_number(t, "ftol_abs", closed(0.0, 1.0), o.ftol_abs);
@@ -149,31 +168,63 @@ OptimizationInput read_optimization(const TableView& t) {
     if (!ok) v.fail(n, key, fmt::format("\"{}\" is not a mode label (e.g. 1L, 1F, 2T, 1A)", text));
     return std::string(text);
   };
-  if (const std::optional<TableView> st = find_table(t, "stability")) {
-    check_unknown_keys(*st, {"roots", "margin"});
-    const toml::node* rn = st->find("roots");
-    if (rn == nullptr) st->missing("roots");
-    const auto* roots = rn->as_array();
-    if (roots == nullptr || roots->empty())
-      st->fail(rn, st->path("roots"), "expected a non-empty array of root labels");
-    for (std::size_t i = 0; i < roots->size(); ++i) {
-      const toml::node& n = (*roots)[i];
-      const std::string key = fmt::format("{}[{}]", st->path("roots"), i);
-      const auto* s = n.as_string();
-      if (s == nullptr) st->fail(&n, key, fmt::format("expected a string, got {}", type_name(n)));
-      const std::string label = label_of(*st, &n, key, s->get());
-      for (const auto& prev : o.stability)
-        if (prev.label == label) st->fail(&n, key, fmt::format("root {} is listed twice", label));
-      o.stability.push_back({label, 0.0, where_of(*st, &n, key)});
+  // [optimization.stability]: one table, or an array of tables [[optimization.stability]].
+  const auto read_stability = [&](const TableView& st) {
+    check_unknown_keys(st, {"roots", "margin", "conditions"});
+    const toml::node* rn = st.find("roots");
+    if (rn == nullptr) st.missing("roots");
+    const std::size_t first = o.stability.size();
+    std::vector<std::string> conditions;
+    std::string conditions_at;
+    if (const toml::node* cn = st.find("conditions")) {
+      const auto* list = cn->as_array();
+      if (list == nullptr || list->empty())
+        st.fail(cn, st.path("conditions"), "expected a non-empty array of flight condition names");
+      for (std::size_t i = 0; i < list->size(); ++i) {
+        const auto* s = (*list)[i].as_string();
+        const std::string key = fmt::format("{}[{}]", st.path("conditions"), i);
+        if (s == nullptr) st.fail(&(*list)[i], key, fmt::format("expected a string, got {}", type_name((*list)[i])));
+        if (std::find(conditions.begin(), conditions.end(), s->get()) != conditions.end())
+          st.fail(&(*list)[i], key, fmt::format("condition \"{}\" is listed twice", s->get()));
+        conditions.push_back(s->get());
+      }
+      conditions_at = where_of(st, cn, st.path("conditions"));
     }
-    if (const toml::node* mn = st->find("margin")) {
-      const Numbers m = read_numbers(*st, *mn, st->path("margin"), closed(0.0, 0.5), true);
-      if (m.is_array && m.values.size() != o.stability.size())
-        st->fail(
-            mn, st->path("margin"),
-            fmt::format("expected one margin per root ({}), got {}", o.stability.size(), m.values.size()));
-      for (std::size_t i = 0; i < o.stability.size(); ++i)
-        o.stability[i].margin = m.is_array ? m.values[i] : m.values[0];
+    if (const auto* all = rn->as_string()) {
+      if (all->get() != "all")
+        st.fail(rn, st.path("roots"),
+                fmt::format("expected \"all\" or an array of root labels (got \"{}\")", all->get()));
+      o.stability.push_back({"", 0.0, where_of(st, rn, st.path("roots")), conditions, conditions_at});
+    } else {
+      const auto* roots = rn->as_array();
+      if (roots == nullptr || roots->empty())
+        st.fail(rn, st.path("roots"), "expected \"all\" or a non-empty array of root labels");
+      for (std::size_t i = 0; i < roots->size(); ++i) {
+        const toml::node& n = (*roots)[i];
+        const std::string key = fmt::format("{}[{}]", st.path("roots"), i);
+        const auto* s = n.as_string();
+        if (s == nullptr) st.fail(&n, key, fmt::format("expected a string, got {}", type_name(n)));
+        const std::string label = label_of(st, &n, key, s->get());
+        for (std::size_t k = first; k < o.stability.size(); ++k)
+          if (o.stability[k].label == label) st.fail(&n, key, fmt::format("root {} is listed twice", label));
+        o.stability.push_back({label, 0.0, where_of(st, &n, key), conditions, conditions_at});
+      }
+    }
+    const std::size_t count = o.stability.size() - first;
+    if (const toml::node* mn = st.find("margin")) {
+      const Numbers m = read_numbers(st, *mn, st.path("margin"), closed(0.0, 0.5), true);
+      if (m.is_array && m.values.size() != count)
+        st.fail(mn, st.path("margin"),
+                fmt::format("expected one margin per root ({}), got {}", count, m.values.size()));
+      for (std::size_t i = 0; i < count; ++i) o.stability[first + i].margin = m.is_array ? m.values[i] : m.values[0];
+    }
+  };
+  if (const toml::node* sn = t.find("stability")) {
+    if (const auto* list = sn->as_array(); list != nullptr && list->is_array_of_tables()) {
+      for (std::size_t i = 0; i < list->size(); ++i)
+        read_stability(TableView{t.file, (*list)[i].as_table(), fmt::format("{}[{}]", t.path("stability"), i)});
+    } else {
+      read_stability(require_table(t, "stability"));
     }
   }
   if (const std::optional<TableView> fr = find_table(t, "frequencies")) {

@@ -205,6 +205,7 @@ Numbers require_per_element(const TableView& t, std::string_view key, Range rang
 // Tables
 
 void check_unknown_keys(const TableView& t, const std::vector<std::string_view>& known) {
+  if (t.under != nullptr) return;  // a layered view: its tables are checked by its reader
   for (auto&& [k, node] : *t.table) {
     if (std::find(known.begin(), known.end(), k.str()) != known.end()) continue;
     std::string list;

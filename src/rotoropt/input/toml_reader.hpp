@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <climits>
 #include <cstddef>
 #include <cstdint>
@@ -30,8 +31,22 @@ struct TableView {
   const toml::table* table = nullptr;
   std::string name;
 
-  const toml::node* find(std::string_view key) const { return table->get(key); }
+  // A layered view (a flight condition over [flight] and [trim]): the keys of `under` show through
+  // where this table has none, except the `hidden` ones; each key keeps its own table's name. The
+  // keys of both tables are checked by the caller (check_unknown_keys skips a layered view).
+  const TableView* under = nullptr;
+  std::vector<std::string_view> hidden;
+
+  bool shows_through(std::string_view key) const {
+    return under != nullptr && table->get(key) == nullptr &&
+           std::find(hidden.begin(), hidden.end(), key) == hidden.end();
+  }
+  const toml::node* find(std::string_view key) const {
+    if (const toml::node* n = table->get(key)) return n;
+    return shows_through(key) ? under->find(key) : nullptr;
+  }
   std::string path(std::string_view key) const {
+    if (shows_through(key) && under->find(key) != nullptr) return under->path(key);
     return name.empty() ? std::string(key) : fmt::format("{}.{}", name, key);
   }
   // The node whose line locates a problem with the table as a whole (none for the root).

@@ -25,7 +25,9 @@ response::PeriodicResponse solve_response(const input::CaseInput& c, const respo
   try {
     return response::solve_periodic_response(blade, vehicle, initial, settings);
   } catch (const ConvergenceError& direct) {
-    if (vehicle.type != input::TrimType::propulsive || !(mu > kContinuationStart)) throw;
+    // At a free-stream speed the trim has no fold in μ to follow (docs/model.md, "Trim envelope").
+    if (vehicle.type != input::TrimType::propulsive || blade.aero.free_stream || !(mu > kContinuationStart))
+      throw;
     TrimContinuation path;
     try {
       path = continue_propulsive_trim(blade, vehicle, initial, settings, kContinuationStart, mu);

@@ -118,18 +118,18 @@ struct SectionAir {
   T Fb[3];
 };
 
-template <class T>
-SectionAir<T> section_air(const SectionPoint& pt, const structure::RotorGeometry& rotor,
-                          const aero::AeroModel& aero, const TimeVec3<T>& R, const T& vp, const T& wp,
-                          const Controls<T>& ctl, const TimeJet<T>& theta, double psi) {
+// `mu` the hub-plane advance ratio and `lambda_s` the free-stream inflow (aero::hub_plane_mu).
+template <class T, class M>
+SectionAir<T> section_air_at(const SectionPoint& pt, const structure::RotorGeometry& rotor,
+                             const aero::AeroModel& aero, const TimeVec3<T>& R, const T& vp, const T& wp,
+                             const Controls<T>& ctl, const TimeJet<T>& theta, double psi, const M& mu,
+                             const T& lambda_s) {
   const double cb = std::cos(rotor.precone), sb = std::sin(rotor.precone);
   const double cp = std::cos(psi), sp = std::sin(psi);
-  const T lambda_s = aero.advance_ratio * tan(ctl.alpha_s);
   const double radius = rotor.hub_offset + pt.x * cb;
-  const T lam = aero::inflow_at<T>(aero, ctl.lambda, lambda_s, radius, psi);
+  const T lam = aero::inflow_at<T>(aero, ctl.lambda, lambda_s, mu, radius, psi);
   // Air velocity relative to the elastic axis: free stream and inflow minus Ṙ + ẑ × R.
-  const T Wh[3] = {aero.advance_ratio * cp - (R[0].d - R[1].x), -aero.advance_ratio * sp - (R[1].d + R[0].x),
-                   -lam - R[2].d};
+  const T Wh[3] = {mu * cp - (R[0].d - R[1].x), -mu * sp - (R[1].d + R[0].x), -lam - R[2].d};
   const T W[3] = {cb * Wh[0] + sb * Wh[2], Wh[1], -sb * Wh[0] + cb * Wh[2]};
   const SectionFrame<T> f = section_frame(vp, wp);
   SectionAir<T> out;
@@ -142,6 +142,17 @@ SectionAir<T> section_air(const SectionPoint& pt, const structure::RotorGeometry
   out.Fb[1] = f.e1[1] * A.Fx + f.e2[1] * A.Fy + f.e3[1] * A.Fz;
   out.Fb[2] = f.e1[2] * A.Fx + f.e3[2] * A.Fz;
   return out;
+}
+
+template <class T>
+SectionAir<T> section_air(const SectionPoint& pt, const structure::RotorGeometry& rotor,
+                          const aero::AeroModel& aero, const TimeVec3<T>& R, const T& vp, const T& wp,
+                          const Controls<T>& ctl, const TimeJet<T>& theta, double psi) {
+  if (aero.free_stream)
+    return section_air_at(pt, rotor, aero, R, vp, wp, ctl, theta, psi, aero::hub_plane_mu(aero, ctl.alpha_s),
+                          aero::free_stream_inflow(aero, ctl.alpha_s));
+  const T lambda_s = aero.advance_ratio * tan(ctl.alpha_s);
+  return section_air_at(pt, rotor, aero, R, vp, wp, ctl, theta, psi, aero.advance_ratio, lambda_s);
 }
 
 // The loads with the centrifugal tension T(x) given as its own scalar `tension` (Tn = double, or a Jet

@@ -44,15 +44,18 @@ double trim_value(TrimVariables t, int i) {
 constexpr int kControlOfTrim[6] = {0, 1, 2, 4, -1, 3};
 
 // Trim equations, Eq. of docs/model.md §5. Inputs y: hub mean F (3), M (3) in H, β1c, β1s, then the six
-// trim components. Forces are scaled by the weight (propulsive) or the target thrust.
-template <class T>
-std::vector<T> trim_equations(const VehicleModel& v, const aero::AeroModel& a, const std::array<T, 14>& y) {
+// trim components. Forces are scaled by the weight (propulsive) or the target thrust. `mu` is the
+// hub-plane advance ratio, `lambda_s` the free-stream inflow and `muV` V/ΩR (aero::hub_plane_mu): a
+// double μ when the case fixes it, the scalar of μ(α_s) at a free-stream speed.
+template <class T, class M>
+std::vector<T> trim_equations_at(const VehicleModel& v, const aero::AeroModel& a, const std::array<T, 14>& y,
+                                 const M& mu, const T& lambda_s, const T& muV) {
   const T Fx = y[0], Fy = y[1], Fz = y[2], Mx = y[3], My = y[4];
   const T b1c = y[6], b1s = y[7];
   const T as = y[11], ps = y[12], lam = y[13];
-  const double mu = a.advance_ratio, sigma = a.solidity, Fc = v.force_per_coefficient_over_sigma;
+  const double sigma = a.solidity, Fc = v.force_per_coefficient_over_sigma;
   const T CT = sigma * Fz / Fc;
-  const T inflow = lam - mu * tan(as) - CT / (2.0 * sqrt(mu * mu + lam * lam));
+  const T inflow = lam - lambda_s - CT / (2.0 * sqrt(mu * mu + lam * lam));
   std::vector<T> e;
   if (v.type == input::TrimType::propulsive) {
     const double W = v.CW_over_sigma * Fc;
@@ -60,7 +63,6 @@ std::vector<T> trim_equations(const VehicleModel& v, const aero::AeroModel& a, c
     const T cphi = cos(ps), sphi = sin(ps), ca = cos(as), sa = sin(as);
     const T gx = Fx, gy = cphi * Fy + sphi * Fz, gz = -sphi * Fy + cphi * Fz;  // R_x(−φ_s) F
     const T Lx = ca * gx - sa * gz, Ly = gy, Lz = sa * gx + ca * gz;           // R_y(−α_s)
-    const T muV = mu / ca;
     const T drag = Fc / sigma * 0.5 * v.fuselage_drag * muV * muV;
     const double h = v.cg_below_hub;
     e = {(Lx + drag) / W, Ly / W, (Lz - W) / W, (Mx - h * Fy) / W, (My + h * Fx) / W, inflow};
@@ -69,6 +71,16 @@ std::vector<T> trim_equations(const VehicleModel& v, const aero::AeroModel& a, c
     e = {(Fz - Tt) / Tt, b1c, b1s, inflow};
   }
   return e;
+}
+
+template <class T>
+std::vector<T> trim_equations(const VehicleModel& v, const aero::AeroModel& a, const std::array<T, 14>& y) {
+  const T& as = y[11];
+  if (a.free_stream)
+    return trim_equations_at(v, a, y, aero::hub_plane_mu(a, as), aero::free_stream_inflow(a, as),
+                             T(a.flight_speed));
+  const double mu = a.advance_ratio;
+  return trim_equations_at(v, a, y, mu, T(mu * tan(as)), T(mu / cos(as)));
 }
 
 }  // namespace
@@ -477,7 +489,7 @@ PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleM
   out.trim = unpack_trim(z, nx, tidx, initial);
   // A converged trim is accepted only within its physical limits (docs/model.md, "Trim limits").
   wrap_tilts(out.trim);
-  if (const auto violation = trim_limit_violation(out.trim, vehicle.type, model.aero.advance_ratio))
+  if (const auto violation = trim_limit_violation(out.trim, vehicle.type, aero::hub_plane_mu(model.aero, out.trim.alpha_s)))
     throw ConvergenceError(*violation);
   out.hub_mean = sys.hub_mean;
   out.beta1c = sys.beta1c;
