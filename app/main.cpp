@@ -6,6 +6,8 @@
 //                        [--elements N] [--check] [--tolerance T] [--step S]
 //   rotoropt optimize CASE.toml --out DIR [--optimizer ...] [--sensitivity ...] [--resume]
 //   rotoropt report DIR [DIR...] [--out OUT]
+//   rotoropt sweep CASE.toml --parameter KEY=START:STOP:STEP|KEY=v1,v2,... [--parameter ...] --out DIR
+//                  [--threads N] [--condition NAME] [--elements N]
 //   rotoropt --version
 // Exit status: 0 success, 2 bad input (case file or command line), 3 analysis did not converge,
 // 4 and 5 `optimize` stopped at its iteration limit or infeasible, 6 a failed `sensitivity --check`,
@@ -237,6 +239,22 @@ int main(int argc, char** argv) {
   std::string report_out;
   rep->add_option("--out", report_out, "directory for the figures and index.html (default RUN/report)");
 
+  auto* swp = app.add_subcommand(
+      "sweep", "the analysis with stability over a grid of case values, in parallel (docs/sweep.md)");
+  swp->add_option("case", case_path, "case file (TOML)")->required();
+  std::vector<std::string> sweep_parameters;
+  swp->add_option("--parameter", sweep_parameters,
+                  "KEY=START:STOP:STEP (inclusive) or KEY=v1,v2,...; several: their Cartesian product")
+      ->required()
+      ->allow_extra_args(false);
+  std::string sweep_out;
+  swp->add_option("--out", sweep_out, "directory for sweep.csv and sweep.json")->required();
+  std::optional<std::string> sweep_threads, sweep_elements;
+  swp->add_option("--threads", sweep_threads, "points analysed at once (default: the hardware threads)");
+  std::string sweep_condition;
+  swp->add_option("--condition", sweep_condition, "the [[flight_conditions]] entry to sweep about");
+  swp->add_option("--elements", sweep_elements, "re-mesh every point with N equal elements");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -309,6 +327,17 @@ int main(int argc, char** argv) {
       return rotoropt::commands::optimize(load(case_path, std::nullopt), oo, std::cout);
     }
     if (rep->parsed()) return rotoropt::commands::report(report_dirs, report_out, std::cout);
+    if (swp->parsed()) {
+      rotoropt::commands::SweepCommandOptions wo;
+      wo.parameters = sweep_parameters;
+      wo.out_dir = sweep_out;
+      if (sweep_threads) wo.threads = flag_integer("--threads", *sweep_threads, 1, 1024);
+      if (sweep_elements)
+        wo.elements = flag_integer("--elements", *sweep_elements, 1, rotoropt::input::kMaxBladeElements);
+      wo.condition = sweep_condition;
+      wo.program = fmt::format("rotoropt {} (commit {})", rotoropt::kVersion, rotoropt::kCommit);
+      return rotoropt::commands::sweep(case_path, wo, std::cout);
+    }
     if (sens->parsed()) {
       const rotoropt::commands::Report r = rotoropt::commands::sensitivity(load(case_path, n_elements), so);
       rotoropt::commands::emit(r, json_path);

@@ -115,3 +115,26 @@ int report(const std::vector<std::string>& dirs, const std::string& out, std::os
 std::string report_python();
 
 }  // namespace rotoropt::commands
+
+#include <optional>
+#include <ostream>
+
+namespace rotoropt::commands {
+
+struct SweepCommandOptions {
+  std::vector<std::string> parameters;  // each "KEY=START:STOP:STEP" or "KEY=v1,v2,..." (sweep_grid.hpp)
+  std::string out_dir;                  // for sweep.csv and sweep.json
+  int threads = 0;                      // 0: std::thread::hardware_concurrency()
+  std::string condition;                // the [[flight_conditions]] entry to sweep about (empty: none)
+  std::optional<int> elements;          // re-mesh every point with N equal elements
+  std::string program;                  // "rotoropt <version> (commit <commit>)", for sweep.json
+};
+
+// `rotoropt sweep CASE` (docs/sweep.md): the analysis of `analyze` with stability at every point of the
+// Cartesian product of the parameters' values (the first varies slowest), each point the case file with
+// those values set, analysed in parallel; DIR/sweep.csv and DIR/sweep.json, one row per point with its
+// status (ok, no_convergence, bad_input). InputError before anything is analysed or written for a bad
+// grid, key or value. Returns the exit status (0: the sweep ran, whatever its points' statuses).
+int sweep(const std::string& case_path, const SweepCommandOptions& o, std::ostream& log);
+
+}  // namespace rotoropt::commands
