@@ -137,6 +137,7 @@ PointResult analyse_point(const Base& base, const std::vector<Parameter>& parame
   return p;
 }
 
+// A number of sweep.csv: full round-trip precision (messages print the shortest form, fmt's "{}").
 std::string number(double v) {
   return fmt::format("{:.17g}", v);
 }
@@ -203,8 +204,7 @@ int sweep(const std::string& case_path, const SweepCommandOptions& o, std::ostre
   for (const Parameter& p : parameters) {
     for (const double v : p.values) {
       const auto fail = [&](const std::string& problem) {
-        return InputError(
-            input::reader::one_line(fmt::format("--parameter {}={}: {}", p.key, number(v), problem)));
+        return InputError(input::reader::one_line(fmt::format("--parameter {}={}: {}", p.key, v, problem)));
       };
       CaseDocument doc = base.document;
       try {
@@ -284,7 +284,7 @@ int sweep(const std::string& case_path, const SweepCommandOptions& o, std::ostre
     for (std::size_t k = 0; k < parameters.size(); ++k) {
       line += number(values[i][k]) + ",";
       j[parameters[k].key] = values[i][k];
-      where += fmt::format("{}{} = {}", k ? ", " : "", parameters[k].key, number(values[i][k]));
+      where += fmt::format("{}{} = {}", k ? ", " : "", parameters[k].key, values[i][k]);
     }
     line += fmt::format("{},{},{}", status_name(p.status), exit_status(p.status), csv_cell(p.message));
     j["status"] = status_name(p.status);

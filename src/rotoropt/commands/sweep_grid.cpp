@@ -128,7 +128,10 @@ Parameter parse_parameter(const std::string& text) {
     // Inclusive of STOP within 1e-9 STEP of round-off.
     const double intervals = std::floor((stop - start) / step + 1e-9);
     if (!std::isfinite(intervals) || intervals + 1.0 > static_cast<double>(kMaxPoints))
-      throw fail(fmt::format("more than {} values", kMaxPoints));
+      throw fail(
+          std::isfinite(intervals)
+              ? fmt::format("{:.0f} values, more than the {} a sweep may have", intervals + 1.0, kMaxPoints)
+              : fmt::format("more than the {} values a sweep may have", kMaxPoints));
     const auto n = static_cast<std::size_t>(intervals) + 1;
     for (std::size_t i = 0; i < n; ++i) p.values.push_back(start + static_cast<double>(i) * step);
     return p;
@@ -141,7 +144,8 @@ Parameter parse_parameter(const std::string& text) {
     const std::optional<double> v = number(item);
     if (!v) throw fail(fmt::format("\"{}\" is not a finite number", item));
     p.values.push_back(*v);
-    if (p.values.size() > kMaxPoints) throw fail(fmt::format("more than {} values", kMaxPoints));
+    if (p.values.size() > kMaxPoints)
+      throw fail(fmt::format("more than the {} values a sweep may have", kMaxPoints));
     if (comma == std::string::npos) break;
     begin = comma + 1;
   }
