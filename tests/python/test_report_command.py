@@ -131,3 +131,42 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(paper_runs, tmp_path):
                 env={"ROTOROPT_PYTHON": "/nonexistent/python3"})
     assert p.returncode == 2 and "/nonexistent/python3 is missing" in p.stderr
     assert not (tmp_path / "never").exists()
+
+
+SWEEP_FIGURES = ["sweep_objective", "sweep_damping"]
+
+
+def test_report_of_sweeps_overlaid_and_a_mix_refused(tmp_path):
+    """Two sweeps of the box beam over mu (one with a point that cannot trim), overlaid: the sweep
+    figures and page, checked in Chromium; a sweep with an optimization run is refused."""
+    a, b = tmp_path / "mu", tmp_path / "mu-cw"
+    run_cli("sweep", "cases/boxbeam.toml", "--parameter", "flight.advance_ratio=0.2,0.3,0.5", "--out", a,
+            "--threads", "2")
+    run_cli("sweep", "cases/boxbeam.toml", "--parameter", "flight.advance_ratio=0.2,0.3",
+            "--parameter", "trim.CW_over_sigma=0.06,0.08", "--out", b, "--threads", "2")
+    out = tmp_path / "report"
+    p = run_cli("report", a, b, "--out", out)
+    assert p.stdout.strip().endswith(str(out / "index.html"))
+    for name in SWEEP_FIGURES:
+        assert matplotlib.image.imread(out / f"{name}.png").shape[1] > 500, name
+    html = (out / "index.html").read_text()
+    assert "rotoropt sweep report" in html and "mu-cw" in html
+    assert html.count('<td class="l unsafe">no_convergence</td>') == 1  # mu = 0.5 of the first
+    data = json.loads((out / "data.json").read_text())
+    assert data["kind"] == "sweep" and [s["label"] for s in data["sweeps"]] == ["mu", "mu-cw"]
+    if os.path.exists(browser.CHROMIUM) or os.environ.get("CI") == "true":
+        SHOTS.mkdir(exist_ok=True)
+        page = browser.check_page(out / "index.html", SHOTS / "sweep.png")
+        assert [i["src"] for i in page["images"]] == [f"{n}.svg" for n in SWEEP_FIGURES]
+        for image in page["images"]:
+            assert image["complete"] and image["naturalWidth"] > 0, image
+        assert page["console_errors"] == [] and page["exceptions"] == [] and page["failed_requests"] == []
+
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "history.json").write_text("{}")
+    p = run_cli("report", a, run, "--out", tmp_path / "never", check=False)
+    assert p.returncode == 2
+    assert p.stderr == (f"error: report: {a} is a sweep (sweep.json) and {run} is not: report sweeps and "
+                        "optimization runs separately\n")
+    assert not (tmp_path / "never").exists()

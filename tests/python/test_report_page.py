@@ -292,3 +292,99 @@ def test_labels_that_matplotlib_would_misread(tmp_path):
     assert "_case$1" in page and r"run$\frac$" in page
     for name in FIGURES:
         assert matplotlib.image.imread(out / f"{name}.png").size > 0
+
+
+# ---------------------------------------------------------------- sweeps
+
+SWEEP_FIGURES = ["sweep_objective", "sweep_damping"]
+
+
+def synthetic_sweep(label, shift):
+    """Two parameters (mu: 4 values, CW/sigma: 2), two roots; the point mu = 0.4, CW/sigma = 0.08 did
+    not converge."""
+    mus, cws = [0.1, 0.2, 0.3, 0.4], [0.06, 0.08]
+    columns = ["flight.advance_ratio", "trim.CW_over_sigma", "status", "exit_status", "message", "J",
+               "alpha_1L", "omega_1L", "alpha_1F", "omega_1F"]
+    points = []
+    for mu in mus:
+        for cw in cws:
+            failed = mu == 0.4 and cw == 0.08
+            point = {"flight.advance_ratio": mu, "trim.CW_over_sigma": cw,
+                     "status": "no_convergence" if failed else "ok", "exit_status": 3 if failed else 0,
+                     "message": "no propulsive trim <beyond>" if failed else ""}
+            for c, v in [("J", 1e-4 * (1 + 10 * mu ** 2) + shift), ("alpha_1L", -0.01 - mu * cw),
+                         ("omega_1L", 0.72), ("alpha_1F", -0.35 + mu / 10), ("omega_1F", 1.04)]:
+                point[c] = None if failed else v
+            points.append(point)
+    return {"label": label, "dir": f"sweeps/{label}", "case": "cases/boxbeam.toml", "condition": "",
+            "program": "rotoropt 0.1.0 (commit test)",
+            "parameters": [{"key": "flight.advance_ratio", "values": mus},
+                           {"key": "trim.CW_over_sigma", "values": cws}],
+            "columns": columns, "points": points}
+
+
+def synthetic_sweep_data():
+    return {"format": "rotoropt-report-data", "version": 1, "kind": "sweep",
+            "sweeps": [synthetic_sweep("boxbeam-mu", 0.0), synthetic_sweep("boxbeam-mu-stiff", 2e-5)]}
+
+
+@pytest.fixture(scope="module")
+def sweep_report(tmp_path_factory):
+    root = tmp_path_factory.mktemp("sweep_report")
+    data = root / "data.json"
+    data.write_text(json.dumps(synthetic_sweep_data()))
+    out = root / "out"
+    out.mkdir()
+    return out, run_figures(data, out)
+
+
+def test_sweep_figures_and_page(sweep_report):
+    out, result = sweep_report
+    assert result.returncode == 0, result.stderr
+    printed = [pathlib.Path(p).name for p in result.stdout.split("\n")[:-1]]
+    assert printed == [f"{n}.{ext}" for n in SWEEP_FIGURES for ext in ("png", "svg")] + ["index.html"]
+    for name in SWEEP_FIGURES:
+        image = matplotlib.image.imread(out / f"{name}.png")
+        assert image.shape[0] > 100 and image.shape[1] > 500, name
+    page = (out / "index.html").read_text(encoding="utf-8")
+    assert "rotoropt sweep report" in page
+    for label in ("boxbeam-mu", "boxbeam-mu-stiff"):
+        assert label in page
+    # The table of points: 8 per sweep, the failed one with its status and escaped message.
+    assert page.count('<td class="l unsafe">no_convergence</td>') == 2
+    assert "no propulsive trim &lt;beyond&gt;" in page
+    assert page.count("<tr><td>0.1</td><td>0.06</td>") == 2
+    assert not re.search(r"\bnan\b", page, re.IGNORECASE)
+    for name in SWEEP_FIGURES:
+        assert f'src="{name}.svg"' in page
+    assert "http://" not in page and "https://" not in page
+
+
+@needs_chromium
+def test_sweep_index_renders_in_the_browser(sweep_report, tmp_path):
+    out, _ = sweep_report
+    shot = tmp_path / "sweep.png"
+    result = browser.check_page(out / "index.html", shot)
+    assert [i["src"] for i in result["images"]] == [f"{n}.svg" for n in SWEEP_FIGURES]
+    for image in result["images"]:
+        assert image["complete"] and image["naturalWidth"] > 0, image
+    assert result["console_errors"] == []
+    assert result["exceptions"] == []
+    assert result["failed_requests"] == []
+    assert matplotlib.image.imread(shot).shape[1] == 1200
+
+
+@pytest.mark.parametrize("edit, key, problem", [
+    (lambda d: d.update(sweeps=[]), "sweeps", "no sweeps"),
+    (lambda d: d["sweeps"][0]["points"][2].pop("status"), "sweeps[0].points[2].status", "missing"),
+    (lambda d: d["sweeps"][1]["points"][0].update({"trim.CW_over_sigma": None}), "sweeps[1].points[0]",
+     "a parameter value is missing or not a finite number"),
+    (lambda d: d["sweeps"][0].update(parameters=[]), "sweeps[0].parameters", "no parameters"),
+])
+def test_bad_sweep_data_names_the_key(tmp_path, edit, key, problem):
+    data = copy.deepcopy(synthetic_sweep_data())
+    edit(data)
+    path, out, result = bad_data_case(tmp_path, data)
+    assert result.returncode == 2
+    assert result.stderr == f"error: {path}: {key}: {problem}\n"
+    assert not out.exists()

@@ -156,10 +156,62 @@ Json run_data(const std::string& dir) {
   return run;
 }
 
+bool is_sweep(const std::string& dir) {
+  std::error_code ec;
+  return fs::is_regular_file(fs::path(dir) / "sweep.json", ec) &&
+         !fs::exists(fs::path(dir) / "history.json", ec);
+}
+
+Json sweep_data(const std::string& dir) {
+  const fs::path root(dir);
+  const fs::path path = root / "sweep.json";
+  const Json s = read_json(path);
+  using T = Json::value_t;
+  if (s.value("format", "") != "rotoropt-sweep")
+    throw InputError(fmt::format(
+        "{}: format: expected \"rotoropt-sweep\" (not the output of rotoropt sweep?)", path.string()));
+  const auto need = [&](const char* key, T kind) -> const Json& {
+    const auto it = s.find(key);
+    if (it == s.end() || it->type() != kind)
+      throw InputError(fmt::format("{}: {}: missing or of the wrong type", path.string(), key));
+    return *it;
+  };
+  Json sweep;
+  std::error_code ec;
+  std::string label = root.lexically_normal().filename().string();
+  if (label.empty() || label == ".")
+    label = fs::absolute(root, ec).lexically_normal().parent_path().filename().string();
+  sweep["label"] = label;
+  sweep["dir"] = dir;
+  sweep["case"] = need("case", T::string);
+  sweep["program"] = s.value("program", "");
+  sweep["condition"] = s.contains("condition") && s["condition"].is_string() ? s["condition"] : Json("");
+  sweep["parameters"] = need("parameters", T::array);
+  sweep["columns"] = need("columns", T::array);
+  sweep["points"] = need("points", T::array);
+  if (sweep["parameters"].empty())
+    throw InputError(fmt::format("{}: parameters: empty (a sweep has at least one)", path.string()));
+  return sweep;
+}
+
 Json report_data(const std::vector<std::string>& dirs) {
   Json j;
   j["format"] = "rotoropt-report-data";
   j["version"] = 1;
+  // Sweeps (sweep.json and no history.json) and optimization runs are drawn differently: not together.
+  const auto sweep = std::find_if(dirs.begin(), dirs.end(), is_sweep);
+  const auto run = std::find_if_not(dirs.begin(), dirs.end(), is_sweep);
+  if (sweep != dirs.end() && run != dirs.end())
+    throw InputError(
+        fmt::format("report: {} is a sweep (sweep.json) and {} is not: report sweeps and "
+                    "optimization runs separately",
+                    *sweep, *run));
+  if (sweep != dirs.end()) {
+    j["kind"] = "sweep";
+    j["sweeps"] = Json::array();
+    for (const std::string& d : dirs) j["sweeps"].push_back(sweep_data(d));
+    return j;
+  }
   j["runs"] = Json::array();
   for (const std::string& d : dirs) j["runs"].push_back(run_data(d));
   return j;

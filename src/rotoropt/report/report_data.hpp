@@ -1,5 +1,6 @@
-// The data of `rotoropt report` (docs/report.md): each optimization run's history.json and recorder,
-// gathered into one JSON document that the figure script (report/figures.py) draws from.
+// The data of `rotoropt report` (docs/report.md): each optimization run's history.json and recorder, or
+// each sweep's sweep.json, gathered into one JSON document that the figure script (report/figures.py)
+// draws from.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -13,7 +14,13 @@ namespace rotoropt::report {
 // file and the problem, for a directory that is not such a run.
 nlohmann::ordered_json run_data(const std::string& dir);
 
-// {"format": "rotoropt-report-data", "version": 1, "runs": [run_data(d) for d in dirs]}.
+// One sweep directory, as written by `rotoropt sweep --out DIR`: its sweep.json (docs/sweep.md) with
+// the folder's name as its label. InputError, one line naming the file and the problem, otherwise.
+nlohmann::ordered_json sweep_data(const std::string& dir);
+
+// {"format": "rotoropt-report-data", "version": 1, "runs": [run_data(d) for d in dirs]}; for sweeps
+// (every DIR holds sweep.json and no history.json) "kind": "sweep" and "sweeps": [sweep_data(d) ...]
+// instead. InputError for a mix of sweeps and runs.
 nlohmann::ordered_json report_data(const std::vector<std::string>& dirs);
 
 // The unit of a design quantity ("m_ns" → "m0", "b_s" → "in", ...).

@@ -188,10 +188,60 @@ def read_data(path):
         raise BadData("format", "expected \"rotoropt-report-data\"")
     if data.get("version", 1) != 1:
         raise BadData("version", "only version 1 is understood")
+    if data.get("kind", "optimization") == "sweep":
+        return read_sweeps(data)
     raw_runs = _objects(data, "runs", "")
     if not raw_runs:
         raise BadData("runs", "no runs")
     return [read_run(r, f"runs[{i}]") for i, r in enumerate(raw_runs)]
+
+
+def read_sweep(raw, path):
+    """A sweep of data.json (sweep.json of `rotoropt sweep`, docs/sweep.md), checked: its parameters
+    (key, values) and points (the parameters' values, status, message, the numbers by column; null
+    numbers become NaN)."""
+    sweep = {"kind": "sweep", "label": _get(raw, "label", "str", path)}
+    plot_label = sweep["label"].replace("$", r"\$")
+    sweep["plot_label"] = " " + plot_label if plot_label.startswith("_") else plot_label
+    for key in ["dir", "case", "condition", "program"]:
+        sweep[key] = _get(raw, key, "str", path, required=False) or ""
+    parameters = []
+    for i, p in enumerate(_objects(raw, "parameters", path)):
+        where = f"{path}.parameters[{i}]"
+        values = _get(p, "values", "list", where)
+        parameters.append({"key": _get(p, "key", "str", where),
+                           "values": [_get({"v": v}, "v", "num", f"{where}.values[{j}]")
+                                      for j, v in enumerate(values)]})
+    if not parameters:
+        raise BadData(f"{path}.parameters", "no parameters")
+    sweep["parameters"] = parameters
+    columns = _get(raw, "columns", "list", path)
+    for j, c in enumerate(columns):
+        if not isinstance(c, str):
+            raise BadData(f"{path}.columns[{j}]", f"expected a string, got {_type_name(c)}")
+    keys = [p["key"] for p in parameters]
+    numeric = [c for c in columns if c not in keys and c not in ("status", "exit_status", "message")]
+    sweep["roots"] = [c[len("alpha_"):] for c in numeric if c.startswith("alpha_")]
+    points = []
+    for i, pt in enumerate(_objects(raw, "points", path)):
+        where = f"{path}.points[{i}]"
+        point = {"values": [_get(pt, k, "num", where) for k in keys],
+                 "status": _get(pt, "status", "str", where),
+                 "message": _get(pt, "message", "str", where, required=False) or "",
+                 "numbers": {c: _get(pt, c, "num", where, required=False) for c in numeric}}
+        if not all(finite(v) for v in point["values"]):
+            raise BadData(where, "a parameter value is missing or not a finite number")
+        point["numbers"] = {c: math.nan if v is None else v for c, v in point["numbers"].items()}
+        points.append(point)
+    sweep["points"] = points
+    return sweep
+
+
+def read_sweeps(data):
+    raw = _objects(data, "sweeps", "")
+    if not raw:
+        raise BadData("sweeps", "no sweeps")
+    return [read_sweep(r, f"sweeps[{i}]") for i, r in enumerate(raw)]
 
 
 # ---------------------------------------------------------------- helpers
@@ -477,3 +527,85 @@ def index_html(runs, figures, written, skipped):
     parts.append("</body></html>\n")
     return "\n".join(parts)
 
+
+
+# ---------------------------------------------------------------- sweeps
+
+def sweep_lines(sweep):
+    """The lines of a sweep's figures: one per combination of the parameters after the first, each
+    (label suffix, [(x, point)] in increasing x)."""
+    groups = {}
+    for point in sweep["points"]:
+        groups.setdefault(tuple(point["values"][1:]), []).append((point["values"][0], point))
+    keys = [p["key"] for p in sweep["parameters"][1:]]
+    return [(", ".join(f"{k} = {v:.6g}" for k, v in zip(keys, rest)), sorted(pts, key=lambda t: t[0]))
+            for rest, pts in groups.items()]
+
+
+def sweep_summary_table(sweeps):
+    head = "".join(f'<th class="l">{e(s["label"])}</th>' for s in sweeps)
+
+    def values(p):
+        v = p["values"]
+        return f"{len(v)} values, {min(v):.6g} &ndash; {max(v):.6g}" if len(v) > 2 else \
+            ", ".join(f"{x:.6g}" for x in v)
+
+    rows = [("case", lambda s: e(s["case"])),
+            ("condition", lambda s: e(s["condition"]) or "&ndash;"),
+            ("parameters", lambda s: "<br>".join(f"{e(p['key'])}: {values(p)}" for p in s["parameters"])),
+            ("points", lambda s: str(len(s["points"]))),
+            ("ok", lambda s: str(sum(p["status"] == "ok" for p in s["points"]))),
+            ("failed", lambda s: str(sum(p["status"] != "ok" for p in s["points"]))),
+            ("program", lambda s: e(s["program"]) or "&ndash;")]
+    body = "".join(f'<tr><th class="l">{name}</th>' + "".join(f'<td class="l">{cell(s)}</td>' for s in sweeps)
+                   + "</tr>" for name, cell in rows)
+    return f'<table><tr><th class="l">sweep</th>{head}</tr>{body}</table>'
+
+
+def sweep_points_table(sweep):
+    """One row per point: the parameters, status, J, every root's damping; a failure's message on the
+    row below it."""
+    keys = [p["key"] for p in sweep["parameters"]]
+    head = "".join(f'<th>{e(k)}</th>' for k in keys) + '<th class="l">status</th><th>J</th>' + "".join(
+        f"<th>&alpha;<sub>{e(r)}</sub></th>" for r in sweep["roots"])
+    width = len(keys) + 2 + len(sweep["roots"])
+    rows = []
+    for p in sweep["points"]:
+        ok = p["status"] == "ok"
+        cells = "".join(f"<td>{v:.6g}</td>" for v in p["values"])
+        cells += f'<td class="l{"" if ok else " unsafe"}">{e(p["status"])}</td>'
+        cells += f"<td>{fmt_sig(p['numbers'].get('J', math.nan), 6)}</td>"
+        cells += "".join(f"<td>{fmt_fixed(p['numbers'].get('alpha_' + r, math.nan), 5)}</td>"
+                         for r in sweep["roots"])
+        rows.append(f"<tr>{cells}</tr>")
+        if p["message"]:  # the failure (or a warning), on a row of its own below the point
+            rows.append(f'<tr><td class="l note" colspan="{width}">{e(p["message"])}</td></tr>')
+    return f'<div class="wide"><table><tr>{head}</tr>{"".join(rows)}</table></div>'
+
+
+def sweep_index_html(sweeps, figures, written):
+    """The page of a sweep report; figures: (name, caption, alt) in order, written: those drawn."""
+    labels = ", ".join(s["label"] for s in sweeps)
+    parts = [
+        "<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
+        f"<title>rotoropt sweep report: {e(labels)}</title>",
+        f"<style>{CSS}</style></head><body>",
+        "<h1>rotoropt sweep report</h1>",
+        f"<p>{len(sweeps)} sweep{'s' if len(sweeps) != 1 else ''}: {e(labels)}. Each point is the "
+        "analysis of <code>rotoropt analyze</code> with stability; failed points are gaps in the lines, "
+        "marked &times; just above the x axis.</p>",
+        "<h2>Summary</h2>", sweep_summary_table(sweeps), "<h2>Figures</h2>"]
+    number = 0
+    for name, caption, alt in figures:
+        if name not in written:
+            continue
+        number += 1
+        parts.append(
+            f'<figure id="{name}"><img src="{name}.svg" alt="{e(alt)}" style="width:100%;max-width:900px">'
+            f"<figcaption>Figure {number}. {caption} "
+            f'(<a href="{name}.png">PNG</a>, <a href="{name}.svg">SVG</a>)</figcaption></figure>')
+    parts.append("<h2>Points</h2>")
+    for sweep in sweeps:
+        parts += [f"<h3>{e(sweep['label'])}</h3>", sweep_points_table(sweep)]
+    parts.append("</body></html>\n")
+    return "\n".join(parts)
