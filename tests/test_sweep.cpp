@@ -360,6 +360,27 @@ TEST(SweepCommand, APointThatDoesNotTrimIsARowWithItsStatus) {
   EXPECT_EQ(json["points"][1]["exit_status"], 3);
 }
 
+TEST(SweepCommand, ACombinationTheCaseReaderRefusesIsABadInputRow) {
+  // Each value alone leaves the box beam's spar hollow; t_b = 0.5 with h_s = 0.9 does not (2 t_b < h_s).
+  const fs::path out = scratch() / "out";
+  fs::remove_all(out);
+  const auto r = cli("sweep " + rotoropt::test::source_path("cases/boxbeam.toml") +
+                     " --parameter blade.boxbeam.t_b=0.3,0.5 --parameter blade.boxbeam.h_s=1.2,0.9 --out " +
+                     out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto rows = csv_rows(out / "sweep.csv");
+  ASSERT_EQ(rows.size(), 5u);
+  const auto& h = rows[0];
+  for (std::size_t i = 1; i < 4; ++i) EXPECT_EQ(rows[i][column(h, "status")], "ok") << i;
+  EXPECT_EQ(rows[4][column(h, "status")], "bad_input");
+  EXPECT_EQ(rows[4][column(h, "exit_status")], "2");
+  // The case reader's message, without the line of the edited document.
+  EXPECT_EQ(rows[4][column(h, "message")],
+            rotoropt::test::source_path("cases/boxbeam.toml") +
+                ": blade.boxbeam.t_b: must satisfy 2*t_b < h_s (got t_b = 0.5, h_s = 0.9)");
+  EXPECT_EQ(rows[4][column(h, "J")], "");
+}
+
 TEST(SweepCommand, BadInputIsOneLineAndWritesNothing) {
   const std::string box = rotoropt::test::source_path("cases/boxbeam.toml");
   const fs::path out = scratch() / "never";
