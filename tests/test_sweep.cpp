@@ -182,7 +182,7 @@ std::string with_conditions() {
   return boxbeam_text() +
          "\n[[flight_conditions]]\nname = \"cruise\"\nweight = 2.0\nadvance_ratio = 0.2\ntheta0_deg = 7.0\n"
          "CW_over_sigma = 0.08\n\n[[flight_conditions]]\nname = \"dash\"\nweight = 1.0\nflight_speed = "
-         "0.35\n";
+         "0.35\n\n[optimization]\noptimizer = \"slsqp\"\n";
 }
 
 TEST(SweepDocument, ConditionMergesIntoFlightAndTrim) {
@@ -205,6 +205,7 @@ TEST(SweepDocument, ConditionMergesIntoFlightAndTrim) {
   EXPECT_NE(t.find("flight_speed = "), std::string::npos) << t;
   EXPECT_EQ(t.find("flight_conditions"), std::string::npos) << t;
   EXPECT_EQ(t.find("weight ="), std::string::npos) << t;
+  EXPECT_EQ(t.find("[optimization]"), std::string::npos) << t;  // it may name the conditions
 
   CaseDocument other(with_conditions(), "c.toml");
   try {

@@ -114,7 +114,7 @@ PointResult analyse_point(const Base& base, const std::vector<Parameter>& parame
     const hubloads::HubLoads& h = *a.hub;
     p.objective = h.objective;
     for (int k = 0; k < 6; ++k) p.hub[static_cast<std::size_t>(k)] = h.amplitude_Nb[k];
-    // The hub-plane advance ratio of the point: the case's [flight] μ.
+    // The hub-plane advance ratio of the point: the case's [flight] μ (as analyze reports it).
     const double mu = c.flight->advance_ratio;
     p.trim = {r.trim.theta0 * kRad,
               r.trim.theta1c * kRad,
@@ -123,7 +123,8 @@ PointResult analyse_point(const Base& base, const std::vector<Parameter>& parame
               r.trim.phi_s * kRad,
               r.trim.lambda,
               mu};
-    for (const auto& root : a.stability->roots) p.roots.push_back({root.label, root.real, root.imag});
+    if (a.stability)
+      for (const auto& root : a.stability->roots) p.roots.push_back({root.label, root.real, root.imag});
     if (const auto w = response::stall_warning(r, response::make_vehicle_model(c), mu)) p.message = *w;
   } catch (const InputError& e) {
     p = PointResult{};

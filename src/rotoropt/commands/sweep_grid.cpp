@@ -227,6 +227,9 @@ void CaseDocument::merge_condition(const std::string& name) {
     table->insert_or_assign(key, v);
   }
   root.erase("flight_conditions");
+  // A sweep analyses, it does not optimise: [optimization] goes too, since its constraints may name
+  // the conditions that are gone.
+  root.erase("optimization");
 }
 
 void CaseDocument::set(const std::string& dotted, double value) {

@@ -44,7 +44,8 @@ class CaseDocument {
   std::vector<std::string> condition_names() const;
   // The flight condition `name` merged into [flight] and [trim] (its [flight] keys into [flight], the
   // others but name and weight into [trim], each dropping its mutually exclusive partner key), and
-  // flight_conditions removed. InputError naming `name` and the known conditions if there is none.
+  // flight_conditions and [optimization] (whose constraints may name conditions) removed. InputError
+  // naming `name` and the known conditions if there is none.
   void merge_condition(const std::string& name);
 
   // Sets the number at `key` ("table.key", "table.sub.key", "table.key[k]" with k counted from 0),
