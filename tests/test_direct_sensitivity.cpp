@@ -288,3 +288,14 @@ TEST(DirectSensitivity, FiftyElementGenericBladeOnARandomSubset) {
   const Check r = check_direct(c, section::initial_design(c), {}, subset, true, 1e-4, 1e-2);
   expect_agreement(r);
 }
+
+// At a free-stream speed (flight.flight_speed) the hub-plane μ = V cos α_s moves with the trim's shaft
+// tilt in the kernel, the Drees inflow and the trim equations: both methods' gradients, and those of
+// the trim, pass the same check.
+TEST(DirectSensitivity, FreeStreamSpeedWithDreesInflow) {
+  input::CaseInput c = read("cases/generic.toml");
+  c.flight->flight_speed = 0.32;
+  c.aero->inflow = input::InflowModel::drees;
+  const Check r = check_direct(c, section::initial_design(c), {}, kEightVariables, true);
+  expect_agreement(r);
+}

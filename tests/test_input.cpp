@@ -848,3 +848,88 @@ TEST(CaseDesignVariablesErrors, RemeshRefusesASelectionOfElements) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Flight conditions and the free-stream speed
+
+const std::string kConditions = R"(
+[[flight_conditions]]
+name = "hover"
+weight = 0.0
+advance_ratio = 0.0
+CW_over_sigma = 0.06
+
+[[flight_conditions]]
+name = "cruise"
+flight_speed = 0.3
+
+[optimization]
+objective = "worst"
+
+[[optimization.stability]]
+roots = "all"
+
+[[optimization.stability]]
+roots = ["1L"]
+margin = 0.02
+conditions = ["cruise"]
+)";
+
+TEST(CaseInput, FlightConditionsLayerOverFlightAndTrim) {
+  const CaseInput c = parse_case(kGeneric + kConditions, kFile);
+  ASSERT_EQ(c.conditions.size(), 2u);
+  EXPECT_EQ(condition_count(c), 2u);
+  const auto& hover = c.conditions[0];
+  EXPECT_EQ(hover.name, "hover");
+  EXPECT_EQ(hover.weight, 0.0);
+  EXPECT_EQ(hover.flight.advance_ratio, 0.0);
+  EXPECT_FALSE(hover.flight.flight_speed);
+  EXPECT_EQ(hover.trim.CW_over_sigma, 0.06);
+  EXPECT_EQ(hover.trim.theta0_deg, 10.0);  // from [trim]
+  const auto& cruise = c.conditions[1];
+  EXPECT_EQ(cruise.weight, 1.0);
+  ASSERT_TRUE(cruise.flight.flight_speed);  // hides [flight]'s advance_ratio
+  EXPECT_EQ(*cruise.flight.flight_speed, 0.3);
+  EXPECT_EQ(cruise.trim.CW_over_sigma, 0.08);
+  const CaseInput one = condition_case(c, 1);
+  EXPECT_EQ(one.condition, "cruise");
+  EXPECT_TRUE(one.conditions.empty());
+  EXPECT_EQ(*one.flight->flight_speed, 0.3);
+  EXPECT_EQ(condition_index(c, "cruise"), 1u);
+  EXPECT_TRUE(throws_input_error([&] { condition_index(c, "climb"); }, kFile, {"climb", "hover, cruise"}));
+  EXPECT_EQ(c.optimization.objective, ConditionObjective::worst);
+  ASSERT_EQ(c.optimization.stability.size(), 2u);
+  EXPECT_EQ(c.optimization.stability[0].label, "");  // every root
+  EXPECT_TRUE(c.optimization.stability[0].conditions.empty());
+  EXPECT_EQ(c.optimization.stability[1].label, "1L");
+  EXPECT_EQ(c.optimization.stability[1].margin, 0.02);
+  EXPECT_EQ(c.optimization.stability[1].conditions, std::vector<std::string>{"cruise"});
+}
+
+TEST(CaseInput, FlightConditionsAndSpeedsRefusedWithTheirKey) {
+  const std::string text = kGeneric + kConditions;
+  // A condition's bad key keeps its own line; a bad [trim] key seen under a condition keeps [trim]'s.
+  const std::string bad = replace(text, "CW_over_sigma = 0.06", "CW_over_sigma = 0.6");
+  EXPECT_TRUE(
+      rejects(bad, {at_line(line_of(bad, "CW_over_sigma = 0.6")), "flight_conditions[0].CW_over_sigma"}));
+  const std::string bad_trim = replace(text, "theta0_deg = 10", "theta0_deg = 100");
+  EXPECT_TRUE(rejects(bad_trim, {at_line(line_of(bad_trim, "theta0_deg = 100")), "trim.theta0_deg"}));
+  EXPECT_TRUE(rejects(replace(text, "flight_speed = 0.3", "flight_speed = 0.3\nadvance_ratio = 0.2"),
+                      {"flight_conditions[1].flight_speed", "not allowed with advance_ratio"}));
+  EXPECT_TRUE(rejects(replace(kGeneric, "advance_ratio = 0.3", "flight_speed = 0.3\nadvance_ratio = 0.3"),
+                      {"flight.flight_speed", "not allowed with advance_ratio"}));
+  EXPECT_TRUE(
+      rejects(replace(kGeneric, "advance_ratio = 0.3", ""), {"flight.advance_ratio", "or flight_speed"}));
+  EXPECT_TRUE(rejects(replace(text, "name = \"cruise\"", "name = \"hover\""), {"given twice"}));
+  EXPECT_TRUE(rejects(replace(text, "name = \"cruise\"", "name = \"cru ise\""), {"not a condition name"}));
+  EXPECT_TRUE(rejects(replace(text, "conditions = [\"cruise\"]", "conditions = [\"climb\"]"),
+                      {"optimization.stability[1].conditions", "unknown flight condition \"climb\""}));
+  EXPECT_TRUE(rejects(replace(text, "roots = \"all\"", "roots = \"some\""), {"expected \"all\""}));
+  EXPECT_TRUE(
+      rejects(replace(text, "objective = \"worst\"", "objective = \"best\""), {"optimization.objective"}));
+  EXPECT_TRUE(rejects(replace(text, "name = \"cruise\"", "name = \"cruise\"\nlock_number = 6"),
+                      {"flight_conditions[1].lock_number", "unknown key"}));
+  EXPECT_TRUE(rejects(replace(replace(text, "weight = 0.0", "weight = 0.0"), "flight_speed = 0.3",
+                              "flight_speed = 0.3\nweight = 0"),
+                      {"flight_conditions", "at least one must weigh"}));
+}

@@ -134,3 +134,38 @@ TEST(TrimEnvelope, ContinuationReachesATrimTheDirectSolutionMisses) {
   EXPECT_NEAR(a.response->trim.theta0, reference.response->trim.theta0, 1e-7);
   EXPECT_NEAR(a.response->trim.alpha_s, reference.response->trim.alpha_s, 1e-7);
 }
+
+// At a free-stream speed V (flight.flight_speed) the trim is a function of the speed the user sets: the
+// fold in the hub-plane μ is gone. Both blades trim directly from V = 0 to 0.45 and balance the vehicle,
+// and each trim equals the fixed-μ trim at the μ = V cos α_s it found (V ≤ 0.4, where the fixed-μ
+// branch is single-valued).
+TEST(TrimEnvelope, FreeStreamSpeedTrimsWithoutAFoldAndMatchesTheFixedMuTrim) {
+#if defined(ROTOROPT_SANITIZED)
+  for (const char* name : {"generic.toml"})
+#else
+  for (const char* name : {"generic.toml", "boxbeam.toml"})
+#endif
+  {
+    double tilt_prev = -1.0;
+    for (double V : {0.0, 0.1, 0.2, 0.3, 0.4, 0.45}) {
+      auto c = input::read_case(test::source_path(std::string("cases/") + name));
+      c.flight->flight_speed = V;
+      c.analysis.tolerance = 1e-11;  // near the fixed-μ fold α_s is sensitive to μ
+      const auto a = pipeline::run(c, {true, false, false});
+      const auto& t = a.response->trim;
+      EXPECT_LT(test::equilibrium_error(c, *a.response), 1e-6) << name << " V " << V;
+      EXPECT_GT(t.alpha_s, tilt_prev) << name << ": the shaft tilts further forward with speed";
+      tilt_prev = t.alpha_s;
+      if (V > 0.4) continue;
+      auto fixed = c;
+      fixed.flight->flight_speed.reset();
+      fixed.flight->advance_ratio = V * std::cos(t.alpha_s);
+      const auto b = pipeline::run(fixed, {true, false, false});
+      EXPECT_NEAR(b.response->trim.alpha_s * kRad, t.alpha_s * kRad, 1e-6) << name << " V " << V;
+      EXPECT_NEAR(b.response->trim.theta0 * kRad, t.theta0 * kRad, 1e-6) << name << " V " << V;
+      EXPECT_NEAR(b.hub->objective, a.hub->objective, 1e-6 * a.hub->objective + 1e-14) << name << " V " << V;
+      std::printf("| %s | %.2f | mu %.4f | theta0 %.3f | alpha_s %.3f |\n", name, V,
+                  fixed.flight->advance_ratio, t.theta0 * kRad, t.alpha_s * kRad);
+    }
+  }
+}

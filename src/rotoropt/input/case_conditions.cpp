@@ -57,7 +57,8 @@ std::vector<FlightConditionInput> read_flight_conditions(const TableView& top) {
     const toml::node* nn = ct.find("name");
     if (nn == nullptr) ct.missing("name");
     const auto* name = nn->as_string();
-    if (name == nullptr) ct.fail(nn, ct.path("name"), fmt::format("expected a string, got {}", type_name(*nn)));
+    if (name == nullptr)
+      ct.fail(nn, ct.path("name"), fmt::format("expected a string, got {}", type_name(*nn)));
     fc.name = name->get();
     const bool valid = !fc.name.empty() && fc.name.size() <= kMaxNameLength &&
                        std::all_of(fc.name.begin(), fc.name.end(), [](unsigned char ch) {
@@ -85,7 +86,8 @@ std::vector<FlightConditionInput> read_flight_conditions(const TableView& top) {
     out.push_back(std::move(fc));
   }
   if (std::none_of(out.begin(), out.end(), [](const FlightConditionInput& fc) { return fc.weight > 0.0; }))
-    top.fail(node, "flight_conditions", "every condition has weight 0: at least one must weigh in the objective");
+    top.fail(node, "flight_conditions",
+             "every condition has weight 0: at least one must weigh in the objective");
   return out;
 }
 
@@ -97,9 +99,9 @@ void check_condition_names(const CaseInput& c) {
       if (known) continue;
       std::string names;
       for (const auto& fc : c.conditions) names += fmt::format("{}{}", names.empty() ? "" : ", ", fc.name);
-      throw InputError(fmt::format("{}: unknown flight condition \"{}\" ({})", s.conditions_at, name,
-                                   names.empty() ? "the case has no [[flight_conditions]]"
-                                                 : "the case's conditions: " + names));
+      throw InputError(fmt::format(
+          "{}: unknown flight condition \"{}\" ({})", s.conditions_at, name,
+          names.empty() ? "the case has no [[flight_conditions]]" : "the case's conditions: " + names));
     }
 }
 
@@ -125,9 +127,9 @@ std::size_t condition_index(const CaseInput& c, const std::string& name) {
     if (c.conditions[i].name == name) return i;
     names += fmt::format("{}{}", names.empty() ? "" : ", ", c.conditions[i].name);
   }
-  throw InputError(fmt::format("{}: --condition: unknown flight condition \"{}\" ({})", c.path, name,
-                               names.empty() ? "the case has no [[flight_conditions]]"
-                                             : "the case's conditions: " + names));
+  throw InputError(fmt::format(
+      "{}: --condition: unknown flight condition \"{}\" ({})", c.path, name,
+      names.empty() ? "the case has no [[flight_conditions]]" : "the case's conditions: " + names));
 }
 
 }  // namespace rotoropt::input

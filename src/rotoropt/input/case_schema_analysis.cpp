@@ -183,7 +183,8 @@ OptimizationInput read_optimization(const TableView& t) {
       for (std::size_t i = 0; i < list->size(); ++i) {
         const auto* s = (*list)[i].as_string();
         const std::string key = fmt::format("{}[{}]", st.path("conditions"), i);
-        if (s == nullptr) st.fail(&(*list)[i], key, fmt::format("expected a string, got {}", type_name((*list)[i])));
+        if (s == nullptr)
+          st.fail(&(*list)[i], key, fmt::format("expected a string, got {}", type_name((*list)[i])));
         if (std::find(conditions.begin(), conditions.end(), s->get()) != conditions.end())
           st.fail(&(*list)[i], key, fmt::format("condition \"{}\" is listed twice", s->get()));
         conditions.push_back(s->get());
@@ -216,13 +217,15 @@ OptimizationInput read_optimization(const TableView& t) {
       if (m.is_array && m.values.size() != count)
         st.fail(mn, st.path("margin"),
                 fmt::format("expected one margin per root ({}), got {}", count, m.values.size()));
-      for (std::size_t i = 0; i < count; ++i) o.stability[first + i].margin = m.is_array ? m.values[i] : m.values[0];
+      for (std::size_t i = 0; i < count; ++i)
+        o.stability[first + i].margin = m.is_array ? m.values[i] : m.values[0];
     }
   };
   if (const toml::node* sn = t.find("stability")) {
     if (const auto* list = sn->as_array(); list != nullptr && list->is_array_of_tables()) {
       for (std::size_t i = 0; i < list->size(); ++i)
-        read_stability(TableView{t.file, (*list)[i].as_table(), fmt::format("{}[{}]", t.path("stability"), i)});
+        read_stability(
+            TableView{t.file, (*list)[i].as_table(), fmt::format("{}[{}]", t.path("stability"), i)});
     } else {
       read_stability(require_table(t, "stability"));
     }

@@ -489,7 +489,8 @@ PeriodicResponse solve_periodic_response(const BladeModel& model, const VehicleM
   out.trim = unpack_trim(z, nx, tidx, initial);
   // A converged trim is accepted only within its physical limits (docs/model.md, "Trim limits").
   wrap_tilts(out.trim);
-  if (const auto violation = trim_limit_violation(out.trim, vehicle.type, aero::hub_plane_mu(model.aero, out.trim.alpha_s)))
+  if (const auto violation =
+          trim_limit_violation(out.trim, vehicle.type, aero::hub_plane_mu(model.aero, out.trim.alpha_s)))
     throw ConvergenceError(*violation);
   out.hub_mean = sys.hub_mean;
   out.beta1c = sys.beta1c;
