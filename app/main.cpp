@@ -201,6 +201,12 @@ int main(int argc, char** argv) {
   analyze->add_option("--json", json_path, "write JSON results to PATH, or '-' for standard output");
   bool no_stability = false;
   analyze->add_flag("--no-stability", no_stability, "skip the Floquet stability analysis");
+  // Several flight conditions: one of them, and the threads that analyse them at once.
+  std::optional<std::string> condition, threads;
+  for (CLI::App* sub : {analyze}) {
+    sub->add_option("--condition", condition, "analyse only this [[flight_conditions]] entry");
+    sub->add_option("--threads", threads, "flight conditions analysed at once (default: the machine's cores)");
+  }
 
   auto* sens = app.add_subcommand(
       "sensitivity",
@@ -218,6 +224,8 @@ int main(int argc, char** argv) {
   sens->add_option("--tolerance", tolerance, "--check: largest relative error accepted (default 1e-4)");
   sens->add_option("--step", step,
                    "finite-difference step, times each variable's scale factor (default 1e-4)");
+  sens->add_option("--condition", condition, "differentiate only at this [[flight_conditions]] entry");
+  sens->add_option("--threads", threads, "flight conditions analysed at once (default: the machine's cores)");
 
   auto* opt = app.add_subcommand(
       "optimize",
@@ -231,6 +239,7 @@ int main(int argc, char** argv) {
                   "direct, adjoint, auto or fd (default: optimization.sensitivity)");
   bool resume = false;
   opt->add_flag("--resume", resume, "continue the run recorded in --out, replaying its analyses");
+  opt->add_option("--threads", threads, "flight conditions analysed at once (default: the machine's cores)");
 
   auto* rep = app.add_subcommand(
       "report", "figures and an HTML page of one or several optimization runs (docs/report.md)");
@@ -298,16 +307,28 @@ int main(int argc, char** argv) {
         (so.method == Method::direct || so.method == Method::adjoint || so.method == Method::automatic))
       throw rotoropt::InputError(
           "--step: used only by finite differences (--method fd or fd-central, or --check)");
+    const int n_threads = threads ? flag_integer("--threads", *threads, 1, 1024) : 0;
+    so.threads = n_threads;
+    // --condition: that flight condition alone, as a single-condition case.
+    auto select = [&](rotoropt::input::CaseInput c) {
+      if (!condition) return c;
+      if (c.conditions.empty())
+        throw rotoropt::InputError(
+            fmt::format("--condition: {} has no [[flight_conditions]] (got \"{}\")", c.path, one_line(*condition)));
+      return rotoropt::input::condition_case(c, rotoropt::input::condition_index(c, *condition));
+    };
     check_json_path(json_path);
     if (modes->parsed())
       rotoropt::commands::emit(rotoropt::commands::modes(load(case_path, n_elements), n_count), json_path);
     if (analyze->parsed())
-      rotoropt::commands::emit(rotoropt::commands::analyze(load(case_path, n_elements), !no_stability),
-                               json_path);
+      rotoropt::commands::emit(
+          rotoropt::commands::analyze(select(load(case_path, n_elements)), !no_stability, nullptr, n_threads),
+          json_path);
     if (opt->parsed()) {
       rotoropt::commands::OptimizeCommandOptions oo;
       oo.out_dir = out_dir;
       oo.resume = resume;
+      oo.threads = n_threads;
       if (optimizer) {
         try {
           oo.optimizer = rotoropt::optimize::parse_algorithm(*optimizer);
@@ -339,7 +360,7 @@ int main(int argc, char** argv) {
       return rotoropt::commands::sweep(case_path, wo, std::cout);
     }
     if (sens->parsed()) {
-      const rotoropt::commands::Report r = rotoropt::commands::sensitivity(load(case_path, n_elements), so);
+      const rotoropt::commands::Report r = rotoropt::commands::sensitivity(select(load(case_path, n_elements)), so);
       rotoropt::commands::emit(r, json_path);
       if (!r.failure.empty()) {
         std::cerr << "error: " << one_line(r.failure) << "\n";

@@ -8,7 +8,10 @@
 #include <numbers>
 
 #include "rotoropt/commands/commands.hpp"
+#include "rotoropt/aero/airloads.hpp"
+#include "rotoropt/core/errors.hpp"
 #include "rotoropt/core/output.hpp"
+#include "rotoropt/core/parallel.hpp"
 #include "rotoropt/hubloads/hub_loads.hpp"
 #include "rotoropt/pipeline/analysis.hpp"
 #include "rotoropt/response/trim_limits.hpp"
@@ -54,9 +57,8 @@ input::CaseInput cap_modes_to_mesh(const input::CaseInput& c) {
       c.analysis.stability_modes, static_cast<int>(stability::stability_mode_selection(modes, kAll).size()));
   return out;
 }
-}  // namespace
 
-Report analyze(const input::CaseInput& c, bool with_stability, const Eigen::VectorXd* x) {
+Report analyze_condition(const input::CaseInput& c, bool with_stability, const Eigen::VectorXd* x) {
   // No sensitivities follow `analyze`, so the tangent at the solution is not recomputed.
   // The pipeline refuses a mode count the mesh cannot meet; `analyze` (e.g. with --elements 1)
   // caps the request at what the mesh has and prints the basis it used (docs/model.md, "Pipeline").
@@ -69,8 +71,10 @@ Report analyze(const input::CaseInput& c, bool with_stability, const Eigen::Vect
   const auto settings = response::make_response_settings(c);
   const Eigen::MatrixXd tip = hubloads::tip_response(blade, r, 5);
   // The model has no stall: a trim beyond it says so on stderr (a --json - on stdout stays JSON).
-  if (const auto w = response::stall_warning(r, vehicle, c.flight->advance_ratio))
-    std::cerr << "warning: " << *w << "\n";
+  // The hub-plane μ: the case's, or V cos α_s of the trim at a free-stream speed.
+  const double mu = aero::hub_plane_mu(blade.aero, r.trim.alpha_s);
+  const std::string at = c.condition.empty() ? "" : fmt::format(" (condition {})", c.condition);
+  if (const auto w = response::stall_warning(r, vehicle, mu)) std::cerr << "warning: " << *w << at << "\n";
 
   Report rep;
   auto& j = rep.json;
@@ -79,12 +83,13 @@ Report analyze(const input::CaseInput& c, bool with_stability, const Eigen::Vect
   j["iterations"] = r.iterations;
   j["residuals"] = {
       {"response", r.response_residual}, {"trim", r.trim_residual}, {"tolerance", settings.tolerance}};
-  j["settings"] = {{"advance_ratio", c.flight->advance_ratio},
+  j["settings"] = {{"advance_ratio", mu},
                    {"inflow", c.aero->inflow == input::InflowModel::uniform ? "uniform" : "drees"},
                    {"trim", trim_name(vehicle.type)},
                    {"modes", blade.basis.labels},
                    {"time_elements", settings.time.elements},
                    {"time_order", settings.time.order}};
+  if (c.flight->flight_speed) j["settings"]["flight_speed"] = *c.flight->flight_speed;
   j["trim"] = {{"theta0_deg", r.trim.theta0 * kRad},
                {"theta1c_deg", r.trim.theta1c * kRad},
                {"theta1s_deg", r.trim.theta1s * kRad},
@@ -125,8 +130,12 @@ Report analyze(const input::CaseInput& c, bool with_stability, const Eigen::Vect
     j["stability"] = list;
   }
 
-  std::string t = fmt::format("trimmed periodic response: {} ({} trim, mu = {}, {} inflow)\n", c.path,
-                              trim_name(vehicle.type), format_number(c.flight->advance_ratio, 3),
+  const std::string speed =
+      c.flight->flight_speed ? fmt::format("V = {}, mu = {}", format_number(*c.flight->flight_speed, 3),
+                                           format_number(mu, 3))
+                             : fmt::format("mu = {}", format_number(mu, 3));
+  std::string t = fmt::format("trimmed periodic response: {}{} ({} trim, {}, {} inflow)\n", c.path, at,
+                              trim_name(vehicle.type), speed,
                               c.aero->inflow == input::InflowModel::uniform ? "uniform" : "Drees");
   t += fmt::format("  {} response modes ({}), {} time elements of order {}\n", blade.basis.modes,
                    fmt::join(blade.basis.labels, " "), settings.time.elements, settings.time.order);
@@ -153,6 +162,65 @@ Report analyze(const input::CaseInput& c, bool with_stability, const Eigen::Vect
   const sensitivity::FunctionTable functions = sensitivity::function_values(a);
   for (std::size_t k = 0; k < functions.names.size(); ++k)
     rep.functions.emplace_back(functions.names[k], functions.values[static_cast<Eigen::Index>(k)]);
+  return rep;
+}
+
+// "2L@hover alpha = +0.0039/rev" for every unstable root of an analyze JSON (`name`: its condition).
+std::vector<std::string> unstable_roots(const nlohmann::ordered_json& j, const std::string& name) {
+  std::vector<std::string> out;
+  if (!j.contains("stability")) return out;
+  for (const auto& r : j["stability"])
+    if (r["real"].get<double>() > 0.0)
+      out.push_back(fmt::format("{}{} alpha = +{}/rev", r["label"].get<std::string>(),
+                                name.empty() ? "" : "@" + name, format_number(r["real"].get<double>(), 5)));
+  return out;
+}
+
+}  // namespace
+
+Report analyze(const input::CaseInput& c, bool with_stability, const Eigen::VectorXd* x, int threads) {
+  if (c.conditions.empty()) {
+    Report rep = analyze_condition(c, with_stability, x);
+    for (const std::string& u : unstable_roots(rep.json, ""))
+      rep.table += "  unstable at this design: " + u + "\n";
+    return rep;
+  }
+  // Every condition, concurrently; the report is that of each condition in the case's order.
+  std::vector<Report> each(c.conditions.size());
+  for_each_task(each.size(), threads, [&](std::size_t i) {
+    try {
+      each[i] = analyze_condition(input::condition_case(c, i), with_stability, x);
+    } catch (const ConvergenceError& e) {
+      throw ConvergenceError(fmt::format("condition {}: {}", c.conditions[i].name, e.what()));
+    }
+  });
+  double sum = 0.0, weights = 0.0, worst = -1.0;
+  for (std::size_t i = 0; i < each.size(); ++i) {
+    const double J = each[i].json["objective"].get<double>(), w = c.conditions[i].weight;
+    sum += w * J, weights += w;
+    if (w > 0.0) worst = std::max(worst, J);
+  }
+  const bool is_worst = c.optimization.objective == input::ConditionObjective::worst;
+  const double J = is_worst ? worst : sum / weights;
+  Report rep;
+  rep.json["objective"] = J;
+  rep.json["conditions"] = nlohmann::ordered_json::array();
+  rep.functions.emplace_back("objective", J);
+  std::vector<std::string> unstable;
+  for (std::size_t i = 0; i < each.size(); ++i) {
+    const std::string& name = c.conditions[i].name;
+    nlohmann::ordered_json one;
+    one["name"] = name;
+    one["weight"] = c.conditions[i].weight;
+    for (auto& [k, v] : each[i].json.items()) one[k] = v;
+    rep.json["conditions"].push_back(std::move(one));
+    rep.table += fmt::format("condition {} (weight {:g})\n", name, c.conditions[i].weight) + each[i].table;
+    for (const auto& [f, v] : each[i].functions) rep.functions.emplace_back(f + "@" + name, v);
+    for (const std::string& u : unstable_roots(each[i].json, name)) unstable.push_back(u);
+  }
+  rep.table += fmt::format("objective over {} conditions J = {:.6e} ({})\n", each.size(), J,
+                           is_worst ? "the worst J of a weighted condition" : "sum w_i J_i / sum w_i");
+  for (const std::string& u : unstable) rep.table += "  unstable at this design: " + u + "\n";
   return rep;
 }
 

@@ -42,8 +42,11 @@ void emit(const Report& r, const std::string& json_path);
 namespace rotoropt::commands {
 
 // `rotoropt analyze`: trimmed periodic response, 4/rev hub loads and objective (docs/model.md §3-6).
-// At the design of design_of(c, x).
-Report analyze(const input::CaseInput& c, bool with_stability = true, const Eigen::VectorXd* x = nullptr);
+// At the design of design_of(c, x). A case with [[flight_conditions]] is analysed at each (on at most
+// `threads` threads, 0: the machine's cores): {"objective": J, "conditions": [{"name", "weight", the
+// single-condition keys}]}; input::condition_case selects one, whose JSON is the single-condition one.
+Report analyze(const input::CaseInput& c, bool with_stability = true, const Eigen::VectorXd* x = nullptr,
+               int threads = 0);
 
 // Frequencies list as in `modes` (shared by the commands).
 nlohmann::ordered_json frequencies_json(const structure::RotatingModes& modes, int count);
@@ -65,6 +68,7 @@ struct SensitivityCommandOptions {
   // entry fails if it disagrees beyond `tolerance` and beyond the noise estimated for its difference.
   bool check = false;
   double tolerance = 1e-4;
+  int threads = 0;  // flight conditions analysed at once (0: the machine's cores)
 };
 
 // `rotoropt sensitivity` (docs/sensitivity.md): every function's value and gradient with respect to
@@ -89,6 +93,7 @@ struct OptimizeCommandOptions {
   std::optional<optimize::Algorithm> optimizer;  // overrides optimization.optimizer
   std::optional<sensitivity::Method> method;     // overrides optimization.sensitivity
   bool resume = false;
+  int threads = 0;  // flight conditions analysed at once (0: the machine's cores)
 };
 
 // Exit statuses of `rotoropt optimize` beyond 0 (converged), 2 (bad input) and 3 (an analysis that

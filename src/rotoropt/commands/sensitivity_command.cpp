@@ -13,6 +13,8 @@
 #include "rotoropt/core/test_hooks.hpp"
 #include "rotoropt/pipeline/analysis.hpp"
 #include "rotoropt/section/design_space.hpp"
+#include "rotoropt/core/parallel.hpp"
+#include "rotoropt/sensitivity/condition_points.hpp"
 #include "rotoropt/sensitivity/design_point.hpp"
 #include "rotoropt/sensitivity/finite_difference.hpp"
 #include "rotoropt/sensitivity/functions.hpp"
@@ -104,23 +106,24 @@ Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& o
     throw InputError(fmt::format("--step: must be positive (got {})", o.step));
   if (!(o.tolerance > 0.0) || !std::isfinite(o.tolerance))
     throw InputError(fmt::format("--tolerance: must be positive (got {})", o.tolerance));
-  const pipeline::Problem problem = pipeline::make_problem(c);
+  const sensitivity::ConditionProblems problems = sensitivity::make_condition_problems(c);
+  const pipeline::Problem& problem = problems.conditions.front().problem;
   const section::DesignSpace space(c, problem.section_model);
   const Eigen::VectorXd x = x_given ? space.free_values(design_of(c, x_given)) : space.x0();
   const bool stability = o.functions.empty() || std::any_of(o.functions.begin(), o.functions.end(),
                                                             sensitivity::is_stability_function);
-  sensitivity::DesignPoint point(problem, space, x, stability);
-  const std::vector<sensitivity::FunctionId> ids = point.function_ids(o.functions);
+  sensitivity::ConditionPoints points(problems, space, x, stability, o.threads);
+  const std::vector<sensitivity::ConditionFunction> ids = points.function_ids(o.functions);
   sensitivity::Sensitivity s;
   s.design_variables = space.names();
-  s.functions = sensitivity::function_names(ids);
-  s.values = point.values(ids);
-  sensitivity::Gradients g = point.gradients(ids, o.method, {o.step});
+  for (const auto& f : ids) s.functions.push_back(f.name);
+  s.values = points.values(ids);
+  sensitivity::Gradients g = points.gradients(ids, o.method, {o.step});
   s.method = sensitivity::method_name(g.method);
   s.method_reason = std::move(g.method_reason);
   s.gradient = std::move(g.gradient);
-  s.analyses = 1 + g.analyses;
-  s.timing_s = point.take_timing();
+  s.analyses = static_cast<int>(points.size()) + g.analyses;
+  s.timing_s = points.take_timing();
   apply_test_perturbation(s);
 
   // --check (docs/sensitivity.md, "Check mode"): central differences at a step chosen per function and
@@ -135,14 +138,55 @@ Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& o
   for (double& h : co.steps) h *= o.step / 1e-4;  // --step: the ladder's last rung but one
   if (o.check) {
     const Clock::time_point t0 = Clock::now();
-    const pipeline::Problem fd_problem = sensitivity::finite_difference_problem(problem);
-    const pipeline::WarmStart warm = pipeline::warm_start(point.analysis());
+    // Per condition: its functions, and its objective where the combined one needs it.
+    const std::size_t nc = points.size();
+    std::vector<pipeline::Problem> fd_problems;
+    std::vector<pipeline::WarmStart> warms;
+    std::vector<std::vector<sensitivity::FunctionId>> local(nc);
+    const bool combined = problems.named() && std::any_of(ids.begin(), ids.end(), [](const auto& f) {
+                            return f.condition < 0;
+                          });
+    for (std::size_t i = 0; i < nc; ++i) {
+      fd_problems.push_back(sensitivity::finite_difference_problem(problems.conditions[i].problem));
+      warms.push_back(pipeline::warm_start(points.point(i).analysis()));
+      if (combined && problems.conditions[i].weight > 0.0) local[i].push_back(sensitivity::FunctionId{});
+      for (const auto& fid : ids)
+        if ((fid.condition == static_cast<int>(i) || (!problems.named() && fid.condition < 0)) &&
+            std::find(local[i].begin(), local[i].end(), fid.id) == local[i].end())
+          local[i].push_back(fid.id);
+    }
     const std::vector<std::string> names = space.names();
     auto f = [&](const Eigen::VectorXd& xp) {
       std::string moved = "nothing";
       for (Eigen::Index i = 0; i < xp.size(); ++i)
         if (xp[i] != x[i]) moved = names[static_cast<std::size_t>(i)];
-      return sensitivity::perturbed_values(fd_problem, point, warm, xp, ids, moved);
+      std::vector<Eigen::VectorXd> v(nc);
+      for_each_task(nc, o.threads, [&](std::size_t i) {
+        if (!local[i].empty())
+          v[i] = sensitivity::perturbed_values(fd_problems[i], points.point(i), warms[i], xp, local[i], moved);
+      });
+      const auto at = [&](std::size_t i, const sensitivity::FunctionId& id) {
+        return v[i][std::find(local[i].begin(), local[i].end(), id) - local[i].begin()];
+      };
+      Eigen::VectorXd out(static_cast<Eigen::Index>(ids.size()));
+      for (std::size_t k = 0; k < ids.size(); ++k) {
+        const auto& fid = ids[k];
+        double value = 0.0;
+        if (fid.condition >= 0 || !problems.named()) {
+          value = at(static_cast<std::size_t>(std::max(fid.condition, 0)), fid.id);
+        } else {
+          double sum = 0.0, weights = 0.0, worst = -1.0;
+          for (std::size_t i = 0; i < nc; ++i) {
+            const double w = problems.conditions[i].weight;
+            if (!(w > 0.0)) continue;
+            const double J = at(i, sensitivity::FunctionId{});
+            sum += w * J, weights += w, worst = std::max(worst, J);
+          }
+          value = problems.objective == input::ConditionObjective::worst ? worst : sum / weights;
+        }
+        out[static_cast<Eigen::Index>(k)] = value;
+      }
+      return out;
     };
     chk = sensitivity::check_gradient(f, x, space.scale(), s.gradient, co);
     reference_seconds = std::chrono::duration<double>(Clock::now() - t0).count();

@@ -35,7 +35,7 @@ struct TableView {
   // where this table has none, except the `hidden` ones; each key keeps its own table's name. The
   // keys of both tables are checked by the caller (check_unknown_keys skips a layered view).
   const TableView* under = nullptr;
-  std::vector<std::string_view> hidden;
+  std::vector<std::string_view> hidden{};
 
   bool shows_through(std::string_view key) const {
     return under != nullptr && table->get(key) == nullptr &&

@@ -72,7 +72,7 @@ std::vector<std::string> function_names(const pipeline::Problem& problem, const 
 }
 
 bool is_stability_function(const std::string& name) {
-  const std::optional<FunctionId> id = parse_function(name);
+  const std::optional<FunctionId> id = parse_function(name.substr(0, name.rfind('@')));  // "<f>@<condition>"
   return id && is_root(*id);
 }
 

@@ -36,7 +36,7 @@ std::vector<std::string> function_names(const pipeline::Analysis& a, bool with_s
 std::vector<std::string> function_names(const pipeline::Problem& problem, const pipeline::Analysis& a,
                                         bool with_stability);
 
-// True for names of Floquet-root functions (alpha_*, omega_stab_*).
+// True for names of Floquet-root functions (alpha_*, omega_stab_*, also at a condition: alpha_2L@hover).
 bool is_stability_function(const std::string& name);
 
 }  // namespace rotoropt::sensitivity
