@@ -179,10 +179,10 @@ class Case {
       if (!input_->optimization.given)
         throw rotoropt::InputError(input_->path +
                                    ": optimization: missing table (the problem to solve: docs/input.md)");
-      const rotoropt::pipeline::Problem problem = rotoropt::pipeline::make_problem(*input_);
+      const rotoropt::sensitivity::ConditionProblems problems =
+          rotoropt::sensitivity::make_condition_problems(*input_);
       const bool stability = !input_->optimization.stability.empty();
-      const rotoropt::pipeline::Analysis base =
-          rotoropt::pipeline::run(problem, space_->D0(), {true, stability, false});
+      const rotoropt::sensitivity::ConditionPoints base(problems, *space_, space_->x0(), stability, 0, false);
       list = rotoropt::optimize::behaviour_constraints(*input_, base);
     }
     py::list out;

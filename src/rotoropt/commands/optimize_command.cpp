@@ -113,8 +113,10 @@ int optimize(const input::CaseInput& c, const OptimizeCommandOptions& o, std::os
 
   // Everything is checked before anything is written: the problem, the design space, the baseline
   // analysis and the constraints against it (optimize_rotor, before on_ready), then the recorder.
-  const pipeline::Problem problem = pipeline::make_problem(c);
+  const sensitivity::ConditionProblems problems = sensitivity::make_condition_problems(c);
+  const pipeline::Problem& problem = problems.conditions.front().problem;
   const section::DesignSpace space(c, problem.section_model);
+  ro.threads = o.threads;
   nlohmann::ordered_json meta;
   meta["case"] = c.path;
   meta["optimizer"] = optimize::algorithm_name(ro.algorithm);
@@ -198,7 +200,7 @@ int optimize(const input::CaseInput& c, const OptimizeCommandOptions& o, std::os
       rec->record_iteration(ir);
     }
   };
-  const optimize::RotorOptimizationResult r = optimize::optimize_rotor(problem, space, ro);
+  const optimize::RotorOptimizationResult r = optimize::optimize_rotor(problems, space, ro);
 
   // optimum.toml: the input case with the optimum design.
   const std::string header = fmt::format(
@@ -266,6 +268,31 @@ int optimize(const input::CaseInput& c, const OptimizeCommandOptions& o, std::os
   h["hub_loads_4p_initial"] = l0;
   h["hub_loads_4p_optimum"] = l1;
   h["objective_change_percent"] = 100.0 * (r.values[0] / r.values0[0] - 1.0);
+  if (!r.conditions.empty()) {
+    h["objective_form"] = r.worst_objective ? "worst" : "weighted";
+    nlohmann::ordered_json conds = nlohmann::ordered_json::array();
+    for (const auto& cl : r.conditions) {
+      nlohmann::ordered_json a, b;
+      for (int i = 0; i < 6; ++i) a[load_names[i]] = cl.loads0[i], b[load_names[i]] = cl.loads[i];
+      conds.push_back({{"name", cl.name},
+                       {"weight", cl.weight},
+                       {"objective_initial", cl.objective0},
+                       {"objective_optimum", cl.objective},
+                       {"hub_loads_4p_initial", a},
+                       {"hub_loads_4p_optimum", b}});
+    }
+    h["conditions"] = conds;
+  }
+  // Every root of every condition at the optimum: the unstable ones, said in words in the log too.
+  nlohmann::ordered_json unstable = nlohmann::ordered_json::array();
+  for (const auto& u : r.unstable_roots)
+    unstable.push_back({{"root", u.label},
+                        {"condition", u.condition},
+                        {"alpha", u.alpha},
+                        {"omega", u.omega},
+                        {"constrained", !u.constraint.empty()},
+                        {"constraint", u.constraint}});
+  h["unstable_roots"] = unstable;
   nlohmann::ordered_json its = nlohmann::ordered_json::array();
   for (const auto& l : r.history) {
     nlohmann::ordered_json j;
@@ -318,6 +345,12 @@ int optimize(const input::CaseInput& c, const OptimizeCommandOptions& o, std::os
       c.path, optimize::status_name(r.nlp.status), r.nlp.message, r.values0[0], r.values[0],
       100.0 * (r.values[0] / r.values0[0] - 1.0), kept_line, r.nlp.iterations, r.analyses, r.sensitivities,
       r.failed_points, replayed, r.total_s);
+  for (const auto& u : r.unstable_roots)
+    log << fmt::format(
+        "unstable at the optimum: {}{} alpha = +{:.5f}/rev (at {:.4f}/rev), {}\n", u.label,
+        u.condition.empty() ? "" : "@" + u.condition, u.alpha, u.omega,
+        u.constraint.empty() ? "not constrained" : "constrained by " + u.constraint + ", violated");
+  if (r.unstable_roots.empty()) log << "every root of every condition is stable at the optimum\n";
   switch (r.nlp.status) {
     case optimize::Status::converged:
       return 0;

@@ -29,9 +29,7 @@ void for_each_task(std::size_t n, int threads, const std::function<void(std::siz
     for (std::size_t i = 0; i < n; ++i) run(i);
   } else {
     tbb::task_arena arena(t);
-    arena.execute([&] {
-      tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) { run(i); });
-    });
+    arena.execute([&] { tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) { run(i); }); });
   }
   for (const std::exception_ptr& e : errors)
     if (e) std::rethrow_exception(e);

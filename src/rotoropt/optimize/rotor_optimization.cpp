@@ -79,63 +79,161 @@ std::vector<BehaviourConstraint> behaviour_constraints(const input::CaseInput& c
   return out;
 }
 
+std::vector<BehaviourConstraint> behaviour_constraints(const input::CaseInput& c,
+                                                       const sensitivity::ConditionPoints& base) {
+  const sensitivity::ConditionProblems& problems = base.problems();
+  if (!problems.named()) return behaviour_constraints(c, base.point(0).analysis());
+  const input::OptimizationInput& o = c.optimization;
+  std::vector<BehaviourConstraint> out;
+  for (const auto& s : o.stability) {
+    for (std::size_t i = 0; i < base.size(); ++i) {
+      const std::string& cond = problems.conditions[i].name;
+      if (!s.conditions.empty() &&
+          std::find(s.conditions.begin(), s.conditions.end(), cond) == s.conditions.end())
+        continue;
+      const pipeline::Analysis& a = base.point(i).analysis();
+      if (!a.stability)
+        throw std::invalid_argument("behaviour constraints: the baseline has no stability stage");
+      std::vector<std::string> labels;
+      if (s.label.empty())
+        for (const auto& r : a.stability->roots) labels.push_back(r.label);
+      else
+        labels.push_back(s.label);
+      for (const std::string& label : labels) {
+        if (a.stability->find(label) == nullptr) {
+          std::string known;
+          for (const auto& r : a.stability->roots) known += (known.empty() ? "" : ", ") + r.label;
+          throw InputError(
+              fmt::format("{}: the Floquet stage has no root {} at condition {} (its roots: {}; more with "
+                          "analysis.stability_modes)",
+                          s.at, label, cond, known));
+        }
+        const std::string function = "alpha_" + label + "@" + cond;
+        const auto same = std::find_if(out.begin(), out.end(),
+                                       [&](const BehaviourConstraint& b) { return b.function == function; });
+        BehaviourConstraint b{fmt::format("{} + {:g} <= 0", function, s.margin), function, -s.margin, true,
+                              kStabilityUnit};
+        if (same == out.end())
+          out.push_back(b);
+        else if (-s.margin < same->bound)
+          *same = b;
+      }
+    }
+  }
+  // The structure's functions, read at the first condition.
+  const std::string first = "@" + problems.conditions.front().name;
+  const auto& labels = base.point(0).analysis().blade->basis.labels;
+  for (const auto& w : o.frequencies) {
+    if (std::find(labels.begin(), labels.end(), w.label) == labels.end()) {
+      std::string known;
+      for (const auto& l : labels) known += (known.empty() ? "" : ", ") + l;
+      throw InputError(
+          fmt::format("{}: the response basis has no mode {} (its modes: {}; more with analysis.modes)", w.at,
+                      w.label, known));
+    }
+    out.push_back({fmt::format("omega_{} >= {:g}", w.label, w.lower), "omega_" + w.label + first, w.lower,
+                   false, w.lower});
+    out.push_back({fmt::format("omega_{} <= {:g}", w.label, w.upper), "omega_" + w.label + first, w.upper,
+                   true, w.upper});
+  }
+  if (o.autorotation_minimum)
+    out.push_back({fmt::format("autorotation >= {:g}", *o.autorotation_minimum), "autorotation" + first,
+                   *o.autorotation_minimum, false, *o.autorotation_minimum});
+  return out;
+}
+
 RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const section::DesignSpace& space,
+                                       const RotorOptimizationOptions& opt) {
+  sensitivity::ConditionProblems one;
+  one.conditions.push_back({"", 1.0, problem});
+  return optimize_rotor(one, space, opt);
+}
+
+RotorOptimizationResult optimize_rotor(const sensitivity::ConditionProblems& problems,
+                                       const section::DesignSpace& space,
                                        const RotorOptimizationOptions& opt) {
   const Clock::time_point start = Clock::now();
   RotorOptimizationResult res;
-  const int n = space.size();
-  if (n == 0)
-    throw InputError(fmt::format("{}: [design_variables] leaves no variable free", problem.input.path));
+  const input::CaseInput& c = problems.conditions.front().problem.input;
+  const int nd = space.size();
+  if (nd == 0) throw InputError(fmt::format("{}: [design_variables] leaves no variable free", c.path));
   const Eigen::VectorXd lo = space.lower(), hi = space.upper(), range = hi - lo;
   res.x0 = space.x0();
+  const bool named = problems.named();
+  const bool worst = named && problems.objective == input::ConditionObjective::worst;
+  res.worst_objective = worst;
 
   // The baseline: the constraints' functions are checked against it (labels), J₀ scales the objective.
   // With stability, for the constraints and for the monitored roots.
-  sensitivity::DesignPoint base(problem, space, res.x0, true);
-  res.constraints = behaviour_constraints(problem.input, base.analysis());
+  sensitivity::ConditionPoints base(problems, space, res.x0, true, opt.threads);
+  res.constraints = behaviour_constraints(c, base);
   res.functions = {"objective"};
-  for (const auto& b : res.constraints)
-    if (std::find(res.functions.begin(), res.functions.end(), b.function) == res.functions.end())
-      res.functions.push_back(b.function);
+  auto add_function = [&](const std::string& f) {
+    if (std::find(res.functions.begin(), res.functions.end(), f) == res.functions.end())
+      res.functions.push_back(f);
+  };
+  for (const auto& b : res.constraints) add_function(b.function);
+  // Min–max: J_i ≤ t for each condition that weighs in the objective.
+  std::vector<std::string> bounded;  // their objective@<condition>
+  if (worst)
+    for (const auto& cp : problems.conditions)
+      if (cp.weight > 0.0) bounded.push_back("objective@" + cp.name), add_function(bounded.back());
   // The monitored behaviour parameters: those the baseline has and no constraint uses.
-  for (const char* f :
-       {"omega_1L", "omega_1F", "omega_1T", "autorotation", "alpha_1L", "alpha_1F", "alpha_1T"})
-    if (sensitivity::value_of(base.analysis(), *sensitivity::parse_function(f)) &&
-        std::find(res.functions.begin(), res.functions.end(), f) == res.functions.end())
-      res.monitored.push_back(f);
+  auto value_at = [](const sensitivity::ConditionPoints& pts,
+                     const sensitivity::ConditionFunction& f) -> std::optional<double> {
+    if (f.condition < 0) return pts.objective();
+    return sensitivity::value_of(pts.point(static_cast<std::size_t>(f.condition)).analysis(), f.id);
+  };
+  std::vector<std::string> candidates;
+  if (!named) {
+    candidates = {"omega_1L", "omega_1F", "omega_1T", "autorotation", "alpha_1L", "alpha_1F", "alpha_1T"};
+  } else {
+    // Each condition's J, and each root's damping where no constraint holds it.
+    for (std::size_t i = 0; i < base.size(); ++i) {
+      const std::string at = "@" + problems.conditions[i].name;
+      candidates.push_back("objective" + at);
+      for (const auto& r : base.point(i).analysis().stability->roots)
+        candidates.push_back("alpha_" + r.label + at);
+    }
+  }
+  for (const std::string& f : candidates) {
+    if (std::find(res.functions.begin(), res.functions.end(), f) != res.functions.end()) continue;
+    if (value_at(base, base.function_ids({f}).front())) res.monitored.push_back(f);
+  }
   // The Floquet stage runs at every point if a constraint or a monitored parameter needs it.
   const bool stability =
       has_stability(res.constraints) ||
       std::any_of(res.monitored.begin(), res.monitored.end(), sensitivity::is_stability_function);
-  const std::vector<sensitivity::FunctionId> monitored_ids = sensitivity::parse_functions(res.monitored);
-  auto monitored_of = [&](const pipeline::Analysis& a) {
+  const std::vector<sensitivity::ConditionFunction> monitored_ids = base.function_ids(res.monitored);
+  auto monitored_of = [&](const sensitivity::ConditionPoints& pts) {
     std::map<std::string, double> out;
-    if (res.monitored.empty()) return out;
     for (std::size_t k = 0; k < res.monitored.size(); ++k)
-      if (const std::optional<double> v = sensitivity::value_of(a, monitored_ids[k]))
-        out[res.monitored[k]] = *v;
+      if (const std::optional<double> v = value_at(pts, monitored_ids[k])) out[res.monitored[k]] = *v;
     return out;
   };
-  const int nf = static_cast<int>(res.functions.size()), m = static_cast<int>(res.constraints.size());
+  const int nf = static_cast<int>(res.functions.size()), mb = static_cast<int>(res.constraints.size());
+  const int m = mb + static_cast<int>(bounded.size());
+  auto row_of = [&](const std::string& f) {
+    return static_cast<int>(std::find(res.functions.begin(), res.functions.end(), f) - res.functions.begin());
+  };
   std::vector<int> row(m);
-  for (int i = 0; i < m; ++i)
-    row[i] =
-        static_cast<int>(std::find(res.functions.begin(), res.functions.end(), res.constraints[i].function) -
-                         res.functions.begin());
-  const double J0 = base.analysis().hub->objective;
+  for (int i = 0; i < mb; ++i) row[i] = row_of(res.constraints[i].function);
+  for (int i = mb; i < m; ++i) row[i] = row_of(bounded[i - mb]);
+  const double J0 = base.objective();
   if (!(J0 > 0.0)) throw ConvergenceError("optimization: the initial design has no 4/rev hub loads (J = 0)");
+  auto constraint_name = [&](int i) { return i < mb ? res.constraints[i].name : bounded[i - mb] + " <= t"; };
 
   if (opt.on_ready) opt.on_ready();
 
   // The last point analysed, if it is the previous record's (or the baseline before any record): its
   // values or gradients are then computed about that same analysis.
-  std::optional<sensitivity::DesignPoint> last;
+  std::optional<sensitivity::ConditionPoints> last;
+  const std::vector<sensitivity::ConditionFunction> function_ids = base.function_ids(res.functions);
   last.emplace(std::move(base));
-  const std::vector<sensitivity::FunctionId> function_ids = sensitivity::parse_functions(res.functions);
-  auto values_of = [&](const pipeline::Analysis& a) {
+  auto values_of = [&](const sensitivity::ConditionPoints& pts) {
     Eigen::VectorXd v(nf);
     for (int k = 0; k < nf; ++k) {
-      const std::optional<double> f = sensitivity::value_of(a, function_ids[k]);
+      const std::optional<double> f = value_at(pts, function_ids[k]);
       if (!f) throw ConvergenceError(fmt::format("optimization: no {} at this design", res.functions[k]));
       v[k] = *f;
     }
@@ -171,16 +269,16 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
     bool fresh = false, sensitivity_started = false;
     Clock::time_point t1 = t0;
     try {
-      std::optional<sensitivity::DesignPoint> point;
+      std::optional<sensitivity::ConditionPoints> point;
       if (last && last->x() == x) {
         point.swap(last);
       } else {
         last.reset();
         fresh = true;
-        point.emplace(problem, space, x, stability);
+        point.emplace(problems, space, x, stability, opt.threads);
       }
-      p.values = values_of(point->analysis());
-      p.monitored = monitored_of(point->analysis());
+      p.values = values_of(*point);
+      p.monitored = monitored_of(*point);
       if (gradients) {
         t1 = Clock::now();
         sensitivity_started = true;
@@ -208,16 +306,19 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
     return p;
   };
 
+  // Min–max: the last variable t̃ ∈ [0, 1] is the bound t = 2 J₀ t̃ on every J_i, and the objective.
+  const int n = nd + (worst ? 1 : 0);
   Problem nlp;
   nlp.x0 = Eigen::VectorXd::Zero(n);
-  for (int j = 0; j < n; ++j) nlp.x0[j] = (res.x0[j] - lo[j]) / range[j];
+  for (int j = 0; j < nd; ++j) nlp.x0[j] = (res.x0[j] - lo[j]) / range[j];
+  if (worst) nlp.x0[nd] = 0.5;
   nlp.lower = Eigen::VectorXd::Zero(n);
   nlp.upper = Eigen::VectorXd::Ones(n);
   nlp.constraints = m;
   // Every function at each point evaluated (scaled x), for the iteration log.
   std::vector<std::pair<Eigen::VectorXd, std::map<std::string, double>>> seen;
   nlp.evaluate = [&](const Eigen::VectorXd& xs, bool gradients) {
-    const Eigen::VectorXd x = (lo.array() + xs.array().min(1.0).max(0.0) * range.array()).matrix();
+    const Eigen::VectorXd x = (lo.array() + xs.head(nd).array().min(1.0).max(0.0) * range.array()).matrix();
     const PointRecord p = compute(x, gradients);
     Evaluation e;
     if (!p.ok) {
@@ -225,20 +326,29 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
       e.failure = p.failure;
       return e;
     }
-    e.f = p.values[0] / J0;
+    e.f = worst ? 2.0 * xs[nd] : p.values[0] / J0;
     e.g.resize(m);
-    for (int i = 0; i < m; ++i) {
+    for (int i = 0; i < mb; ++i) {
       const BehaviourConstraint& b = res.constraints[i];
       e.g[i] = (b.upper ? p.values[row[i]] - b.bound : b.bound - p.values[row[i]]) / b.scale + kInnerMargin;
     }
+    for (int i = mb; i < m; ++i) e.g[i] = p.values[row[i]] / J0 - 2.0 * xs[nd] + kInnerMargin;
     if (gradients) {
       // d/dx̃ = d/dx (u − l).
       const Eigen::MatrixXd G = p.gradient * range.asDiagonal();
-      e.df = G.row(0).transpose() / J0;
-      e.dg.resize(m, n);
-      for (int i = 0; i < m; ++i) {
+      e.df = Eigen::VectorXd::Zero(n);
+      if (worst)
+        e.df[nd] = 2.0;
+      else
+        e.df.head(nd) = G.row(0).transpose() / J0;
+      e.dg = Eigen::MatrixXd::Zero(m, n);
+      for (int i = 0; i < mb; ++i) {
         const BehaviourConstraint& b = res.constraints[i];
-        e.dg.row(i) = (b.upper ? 1.0 : -1.0) / b.scale * G.row(row[i]);
+        e.dg.row(i).head(nd) = (b.upper ? 1.0 : -1.0) / b.scale * G.row(row[i]);
+      }
+      for (int i = mb; i < m; ++i) {
+        e.dg.row(i).head(nd) = G.row(row[i]) / J0;
+        e.dg(i, nd) = -2.0;
       }
     }
     std::map<std::string, double> values;
@@ -256,13 +366,18 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
   // The tolerance on each constraint as given: g − kInnerMargin ≤ feasibility_tolerance.
   s.feasibility = kInnerMargin + opt.feasibility_tolerance;
   s.restoration_steps = 4;  // the final restoration (docs/optimization.md)
-  s.describe_constraint = [&](int i, double g) { return describe(res.constraints[i], g - kInnerMargin); };
+  s.describe_constraint = [&](int i, double g) {
+    const double v = g - kInnerMargin;
+    if (i < mb) return describe(res.constraints[i], v);
+    return fmt::format("{} <= t {} {:.2e} (scaled by J0)", bounded[i - mb], v > 0.0 ? "by" : "with slack",
+                       std::abs(v));
+  };
   s.on_message = opt.on_message;
   s.on_iteration = [&](const Iteration& it) {
     IterationLog log;
     log.it = it;
     log.objective = it.f * J0;
-    for (int i : it.active) log.active.push_back(res.constraints[i].name);
+    for (int i : it.active) log.active.push_back(constraint_name(i));
     log.elapsed_s = seconds_since(start);
     for (auto p = seen.rbegin(); p != seen.rend(); ++p)
       if (p->first == it.x) {
@@ -275,22 +390,46 @@ RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const s
   };
   if (opt.before_minimize) opt.before_minimize(nlp);
   res.nlp = minimize(nlp, s);
-  res.x = (lo.array() + res.nlp.x.array().min(1.0).max(0.0) * range.array()).matrix();
+  res.x = (lo.array() + res.nlp.x.head(nd).array().min(1.0).max(0.0) * range.array()).matrix();
   res.D = space.full_design(res.x);
   res.max_violation = res.nlp.g.size() > 0 ? res.nlp.g.maxCoeff() - kInnerMargin : 0.0;
-  if (res.nlp.kept_worst >= 0) res.worst_constraint = res.constraints[res.nlp.kept_worst].name;
+  if (res.nlp.kept_worst >= 0) res.worst_constraint = constraint_name(res.nlp.kept_worst);
   // The functions at both ends, from their own analyses (the optimum re-checked, not taken from the
-  // optimizer's last evaluation).
-  const sensitivity::DesignPoint p0(problem, space, res.x0, stability, nullptr, false);
-  const sensitivity::DesignPoint p1(problem, space, res.x, stability, nullptr, false);
-  const pipeline::Analysis& a0 = p0.analysis();
-  const pipeline::Analysis& a1 = p1.analysis();
-  res.values0 = values_of(a0);
-  res.values = values_of(a1);
-  res.monitored0 = monitored_of(a0);
-  res.monitored1 = monitored_of(a1);
-  res.loads0 = a0.hub->amplitude_Nb;
-  res.loads = a1.hub->amplitude_Nb;
+  // optimizer's last evaluation), with every root of every condition.
+  const sensitivity::ConditionPoints p0(problems, space, res.x0, true, opt.threads, false);
+  const sensitivity::ConditionPoints p1(problems, space, res.x, true, opt.threads, false);
+  res.values0 = values_of(p0);
+  res.values = values_of(p1);
+  res.monitored0 = monitored_of(p0);
+  res.monitored1 = monitored_of(p1);
+  std::size_t main = 0;  // the loads reported first: the condition of the largest weight
+  for (std::size_t i = 0; i < p1.size(); ++i) {
+    const auto& cp = problems.conditions[i];
+    if (cp.weight > problems.conditions[main].weight) main = i;
+    if (!named) continue;
+    ConditionLoads l{cp.name,
+                     cp.weight,
+                     p0.point(i).analysis().hub->objective,
+                     p1.point(i).analysis().hub->objective,
+                     p0.point(i).analysis().hub->amplitude_Nb,
+                     p1.point(i).analysis().hub->amplitude_Nb};
+    res.conditions.push_back(l);
+  }
+  res.loads0 = p0.point(main).analysis().hub->amplitude_Nb;
+  res.loads = p1.point(main).analysis().hub->amplitude_Nb;
+  for (std::size_t i = 0; i < p1.size(); ++i) {
+    const pipeline::Analysis& a = p1.point(i).analysis();
+    if (!a.stability) continue;
+    for (const auto& r : a.stability->roots) {
+      if (!(r.real > 0.0)) continue;
+      const std::string function = sensitivity::condition_function_name(
+          problems, static_cast<int>(i), *sensitivity::parse_function("alpha_" + r.label));
+      UnstableRoot u{r.label, problems.conditions[i].name, r.real, r.imag, {}};
+      for (const auto& b : res.constraints)
+        if (b.function == function) u.constraint = b.name;
+      res.unstable_roots.push_back(u);
+    }
+  }
   res.total_s = seconds_since(start);
   return res;
 }

@@ -23,6 +23,7 @@
 #include "rotoropt/optimize/nlp.hpp"
 #include "rotoropt/pipeline/analysis.hpp"
 #include "rotoropt/section/design_space.hpp"
+#include "rotoropt/sensitivity/condition_points.hpp"
 #include "rotoropt/sensitivity/sensitivity.hpp"
 
 namespace rotoropt::optimize {
@@ -49,6 +50,13 @@ struct BehaviourConstraint {
 // not have, is an InputError naming the case's key.
 std::vector<BehaviourConstraint> behaviour_constraints(const input::CaseInput& c,
                                                        const pipeline::Analysis& baseline);
+// Over flight conditions (docs/optimization.md, "Several flight conditions"): each stability entry at
+// its conditions (every one unless it names some), roots = "all" expanded to the roots of each
+// condition's baseline, functions named <function>@<condition>; a root constrained twice at a
+// condition keeps the larger margin. The frequencies and I/I_b do not depend on the flight condition:
+// they are read at the first. `baseline` must have run the stability stage if any root is constrained.
+std::vector<BehaviourConstraint> behaviour_constraints(const input::CaseInput& c,
+                                                       const sensitivity::ConditionPoints& baseline);
 
 // One point as the optimizer saw it, for the recorder and for a replay.
 struct PointRecord {
@@ -81,6 +89,22 @@ struct RotorOptimizationOptions {
   std::function<std::optional<PointRecord>(const Eigen::VectorXd& x, bool gradients)> replay;
   // Tests: the scaled problem exactly as the optimizer sees it, before it starts.
   std::function<void(const Problem&)> before_minimize;
+  int threads = 0;  // flight conditions analysed at once (0: the machine's cores)
+};
+
+// A root found unstable (α > 0) when every root is analysed at every condition at the optimum.
+struct UnstableRoot {
+  std::string label, condition;  // condition empty for a single-condition case
+  double alpha = 0.0, omega = 0.0;
+  std::string constraint;  // the constraint on it, or empty: not constrained
+};
+
+// One condition's 4/rev hub loads and J at both ends (several conditions).
+struct ConditionLoads {
+  std::string name;
+  double weight = 1.0;
+  double objective0 = 0.0, objective = 0.0;
+  Eigen::Matrix<double, 6, 1> loads0, loads;
 };
 
 struct IterationLog {
@@ -116,9 +140,17 @@ struct RotorOptimizationResult {
   // (negative: every constraint satisfied with that slack), and that constraint's name.
   double max_violation = 0.0;
   std::string worst_constraint;
+  // Every root of every condition analysed at the optimum: the unstable ones, constrained or not.
+  std::vector<UnstableRoot> unstable_roots;
+  std::vector<ConditionLoads> conditions;  // several conditions: each one's loads and J
+  bool worst_objective = false;            // min–max: the last variable of nlp.x is the bound t/(2 J0)
 };
 
 RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const section::DesignSpace& space,
+                                       const RotorOptimizationOptions& options);
+// Over the flight conditions of `problems` (the objective weighted or worst, docs/optimization.md).
+RotorOptimizationResult optimize_rotor(const sensitivity::ConditionProblems& problems,
+                                       const section::DesignSpace& space,
                                        const RotorOptimizationOptions& options);
 
 }  // namespace rotoropt::optimize

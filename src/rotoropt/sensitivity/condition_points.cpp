@@ -41,8 +41,8 @@ ConditionProblems make_condition_problems(const input::CaseInput& c) {
   out.objective = c.optimization.objective;
   for (std::size_t i = 0; i < input::condition_count(c); ++i) {
     const input::CaseInput ci = input::condition_case(c, i);
-    out.conditions.push_back({ci.condition, c.conditions.empty() ? 1.0 : c.conditions[i].weight,
-                              pipeline::make_problem(ci)});
+    out.conditions.push_back(
+        {ci.condition, c.conditions.empty() ? 1.0 : c.conditions[i].weight, pipeline::make_problem(ci)});
   }
   return out;
 }
@@ -93,15 +93,17 @@ std::vector<ConditionFunction> ConditionPoints::function_ids(const std::vector<s
     const std::size_t at = name.rfind('@');
     if (at == std::string::npos)
       throw InputError(fmt::format(
-          "sensitivity: --functions: '{}' needs its flight condition, '{}@<condition>' (conditions: {})", name,
-          name, fmt::join(conditions, ", ")));
+          "sensitivity: --functions: '{}' needs its flight condition, '{}@<condition>' (conditions: {})",
+          name, name, fmt::join(conditions, ", ")));
     const std::string cond = name.substr(at + 1);
     const auto it = std::find(conditions.begin(), conditions.end(), cond);
     if (it == conditions.end())
-      throw InputError(fmt::format("sensitivity: --functions: '{}': no flight condition '{}' (conditions: {})",
-                                   name, cond, fmt::join(conditions, ", ")));
+      throw InputError(
+          fmt::format("sensitivity: --functions: '{}': no flight condition '{}' (conditions: {})", name, cond,
+                      fmt::join(conditions, ", ")));
     const int i = static_cast<int>(it - conditions.begin());
-    const std::vector<FunctionId> id = points_[static_cast<std::size_t>(i)]->function_ids({name.substr(0, at)});
+    const std::vector<FunctionId> id =
+        points_[static_cast<std::size_t>(i)]->function_ids({name.substr(0, at)});
     out.push_back({i, id.front(), name});
   }
   return out;
@@ -126,9 +128,9 @@ Eigen::VectorXd ConditionPoints::values(const std::vector<ConditionFunction>& id
   for (std::size_t k = 0; k < ids.size(); ++k) {
     const ConditionFunction& f = ids[k];
     v[static_cast<Eigen::Index>(k)] =
-        f.condition < 0 && problems_->named() ? objective()
-                                              : points_[static_cast<std::size_t>(std::max(f.condition, 0))]
-                                                    ->values({f.id})[0];
+        f.condition < 0 && problems_->named()
+            ? objective()
+            : points_[static_cast<std::size_t>(std::max(f.condition, 0))]->values({f.id})[0];
   }
   return v;
 }
@@ -153,8 +155,9 @@ Gradients ConditionPoints::gradients(const std::vector<ConditionFunction>& ids, 
   for (const auto& c : p.conditions) weights += c.weight;
   for (std::size_t i = 0; i < size(); ++i) {
     if (combined)
-      share[i] = p.objective == input::ConditionObjective::weighted ? p.conditions[i].weight / weights
-                                                                    : (static_cast<int>(i) == worst ? 1.0 : 0.0);
+      share[i] = p.objective == input::ConditionObjective::weighted
+                     ? p.conditions[i].weight / weights
+                     : (static_cast<int>(i) == worst ? 1.0 : 0.0);
     if (share[i] > 0.0) local[i].push_back(FunctionId{});
     for (const auto& f : ids)
       if (f.condition == static_cast<int>(i) &&

@@ -51,8 +51,8 @@ class ConditionPoints {
  public:
   // Every condition's DesignPoint at free values x (as DesignPoint's constructor), on at most
   // `threads` threads (0: the machine's cores). An error at a condition names it.
-  ConditionPoints(const ConditionProblems& problems, const section::DesignSpace& space, const Eigen::VectorXd& x,
-                  bool stability, int threads, bool keep_tangent = true);
+  ConditionPoints(const ConditionProblems& problems, const section::DesignSpace& space,
+                  const Eigen::VectorXd& x, bool stability, int threads, bool keep_tangent = true);
 
   const ConditionProblems& problems() const { return *problems_; }
   std::size_t size() const { return points_.size(); }
