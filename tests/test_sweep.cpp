@@ -396,7 +396,7 @@ TEST(SweepCommand, BadInputIsOneLineAndWritesNothing) {
            ": flight.advance_ratio: must be in [0, 0.5] (got 0.6)"},
       {"--parameter flight.advance_rati=0.1", "error: --parameter flight.advance_rati=0.1: " + box +
                                                   ": flight.advance_rati: unknown key (known keys: "
-                                                  "advance_ratio)"},
+                                                  "advance_ratio, flight_speed)"},
       {"--parameter 'design.m_ns[5]=0.02'",
        "error: --parameter design.m_ns[5]=0.02: index 5 out of range (the array has 5 values)"},
       {"--parameter a.b=1:0:1", "error: --parameter a.b=1:0:1: STOP 0 is below START 1"},
