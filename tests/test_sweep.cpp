@@ -323,8 +323,8 @@ TEST(SweepCommand, PointsMatchAnalyzeOfTheEditedCaseWhateverTheThreads) {
       const std::string label = root["label"];
       expect_relative(std::stod(row[column(h, "alpha_" + label)]), root["real"].get<double>(),
                       "alpha_" + label);
-      expect_relative(std::stod(row[column(h, "omega_" + label)]), root["imag"].get<double>(),
-                      "omega_" + label);
+      expect_relative(std::stod(row[column(h, "omega_stab_" + label)]), root["imag"].get<double>(),
+                      "omega_stab_" + label);
     }
     EXPECT_EQ(json["points"][i - 1]["J"].get<double>(), std::stod(row[column(h, "J")]));
   }

@@ -14,6 +14,7 @@
 #include <optional>
 #include <thread>
 
+#include "rotoropt/aero/airloads.hpp"
 #include "rotoropt/commands/commands.hpp"
 #include "rotoropt/commands/sweep_grid.hpp"
 #include "rotoropt/core/errors.hpp"
@@ -114,8 +115,9 @@ PointResult analyse_point(const Base& base, const std::vector<Parameter>& parame
     const hubloads::HubLoads& h = *a.hub;
     p.objective = h.objective;
     for (int k = 0; k < 6; ++k) p.hub[static_cast<std::size_t>(k)] = h.amplitude_Nb[k];
-    // The hub-plane advance ratio of the point: the case's [flight] μ (as analyze reports it).
-    const double mu = c.flight->advance_ratio;
+    // The hub-plane advance ratio of the point (as analyze reports it): the case's μ, or V cos α_s of
+    // the trim at a free-stream speed.
+    const double mu = aero::hub_plane_mu(a.blade->aero, r.trim.alpha_s);
     p.trim = {r.trim.theta0 * kRad,
               r.trim.theta1c * kRad,
               r.trim.theta1s * kRad,
@@ -251,7 +253,7 @@ int sweep(const std::string& case_path, const SweepCommandOptions& o, std::ostre
   for (const char* c : kTrim) columns.emplace_back(c);
   for (const std::string& l : labels) {
     columns.push_back("alpha_" + l);
-    columns.push_back("omega_" + l);
+    columns.push_back("omega_stab_" + l);
   }
   const auto numbers_of = [&](const PointResult& p) {
     std::vector<std::optional<double>> out;
