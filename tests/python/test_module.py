@@ -309,3 +309,23 @@ def test_the_scipy_example_reaches_the_optimum_of_rotoropt_optimize(tmp_path, pa
     assert scipy_run["max_violation"] <= 0.0
     span = np.array(history["upper"]) - np.array(history["lower"])
     assert np.max(np.abs(np.array(scipy_run["x"]) - np.array(history["x"])) / span) < 1e-2
+
+
+MULTIPOINT = str(ROOT / "cases/boxbeam-multipoint.toml")
+
+
+def test_a_multi_condition_case_matches_the_cli_over_the_same_path():
+    """Several flight conditions through the module (the GIL released over the same path as the CLI):
+    the combined JSON of analyze and the <function>@<condition> names of sensitivity."""
+    case = rotoropt.Case.load(MULTIPOINT)
+    module = case.analyze()
+    cli = cli_json("analyze", MULTIPOINT)
+    assert [c["name"] for c in module["conditions"]] == ["hover", "low_speed", "cruise", "high_speed"]
+    assert_same(without(module, *ANALYZE_ONLY), cli)
+    functions = ["objective", "alpha_2L@hover", "Fz4@cruise"]
+    s = case.sensitivity(method="adjoint", functions=functions)
+    c = cli_json("sensitivity", MULTIPOINT, "--method", "adjoint", "--functions", ",".join(functions))
+    assert list(s["functions"]) == functions
+    for f in functions:
+        np.testing.assert_allclose(s["functions"][f]["gradient"], c["functions"][f]["gradient"], rtol=0,
+                                   atol=1e-12 * np.max(np.abs(c["functions"][f]["gradient"])))
