@@ -6,6 +6,7 @@ import math
 import os
 import subprocess
 import sys
+import threading
 import time
 
 import numpy as np
@@ -271,7 +272,10 @@ def test_an_analysis_that_does_not_converge_raises_convergence_error(tmp_path):
     assert str(e.value) == message and isinstance(e.value, RuntimeError)
 
 
-def test_four_designs_in_two_threads_equal_the_serial_run_and_take_less_time(box):
+def test_four_designs_in_two_threads_equal_the_serial_run_and_release_the_gil(box):
+    """Threads give the serial run's numbers bit for bit, and a sensitivity releases the GIL: Python
+    code on another thread runs while it computes. (Not timed: the speed-up is measured by the
+    benchmarks, docs/performance.md.)"""
     rng = np.random.default_rng(7)
     lower, upper = box.bounds
     designs = [lower + (upper - lower) * rng.uniform(0.2, 0.8, lower.size) for _ in range(4)]
@@ -280,20 +284,30 @@ def test_four_designs_in_two_threads_equal_the_serial_run_and_take_less_time(box
         s = box.sensitivity(x, functions=["objective", "alpha_1L"])["functions"]
         return s["objective"]["value"], s["objective"]["gradient"], s["alpha_1L"]["gradient"]
 
-    t0 = time.perf_counter()
     serial = [work(x) for x in designs]
-    t_serial = time.perf_counter() - t0
-    t0 = time.perf_counter()
     with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
         threaded = list(pool.map(work, designs))
-    t_threaded = time.perf_counter() - t0
     for s, t in zip(serial, threaded):
         assert s[0] == t[0]
         np.testing.assert_array_equal(s[1], t[1])
         np.testing.assert_array_equal(s[2], t[2])
-    print(f"four sensitivities: serial {t_serial:.2f} s, two threads {t_threaded:.2f} s")
-    if (os.cpu_count() or 1) >= 2:
-        assert t_threaded < 0.8 * t_serial, (t_serial, t_threaded)
+    # While one sensitivity runs on a worker thread, this thread keeps counting: with the GIL held for
+    # the whole call it could not run at all until the call returned.
+    started = threading.Event()
+
+    def call():
+        started.set()
+        work(designs[0])
+
+    worker = threading.Thread(target=call)
+    worker.start()
+    started.wait()
+    ticks = 0
+    while worker.is_alive():
+        ticks += 1
+        time.sleep(0.001)
+    worker.join()
+    assert ticks >= 10, ticks
 
 
 def test_the_scipy_example_reaches_the_optimum_of_rotoropt_optimize(tmp_path, paper_runs):
