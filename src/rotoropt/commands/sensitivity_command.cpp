@@ -210,7 +210,10 @@ Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& o
   std::string t = fmt::format("design sensitivities: {} ({}, {} design variables, {} {})\n", c.path, s.method,
                               n, s.analyses, s.analyses == 1 ? "analysis" : "analyses");
   if (!s.method_reason.empty()) t += "  " + s.method_reason + "\n";
-  t += fmt::format("  {:<16} {:>13}   largest gradient entries (d function / d variable)\n", "function",
+  // The function column fits the longest name (at a condition: alpha_2L@high_speed).
+  std::size_t w = 16;
+  for (const std::string& f : s.functions) w = std::max(w, f.size());
+  t += fmt::format("  {:<{}} {:>13}   largest gradient entries (d function / d variable)\n", "function", w,
                    "value");
   std::vector<int> order(static_cast<std::size_t>(n));
   for (std::size_t k = 0; k < s.functions.size(); ++k) {
@@ -219,7 +222,7 @@ Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& o
     const int shown = std::min(kLargest, n);
     std::partial_sort(order.begin(), order.begin() + shown, order.end(),
                       [&g](int a, int b) { return std::abs(g[a]) > std::abs(g[b]); });
-    t += fmt::format("  {:<16} {:>13}  ", s.functions[k], value(s.values[static_cast<Eigen::Index>(k)]));
+    t += fmt::format("  {:<{}} {:>13}  ", s.functions[k], w, value(s.values[static_cast<Eigen::Index>(k)]));
     for (int i = 0; i < shown; ++i)
       t += fmt::format(" {:>12} {:>10}", s.design_variables[static_cast<std::size_t>(order[i])],
                        entry(g[order[i]]));
@@ -240,7 +243,7 @@ Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& o
         "s), "
         "tolerance {:g}\n",
         s.method, co.steps.front(), co.steps.back(), chk->evaluations, reference_seconds, o.tolerance);
-    t += fmt::format("  {:<16} {:>16}   {:<12} {:>10} {:>10}\n", "function", "worst rel. error",
+    t += fmt::format("  {:<{}} {:>16}   {:<12} {:>10} {:>10}\n", "function", w, "worst rel. error",
                      "at variable", "step", "noise");
     for (std::size_t k = 0; k < s.functions.size(); ++k) {
       const Eigen::Index r = static_cast<Eigen::Index>(k);
@@ -270,11 +273,11 @@ Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& o
                             {"noise_estimates", finite_row_json(chk->noise, r)},
                             {"failed_entries", entries}};
       t +=
-          fmt::format("  {:<16} {:>16}   {:<12} {:>10} {:>10}{}\n", s.functions[k], worst, where, entry(step),
+          fmt::format("  {:<{}} {:>16}   {:<12} {:>10} {:>10}{}\n", s.functions[k], w, worst, where, entry(step),
                       std::isfinite(noise) ? entry(noise) : "non-finite", a.passed ? "" : "   FAILED");
       for (Eigen::Index jv = 0; jv < chk->analytic.cols(); ++jv)
         if (chk->failed(r, jv) && jv != a.variable)
-          t += fmt::format("  {:<16} {:>16}   {:<12} {:>10} {:>10}   FAILED\n", "",
+          t += fmt::format("  {:<{}} {:>16}   {:<12} {:>10} {:>10}   FAILED\n", "", w,
                            entry(finite_or_max(chk->error(r, jv))),
                            s.design_variables[static_cast<std::size_t>(jv)], entry(chk->step(r, jv)),
                            entry(finite_or_max(chk->noise(r, jv))));
