@@ -28,6 +28,8 @@ echo "== valgrind: rotoropt analyze cases/boxbeam.toml (structure, trim, hub loa
 echo "== valgrind: rotoropt sensitivity cases/boxbeam.toml --method direct (Eq. 8-12, dual numbers)"
 "${VG[@]}" "$BUILD_DIR/rotoropt" sensitivity cases/boxbeam.toml --method direct \
   --functions objective,Fz4,theta0,omega_1F,autorotation,alpha_1L,omega_stab_1T >/dev/null
+echo "== valgrind: rotoropt analyze cases/boxbeam-multipoint.toml --threads 2 (four conditions on oneTBB threads)"
+"${VG[@]}" "$BUILD_DIR/rotoropt" analyze cases/boxbeam-multipoint.toml --threads 2 >/dev/null
 # Hostile input through the CLI: exit 3 (or 2 once input ranges refuse it), never 1 (1 is also
 # memcheck's error code).
 tmp=$(mktemp -d)

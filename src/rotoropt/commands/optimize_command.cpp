@@ -150,8 +150,13 @@ int optimize(const input::CaseInput& c, const OptimizeCommandOptions& o, std::os
           "resume {}: {} recorded analyses to replay ({} records, {} sensitivities), {} iterations\n",
           rec->path(), analyses, replay.size(), sensitivities, recorded_iterations);
     }
-    log << fmt::format("optimize {}: {} over {} variables, sensitivities by {}\n", c.path,
-                       optimize::algorithm_name(ro.algorithm), space.size(),
+    const std::string conditions =
+        c.conditions.empty()
+            ? std::string()
+            : fmt::format(" at {} flight conditions ({} objective)", c.conditions.size(),
+                          c.optimization.objective == input::ConditionObjective::worst ? "worst" : "weighted");
+    log << fmt::format("optimize {}: {} over {} variables{}, sensitivities by {}\n", c.path,
+                       optimize::algorithm_name(ro.algorithm), space.size(), conditions,
                        sensitivity::method_name(ro.method));
     log << fmt::format("{:>4} {:>12} {:>8} {:>10} {:>9} {:>8} {:>8}  {}\n", "iter", "J", "J/J0", "max g",
                        "step", "analyses", "time s", "active constraints");
