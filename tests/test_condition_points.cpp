@@ -232,3 +232,39 @@ TEST(ConditionPoints, MultipointOptimumMeetsEveryConstraintAtEveryCondition) {
   EXPECT_TRUE(h["unstable_roots"].empty());
   EXPECT_EQ(h["conditions"].size(), 4u);
 }
+
+// objective = "worst": min–max by a bound variable t (docs/optimization.md). At the optimum the bound
+// equals the largest J_i of a weighted condition (the active J_i ≤ t), and the optimum's worst J is
+// below the initial design's.
+TEST(ConditionPoints, WorstObjectiveByABoundVariable) {
+#if defined(ROTOROPT_SANITIZED)
+  GTEST_SKIP()
+      << "an optimization of 20 iterations; the other optimizer tests cover its code under the sanitizer";
+#endif
+  const auto dir = test::test_scratch("worst_");
+  std::string text = test::file_text(test::source_path("cases/boxbeam-multipoint.toml"));
+  text.replace(text.find("objective = \"weighted\""), 22, "objective = \"worst\"");
+  { std::ofstream(dir / "worst.toml") << text; }
+  std::filesystem::remove_all(dir / "run");
+  const test::CliProcess run = test::run_cli(
+      "optimize " + (dir / "worst.toml").string() + " --out " + (dir / "run").string(), dir / "err.txt");
+  ASSERT_EQ(run.status, 0) << run.out << run.err;
+  const nlohmann::json h = nlohmann::json::parse(test::file_text(dir / "run" / "history.json"));
+  EXPECT_EQ(h["objective_form"], "worst");
+  double worst0 = 0.0, worst1 = 0.0;
+  for (const auto& c : h["conditions"])
+    if (c["weight"].get<double>() > 0.0)
+      worst0 = std::max(worst0, c["objective_initial"].get<double>()),
+      worst1 = std::max(worst1, c["objective_optimum"].get<double>());
+  EXPECT_NEAR(h["initial"]["objective"].get<double>(), worst0, 1e-15);
+  EXPECT_NEAR(h["optimum"]["objective"].get<double>(), worst1, 1e-15);
+  EXPECT_LT(worst1, 0.5 * worst0);
+  // The kept iteration's t, the optimizer's objective, is the worst J there (to the feasibility tolerance).
+  const int kept = h["kept"]["iteration"];
+  const double t = h["iterations"][static_cast<std::size_t>(kept)]["objective"];
+  EXPECT_NEAR(t, worst1, 1e-5 * worst0) << t;
+  bool bound_active = false;
+  for (const auto& a : h["iterations"][static_cast<std::size_t>(kept)]["active"])
+    bound_active = bound_active || a.get<std::string>().find("<= t") != std::string::npos;
+  EXPECT_TRUE(bound_active);
+}
