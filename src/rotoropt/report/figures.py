@@ -37,27 +37,21 @@ TEX = {
 # The data and page helpers (report_page.py).
 if "read_data" not in globals():  # run as a file, not embedded after report_page.py
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-    from report_page import (BEHAVIOUR, DAMPING, HUB, BadData, finite, hub_series,  # noqa: F401
-                             quantities, read_data, series, index_html, sweep_index_html, sweep_lines)
+    from report_page import (BEHAVIOUR, DAMPING, HUB, BadData, behaviour_function,  # noqa: F401
+                             damping_lines, finite, hub_series, index_html, negligible, quantities,
+                             read_data, series, sweep_index_html, sweep_lines)
 
 
 def colour(i):
     return f"C{i % 10}"
 
 
-def has_function(runs, function):
-    return any(len(series(r, function)[0]) for r in runs)
-
-
-def bounds_of(runs, function):
-    """Distinct (bound, upper) of a function's constraints, with the runs
-    (indices) that use each."""
-    found = {}
-    for i, run in enumerate(runs):
-        for c in run["constraints"]:
-            if c["function"] == function and finite(c["bound"]):
-                found.setdefault((c["bound"], c["upper"]), []).append(i)
-    return found
+def line_style(runs, i, k):
+    """Colour and line style of run i's line of condition k (0 without conditions): with one run each
+    condition has its colour; with several each run has its colour and each condition its style."""
+    if len(runs) == 1:
+        return colour(k), "-"
+    return colour(i), ["-", "--", ":", "-."][k % 4]
 
 
 def set_limits_with_bounds(ax, values, bounds):
@@ -70,19 +64,22 @@ def set_limits_with_bounds(ax, values, bounds):
     ax.set_ylim(lo - pad, hi + pad)
 
 
-def draw_bounds(ax, runs, function):
-    """Dashed line per constraint bound; grey if every run plotting the
-    function shares it (then its infeasible side is greyed too), else the
-    run's colour.  Returns True if anything was drawn."""
-    bounds = bounds_of(runs, function)
-    plotted = [i for i, r in enumerate(runs) if len(series(r, function)[0])]
-    values = np.concatenate([series(runs[i], function)[1] for i in plotted]
-                            or [np.array([])])
+def draw_bounds(ax, runs, lines):
+    """Dashed line per constraint bound of the panel's lines (run, function, condition index, name);
+    grey if every line shares it (then its infeasible side is greyed too), else the colour of the
+    first line bound by it.  Returns True if anything was drawn."""
+    bounds = {}
+    for n, (i, function, _, _) in enumerate(lines):
+        for c in runs[i]["constraints"]:
+            if c["function"] == function and finite(c["bound"]):
+                bounds.setdefault((c["bound"], c["upper"]), []).append(n)
+    values = np.concatenate([series(runs[i], f)[1] for i, f, _, _ in lines] or [np.array([])])
     set_limits_with_bounds(ax, values, bounds)
     lo, hi = ax.get_ylim()
     for (bound, upper), users in bounds.items():
-        shared = set(plotted) <= set(users)
-        c = "0.35" if shared else colour(users[0])
+        shared = len(set(users)) == len(lines)
+        i, _, k, _ = lines[users[0]]
+        c = "0.35" if shared else line_style(runs, i, k)[0]
         ax.axhline(bound, color=c, ls="--", lw=1.2, zorder=1)
         if shared:
             span = (bound, hi) if upper else (lo, bound)
@@ -154,8 +151,12 @@ def fig_objective_history(runs):
     return fig
 
 
-def fig_function_history(runs, functions, title, ncols):
-    present = [f for f in functions if has_function(runs, f)]
+def fig_function_history(runs, panels, title, ncols):
+    """panels: (y label, [(run, function, condition index, condition)]) of each panel; the lines
+    without data left out, the panels without lines too."""
+    present = [(label, [ln for ln in lines if len(series(runs[ln[0]], ln[1])[0])])
+               for label, lines in panels]
+    present = [(label, lines) for label, lines in present if lines]
     if not present:
         return None
     ncols = min(ncols, len(present))
@@ -164,13 +165,13 @@ def fig_function_history(runs, functions, title, ncols):
                              figsize=(8.2 if ncols == 1 else 9.5,
                                       0.6 + 2.5 * nrows))
     any_bound = False
-    for ax, function in zip(axes.flat, present):
-        for i, run in enumerate(runs):
-            x, y = series(run, function)
-            if len(x):
-                ax.plot(x, y, color=colour(i), lw=1.6, marker="o", ms=3.5)
-        any_bound |= draw_bounds(ax, runs, function)
-        ax.set_ylabel(TEX.get(function, function))
+    for ax, (label, lines) in zip(axes.flat, present):
+        for i, function, k, _ in lines:
+            x, y = series(runs[i], function)
+            c, ls = line_style(runs, i, k)
+            ax.plot(x, y, color=c, ls=ls, lw=1.6, marker="o", ms=3.5)
+        any_bound |= draw_bounds(ax, runs, lines)
+        ax.set_ylabel(label)
         ax.grid(alpha=0.3)
         integer_ticks(ax)
     for ax in axes.flat[len(present):]:
@@ -178,10 +179,16 @@ def fig_function_history(runs, functions, title, ncols):
     for ax in axes.flat[max(0, len(present) - ncols):len(present)]:
         ax.xaxis.set_tick_params(labelbottom=True)  # shared x, last in column
         ax.set_xlabel("Iteration")
-    shown = [i for i, r in enumerate(runs)
-             if any(len(series(r, f)[0]) for f in present)]
-    handles = [h for i, h in enumerate(run_handles(runs, marker="o", ms=3.5))
-               if i in shown]
+    drawn = [ln for _, lines in present for ln in lines]
+    shown = sorted({ln[0] for ln in drawn})
+    conditions = dict.fromkeys((k, name) for _, _, k, name in drawn if name)
+    if len(runs) == 1 and conditions:  # each condition its colour
+        handles = [Line2D([], [], color=colour(k), marker="o", ms=3.5, label=name)
+                   for k, name in conditions]
+    else:
+        handles = [h for i, h in enumerate(run_handles(runs, marker="o", ms=3.5)) if i in shown]
+        handles += [Line2D([], [], color="0.3", ls=line_style(runs, 0, k)[1], label=name)
+                    for k, name in conditions]
     if any_bound:
         handles.append(Line2D([], [], color="0.35", ls="--",
                               label="constraint bound"))
@@ -190,16 +197,33 @@ def fig_function_history(runs, functions, title, ncols):
     return fig
 
 
+def condition_index(run, name):
+    return next((k for k, c in enumerate(run["conditions"]) if c["name"] == name), 0)
+
+
 def fig_damping_history(runs):
+    panels = {}
+    for i, run in enumerate(runs):
+        for root, function, k, name in damping_lines(run):
+            panels.setdefault(root, []).append((i, function, k, name))
+    multi = any(r["conditions"] for r in runs)
     return fig_function_history(
-        runs, DAMPING, "Floquet damping of the lowest lag, flap and torsion "
-        "modes (negative = stable)", ncols=1)
+        runs, [(TEX.get(f"alpha_{root}", rf"$\alpha_{{{root}}}$ (/rev)"), lines)
+               for root, lines in panels.items()],
+        "Floquet damping of the constrained roots at each flight condition (negative = stable)"
+        if multi else "Floquet damping of the lowest lag, flap and torsion modes (negative = stable)",
+        ncols=2 if multi else 1)
 
 
 def fig_frequency_history(runs):
-    return fig_function_history(
-        runs, BEHAVIOUR, "Rotating frequencies and autorotational inertia",
-        ncols=2)
+    panels = []
+    for f in BEHAVIOUR:
+        lines = []
+        for i, run in enumerate(runs):
+            name = behaviour_function(run, f).partition("@")[2]
+            lines.append((i, behaviour_function(run, f), condition_index(run, name), name))
+        panels.append((TEX[f], lines))
+    return fig_function_history(runs, panels, "Rotating frequencies and autorotational inertia", ncols=2)
 
 
 def fig_hub_loads(runs):
@@ -226,6 +250,84 @@ def fig_hub_loads(runs):
     ax.legend(fontsize=9, loc="upper right")
     ax.set_ylim(0, ax.get_ylim()[1] * (1.0 + 0.08 * len(bars)))
     fig.tight_layout()
+    return fig
+
+
+def condition_label(c):
+    return f"{c['name']} (w = {c['weight']:.3g})".replace("$", r"\$")
+
+
+def fig_objective_by_condition(runs):
+    """Each condition's J per iteration and the combined objective, log scale; a condition whose J is
+    numerically zero (hover) is named in the legend, not drawn."""
+    multi = [r for r in runs if r["conditions"]]
+    if not multi:
+        return None
+    fig, axes = plt.subplots(len(multi), 1, squeeze=False, figsize=(8.2, 1.0 + 3.8 * len(multi)))
+    for ax, run in zip(axes[:, 0], multi):
+        lines = [(f"objective@{c['name']}", condition_label(c), colour(k), 1.4, 3)
+                 for k, c in enumerate(run["conditions"])]
+        form = run["objective_form"] or "weighted"
+        lines.append(("objective", f"combined ({form})", "black", 2.4, 4.5))
+        data = [(series(run, f), label, c, lw, ms) for f, label, c, lw, ms in lines]
+        top = max([y.max() for (_, y), *_ in data if len(y) and np.isfinite(y).any()], default=math.nan)
+        handles = []
+        for (x, y), label, c, lw, ms in data:
+            if not len(x):
+                continue
+            if all(negligible(float(v), top) or v <= 0 for v in y):
+                handles.append(Line2D([], [], color=c, lw=lw, ls=":", label=f"{label}: J \u2248 0, not drawn"))
+                continue
+            y = np.where(y > 0, y, np.nan)  # log scale
+            handles += ax.plot(x, y, color=c, lw=lw, marker="o", ms=ms, label=label)
+        ax.set_yscale("log")
+        ax.set_ylabel(r"$J$ (4/rev hub-load index)")
+        ax.set_xlabel("Iteration")
+        if len(multi) > 1:
+            ax.set_title(run["plot_label"], fontsize=10, loc="left")
+        integer_ticks(ax)
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(handles=handles, fontsize=8, loc="best")
+    fig.suptitle("Objective of each flight condition")
+    fig.tight_layout()
+    return fig
+
+
+def fig_hub_loads_by_condition(runs):
+    """One panel per condition (of each run with several): the six 4/rev loads, initial (hatched) and
+    optimum (solid) in the condition's colour; a shared y axis, numerically zero loads said in words."""
+    panels = [(run, k, c) for run in runs for k, c in enumerate(run["conditions"])]
+    if not panels:
+        return None
+    ncols = 1 if len(panels) == 1 else 2
+    nrows = math.ceil(len(panels) / ncols)
+    fig, axes = plt.subplots(nrows, ncols, squeeze=False, sharey=True,
+                             figsize=(8.2 if ncols == 1 else 9.5, 1.0 + 2.6 * nrows))
+    top = max([abs(c[key][h]) for _, _, c in panels for key in ("hub_loads_4p_initial", "hub_loads_4p_optimum")
+               for h in HUB if finite(c[key][h])], default=math.nan)
+    x = np.arange(len(HUB))
+    several = len({id(run) for run, _, _ in panels}) > 1
+    for ax, (run, k, c) in zip(axes.flat, panels):
+        for key, dx, style in [("hub_loads_4p_initial", -0.2, dict(color="white", edgecolor=colour(k), hatch="//")),
+                               ("hub_loads_4p_optimum", 0.2, dict(color=colour(k), edgecolor="0.2"))]:
+            vals = np.array([c[key][h] * 1e3 for h in HUB])
+            keep = np.isfinite(vals)
+            ax.bar(x[keep] + dx, vals[keep], 0.38, lw=0.8, **style)
+        loads = [c[key][h] for key in ("hub_loads_4p_initial", "hub_loads_4p_optimum") for h in HUB]
+        if all(negligible(v, top) for v in loads if finite(v)):
+            ax.text(0.5, 0.6, "4/rev loads \u2248 0", transform=ax.transAxes, ha="center", color="0.35")
+        title = condition_label(c) + (f" \u2014 {run['plot_label']}" if several else "")
+        ax.set_title(title, fontsize=10, loc="left")
+        ax.set_xticks(x, ["$F_x$", "$F_y$", "$F_z$", "$M_x$", "$M_y$", "$M_z$"])
+        ax.grid(axis="y", alpha=0.3)
+        ax.set_axisbelow(True)
+    for ax in axes[:, 0]:
+        ax.set_ylabel(r"4/rev ($\times 10^{-3}$)")
+    for ax in axes.flat[len(panels):]:
+        ax.set_visible(False)
+    fig.suptitle("4/rev hub loads of each flight condition, initial and optimum")
+    bottom_legend(fig, [Patch(facecolor="white", edgecolor="0.3", hatch="//", label="initial"),
+                        Patch(facecolor="0.45", edgecolor="0.2", label="optimum")], 2)
     return fig
 
 
@@ -328,6 +430,10 @@ FIGURES = [
      "moves along the active bounds from slightly outside); the star is the "
      "reported iterate, the lowest J within the tolerance. Cf. Lim &amp; "
      "Chopra Figs. 3, 7 and 8.", "Objective J over J0 versus iteration"),
+    ("objective_by_condition", fig_objective_by_condition,
+     "Objective J (4/rev hub-load index) of each flight condition per iteration, log scale, and the "
+     "combined objective the optimizer minimizes (the weighted sum, or the worst condition's J); the "
+     "legend gives each condition's weight.", "Objective of each flight condition versus iteration"),
     ("damping_history", fig_damping_history,
      "Floquet damping &alpha;<sub>1L</sub>, &alpha;<sub>1F</sub>, "
      "&alpha;<sub>1T</sub> (per rev, negative = stable) per iteration, with "
@@ -341,8 +447,13 @@ FIGURES = [
      "Tables 3&ndash;5.", "Frequencies and autorotation versus iteration"),
     ("hub_loads_4p", fig_hub_loads,
      "4/rev hub forces and moments (&times;10<sup>&minus;3</sup>), baseline "
-     "and optimum. Cf. Lim &amp; Chopra Fig. 4 and Table 6.",
+     "and optimum; with several flight conditions, those of the condition of the largest weight. "
+     "Cf. Lim &amp; Chopra Fig. 4 and Table 6.",
      "Baseline and optimum 4/rev hub loads"),
+    ("hub_loads_by_condition", fig_hub_loads_by_condition,
+     "4/rev hub forces and moments (&times;10<sup>&minus;3</sup>) of each flight condition, initial "
+     "(hatched) and optimum (solid), on one scale.", "Initial and optimum 4/rev hub loads of each "
+     "flight condition"),
     ("design_variables", fig_design_variables,
      "Spanwise design variables: initial (dashed) and optimum (solid), side "
      "constraints shaded (the paper has no figure of them).",
@@ -353,6 +464,9 @@ FIGURES = [
      "of the optimization).",
      "Analysis and sensitivity time per iteration"),
 ]
+
+
+CONDITION_FIGURES = {"objective_by_condition", "hub_loads_by_condition"}
 
 
 # ---------------------------------------------------------------- sweeps
@@ -518,7 +632,8 @@ def main(argv):
         for name, build, _, _ in FIGURES:
             fig = build(runs)
             if fig is None:
-                skipped.append(name)
+                if name not in CONDITION_FIGURES:  # of several flight conditions: absent otherwise
+                    skipped.append(name)
                 continue
             writer.figure(name, fig)
             written.append(name)

@@ -118,6 +118,11 @@ Json run_data(const std::string& dir) {
 
   // The reported point (absent from a history.json of before it existed).
   if (const auto kept = h.find("kept"); kept != h.end() && kept->is_object()) run["kept"] = *kept;
+  // Several flight conditions: the objective's form and each condition's J and hub loads; every run
+  // since the multi-point optimization: the roots unstable at the optimum (docs/optimization.md).
+  for (const auto& [key, kind] : {std::pair{"objective_form", T::string}, std::pair{"conditions", T::array},
+                                  std::pair{"unstable_roots", T::array}})
+    if (h.contains(key)) run[key] = field(h, key, kind, history_path);
 
   // Per iteration, the wall time of the records written since the previous one, split into the
   // analysis and the sensitivity stages (the recorder's timing_s of each record). An iteration record

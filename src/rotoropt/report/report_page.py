@@ -173,6 +173,30 @@ def read_run(raw, path):
             entry[k] = math.nan if value is None else value
         iterations.append(entry)
     run["iterations"] = iterations
+
+    # Several flight conditions (absent from a single-condition run): each one's weight, J and hub loads.
+    run["objective_form"] = _get(raw, "objective_form", "str", path, False) or ""
+    run["conditions"] = []
+    for i, c in enumerate(_objects(raw, "conditions", path, required=False)):
+        p = f"{path}.conditions[{i}]"
+        cond = {"name": _get(c, "name", "str", p)}
+        for k in ["weight", "objective_initial", "objective_optimum"]:
+            cond[k] = _get(c, k, "num", p)
+        for k in ["hub_loads_4p_initial", "hub_loads_4p_optimum"]:
+            block = _get(c, k, "dict", p)
+            cond[k] = {h: _get(block, h, "num", f"{p}.{k}") for h in HUB}
+        run["conditions"].append(cond)
+    # The roots unstable at the optimum; None for a run of before the check existed (nothing said).
+    unstable = _objects(raw, "unstable_roots", path, required=False) \
+        if "unstable_roots" in raw else None
+    run["unstable_roots"] = None if unstable is None else [{
+        "root": _get(u, "root", "str", f"{path}.unstable_roots[{i}]"),
+        "condition": _get(u, "condition", "str", f"{path}.unstable_roots[{i}]", False) or "",
+        "alpha": _get(u, "alpha", "num", f"{path}.unstable_roots[{i}]"),
+        "omega": _get(u, "omega", "num", f"{path}.unstable_roots[{i}]", False),
+        "constrained": _get(u, "constrained", "bool", f"{path}.unstable_roots[{i}]"),
+        "constraint": _get(u, "constraint", "str", f"{path}.unstable_roots[{i}]", False) or "",
+    } for i, u in enumerate(unstable)]
     return run
 
 
@@ -271,6 +295,31 @@ def series(run, function):
     return np.array(its), np.array(vals)
 
 
+def behaviour_function(run, function):
+    """The run's name of a behaviour function: itself, or with several flight conditions
+    function@<the first condition that records it> (the frequencies and autorotation of one condition)."""
+    names = [c["name"] for c in run["conditions"]]
+    if not names:
+        return function
+    recorded = {f for it in run["iterations"] for f in it["functions"]}
+    return next((f"{function}@{c}" for c in names if f"{function}@{c}" in recorded),
+                f"{function}@{names[0]}")
+
+
+def damping_lines(run):
+    """(root, function, condition index, condition) of each damping line: alpha_1L, alpha_1F and
+    alpha_1T of a single condition; with several, every constrained alpha_<root>@<condition>."""
+    if not run["conditions"]:
+        return [(f[len("alpha_"):], f, 0, "") for f in DAMPING]
+    index = {c["name"]: k for k, c in enumerate(run["conditions"])}
+    out = {}
+    for c in run["constraints"]:
+        base, _, cond = c["function"].partition("@")
+        if base.startswith("alpha_") and cond in index:
+            out.setdefault(c["function"], (base[len("alpha_"):], c["function"], index[cond], cond))
+    return list(out.values())
+
+
 def hub_series(runs):
     """The bars' series: (label, loads, run index or None for the common
     baseline, is_baseline).  Each run's own baseline is shown only if the
@@ -319,6 +368,10 @@ figure img { width: 100%; max-width: 900px; height: auto; display: block;
              border: 1px solid #ddd; }
 figcaption { font-size: 0.9em; color: #444; margin-top: 0.4em; }
 .note { font-size: 0.85em; color: #555; }
+.warning, .stable { padding: 0.5em 1em; margin: 1em 0; border-radius: 4px; }
+.warning { border: 2px solid #b00000; background: #fff0f0; }
+.stable { border: 1px solid #2a7a2a; background: #f0fff0; }
+.warning ul, .stable ul { margin: 0.3em 0; padding-left: 1.3em; }
 .wide { overflow-x: auto; }
 td b { color: #036; }
 """
@@ -400,11 +453,20 @@ def fmt_function(function, value):
     return fmt_sig(value, 4, zeros=True)
 
 
+def html_name(function):
+    """The table label of a function: alpha_2L@hover -> &alpha;<sub>2L</sub> hover."""
+    base, _, cond = function.partition("@")
+    name = HTML_NAME.get(base) or (f"&alpha;<sub>{e(base[6:])}</sub>" if base.startswith("alpha_")
+                                   else e(base))
+    return f'{name} <span class="note">{e(cond)}</span>' if cond else name
+
+
 def history_table(run):
-    """Table 3-5 style: rows = functions, columns = iterations (in blocks)."""
+    """Table 3-5 style: rows = functions, columns = iterations (in blocks); with several flight
+    conditions the first condition's frequencies and every constrained damping."""
     to_function = {c["name"]: c["function"] for c in run["constraints"]}
-    rows = [f for f in BEHAVIOUR[:3] + ["autorotation"] + DAMPING
-            if len(series(run, f)[0])]
+    rows = [behaviour_function(run, f) for f in BEHAVIOUR] + [f for _, f, _, _ in damping_lines(run)]
+    rows = [f for f in rows if len(series(run, f)[0])]
     its = [it for it in run["iterations"] if finite(it["iteration"])]
     if not its:
         return '<p class="note">No iterations recorded.</p>'
@@ -425,7 +487,7 @@ def history_table(run):
                 any_active |= active
                 mark = "<sup>a</sup>" if active else ""
                 cells.append(f"<td>{fmt_function(f, value)}{mark}</td>")
-            body.append(f'<tr><th class="l">{HTML_NAME[f]}</th>'
+            body.append(f'<tr><th class="l">{html_name(f)}</th>'
                         + "".join(cells) + "</tr>")
         blocks.append(f'<table><tr><th class="l">Iteration</th>{head}</tr>'
                       + "".join(body) + "</table>")
@@ -444,6 +506,73 @@ def hub_table(runs):
         + "</tr>" for label, loads, _, _ in bars)
     return (f'<table><tr><th class="l">4/rev hub loads (&times;10'
             f'<sup>&minus;3</sup>)</th>{head}</tr>{body}</table>')
+
+
+def negligible(value, largest):
+    """A J or load below 1e-9 of the largest of the run's conditions: numerically zero (hover's
+    axisymmetric flow has no 4/rev loads)."""
+    return finite(value) and finite(largest) and abs(value) <= 1e-9 * largest
+
+
+def conditions_table(run):
+    """Each flight condition's weight and J, initial -> optimum, and the combined objective."""
+    largest = max([abs(c["objective_initial"]) for c in run["conditions"]
+                   if finite(c["objective_initial"])], default=math.nan)
+    any_zero = False
+
+    def row(name, weight, j0, js, change):
+        nonlocal any_zero
+        zero = negligible(j0, largest) and negligible(js, largest)
+        any_zero |= zero
+        if zero:
+            change = "&ndash; (J &asymp; 0)"
+        else:
+            change = f"{change:+.1f} %" if finite(change) else "&ndash;"
+        return (f'<tr><th class="l">{name}</th><td>{weight}</td><td>{fmt_sig(j0, 4)} &rarr; '
+                f"{fmt_sig(js, 4)}</td><td>{change}</td></tr>")
+
+    rows = []
+    for c in run["conditions"]:
+        j0, js = c["objective_initial"], c["objective_optimum"]
+        change = 100.0 * (js / j0 - 1.0) if finite(j0) and finite(js) and j0 > 0 else math.nan
+        rows.append(row(e(c["name"]), fmt_sig(c["weight"], 4), j0, js, change))
+    form = {"weighted": "weighted: &Sigma; w J", "worst": "worst: the largest J"}.get(
+        run["objective_form"], e(run["objective_form"]) or "&ndash;")
+    rows.append(row(f"combined ({form})", "", run["initial"].get("objective", math.nan),
+                    run["optimum"].get("objective", math.nan), run["change"]))
+    note = ('<p class="note">J &asymp; 0: below 10<sup>&minus;9</sup> of the largest condition\'s '
+            "J (no 4/rev hub loads, as in hover); its change is round-off.</p>" if any_zero else "")
+    return ('<table><tr><th class="l">condition</th><th>weight</th><th>J initial &rarr; optimum</th>'
+            f'<th>change</th></tr>{"".join(rows)}</table>{note}')
+
+
+def stability_block(runs):
+    """The roots unstable at the optimum, said in words, or that every root is stable; nothing for
+    runs of before the check (no unstable_roots)."""
+    items, unstable = [], False
+    for run in runs:
+        roots = run["unstable_roots"]
+        if roots is None:
+            continue
+        prefix = f"{e(run['label'])}: " if len(runs) > 1 else ""
+        if not roots:
+            every = "every root of every condition" if run["conditions"] else "every root"
+            items.append(f"{prefix}{every} is stable at the optimum")
+        for r in roots:
+            unstable = True
+            where = f" at {e(r['condition'])}" if r["condition"] else ""
+            how = (f"constrained ({e(r['constraint'])})" if r["constraint"] else "constrained") \
+                if r["constrained"] else "not constrained"
+            omega = f" (frequency {r['omega']:.4g}/rev)" if finite(r["omega"]) else ""
+            items.append(f"{prefix}{e(r['root'])} unstable at the optimum{where}: "
+                         f"alpha = {r['alpha']:+.3g}/rev, {how}{omega}")
+    if not items:
+        return ""
+    head = "<p><b>Unstable roots at the optimum</b> (Floquet damping &alpha; &gt; 0):</p>" \
+        if unstable else ""
+    body = "".join(f"<li>{t}</li>" for t in items)
+    return (f'<div id="stability" class="{"warning" if unstable else "stable"}" role="status">'
+            f"{head}<ul>{body}</ul></div>")
 
 
 def at_bound(dv):
@@ -500,8 +629,16 @@ def index_html(runs, figures, written, skipped):
         f"<p>{len(runs)} run{'s' if len(runs) != 1 else ''}: {e(labels)}. "
         "Figures and tables follow Lim &amp; Chopra, &ldquo;Aeroelastic "
         "optimization of a helicopter rotor&rdquo;.</p>",
+        stability_block(runs),
         "<h2>Summary</h2>", summary_table(runs),
     ]
+    multi = [r for r in runs if r["conditions"]]
+    if multi:
+        parts.append("<h2>Flight conditions</h2>")
+        for run in multi:
+            if len(runs) > 1:
+                parts.append(f"<h3>{e(run['label'])}</h3>")
+            parts.append(conditions_table(run))
     parts.append("<h2>Figures</h2>")
     number = 0
     for name, caption, alt in figures:
