@@ -294,6 +294,173 @@ def test_labels_that_matplotlib_would_misread(tmp_path):
         assert matplotlib.image.imread(out / f"{name}.png").size > 0
 
 
+# ---------------------------------------------------------------- several flight conditions
+
+CONDITION_FIGURES = ["objective_by_condition", "hub_loads_by_condition"]
+HOVER_2L = "2L unstable at the optimum at hover: alpha = +0.00113/rev, not constrained"
+
+
+def synthetic_multipoint_run(label, unstable):
+    """The synthetic run over two conditions, hover (weight 0, J numerically zero) and cruise (weight
+    1): its functions named <function>@<condition>, damping constrained at both, the frequencies and
+    autorotation of hover only; `unstable`: its unstable_roots."""
+    run = synthetic_run(label, 1.0)
+    loads = run["hub_loads_4p_initial"]
+    run["objective_form"] = "weighted"
+    run["conditions"] = [
+        {"name": "hover", "weight": 0.0, "objective_initial": 1.2e-15, "objective_optimum": 1.3e-15,
+         "hub_loads_4p_initial": {k: 1e-16 for k in loads}, "hub_loads_4p_optimum": {k: 2e-16 for k in loads}},
+        {"name": "cruise", "weight": 1.0, "objective_initial": 1e-3, "objective_optimum": 4e-4,
+         "hub_loads_4p_initial": dict(loads), "hub_loads_4p_optimum": {k: 0.4 * v for k, v in loads.items()}}]
+    run["constraints"] = [
+        {"name": "alpha_1L@hover + 0.0005 <= 0", "function": "alpha_1L@hover", "bound": -0.0005,
+         "upper": True, "scale": 0.01},
+        {"name": "alpha_1L@cruise + 0.02 <= 0", "function": "alpha_1L@cruise", "bound": -0.02,
+         "upper": True, "scale": 0.01},
+        {"name": "alpha_2F@cruise + 0.0005 <= 0", "function": "alpha_2F@cruise", "bound": -0.0005,
+         "upper": True, "scale": 0.01},
+        {"name": "omega_1F >= 1.08", "function": "omega_1F@hover", "bound": 1.08, "upper": False,
+         "scale": 1.08}]
+    for i, it in enumerate(run["iterations"]):
+        f = it["functions"]
+        it["functions"] = {
+            "objective": f["objective"], "objective@hover": 1.2e-15, "objective@cruise": f["objective"],
+            "alpha_1L@hover": -0.01 - 0.001 * i, "alpha_1L@cruise": f["alpha_1L"],
+            "alpha_2F@cruise": -0.3, "alpha_2L@hover": 0.001,  # unconstrained: not drawn
+            "omega_1L@hover": f["omega_1L"], "omega_1F@hover": f["omega_1F"],
+            "omega_1T@hover": f["omega_1T"], "autorotation@hover": f["autorotation"]}
+        it["active"] = ["alpha_1L@cruise + 0.02 <= 0"] if i == 2 else []
+    run["initial"] = dict(run["iterations"][0]["functions"])
+    run["optimum"] = dict(run["iterations"][-1]["functions"])
+    run["objective_change_percent"] = 100.0 * (run["optimum"]["objective"] / run["initial"]["objective"] - 1)
+    run["unstable_roots"] = unstable
+    return run
+
+
+def multipoint_data(unstable):
+    return {"format": "rotoropt-report-data", "version": 1,
+            "runs": [synthetic_multipoint_run("multipoint", unstable)]}
+
+
+@pytest.fixture(scope="module")
+def multipoint_report(tmp_path_factory):
+    root = tmp_path_factory.mktemp("multipoint_report")
+    data = root / "data.json"
+    data.write_text(json.dumps(multipoint_data([
+        {"root": "2L", "condition": "hover", "alpha": 0.0011304, "omega": 0.7512, "constrained": False,
+         "constraint": ""}])))
+    out = root / "out"
+    out.mkdir()
+    return out, run_figures(data, out)
+
+
+def test_multipoint_report_draws_the_conditions_and_their_table(multipoint_report):
+    out, result = multipoint_report
+    assert result.returncode == 0, result.stderr
+    printed = [pathlib.Path(p).name for p in result.stdout.split("\n")[:-1]]
+    order = ["objective_history", "objective_by_condition", "damping_history", "frequency_history",
+             "hub_loads_4p", "hub_loads_by_condition", "design_variables", "time_per_iteration"]
+    assert printed == [f"{n}.{ext}" for n in order for ext in ("png", "svg")] + ["index.html"]
+    for name in CONDITION_FIGURES:
+        assert matplotlib.image.imread(out / f"{name}.png").shape[1] > 500, name
+    page = (out / "index.html").read_text(encoding="utf-8")
+    for name in order:
+        assert f'src="{name}.svg"' in page
+    assert "not drawn" not in page  # the damping and frequencies of @-names are drawn
+    # The conditions table: cruise's J 1e-3 -> 4e-4 is -60 %; hover's J ~ 1e-15 is numerically zero.
+    table = page[page.index("<h2>Flight conditions</h2>"):page.index("<h2>Figures</h2>")]
+    assert '<th class="l">cruise</th><td>1</td><td>0.001 &rarr; 0.0004</td><td>-60.0 %</td>' in table
+    assert '<th class="l">hover</th><td>0</td>' in table and "(J &asymp; 0)" in table
+    change = 100.0 * ((1e-3 * (1 - 0.2 * 3)) / 1e-3 - 1)  # the combined J of iterations 0 and 3
+    assert f"{change:+.1f} %</td></tr></table>" in table
+    # Table 3-5 rows: hover's frequencies and each constrained damping, labelled with the condition.
+    assert '&alpha;<sub>1L</sub> <span class="note">cruise</span>' in page
+    assert '&omega;<sub>1F</sub> <span class="note">hover</span>' in page
+    assert "-0.0180<sup>a</sup>" in page  # alpha_1L@cruise active at iteration 2
+    assert not re.search(r"\bnan\b", page, re.IGNORECASE)
+
+
+def test_multipoint_warning_names_the_unstable_root_near_the_top(multipoint_report):
+    out, _ = multipoint_report
+    page = (out / "index.html").read_text(encoding="utf-8")
+    block = re.search(r'<div id="stability" class="warning"[^>]*>(.*?)</div>', page, re.S)
+    assert block and HOVER_2L in block.group(1)
+    assert "(frequency 0.7512/rev)" in block.group(1)
+    assert page.index(HOVER_2L) < page.index("<h2>Summary</h2>")
+
+
+@pytest.mark.parametrize("unstable, said", [
+    ([], "every root of every condition is stable at the optimum"),
+    ([{"root": "1T", "condition": "cruise", "alpha": 0.02, "constrained": True,
+       "constraint": "alpha_1T@cruise + 0.02 <= 0"}],
+     "1T unstable at the optimum at cruise: alpha = +0.02/rev, constrained "
+     "(alpha_1T@cruise + 0.02 &lt;= 0)"),
+])
+def test_the_stability_block_in_words(tmp_path, unstable, said):
+    path, out, result = bad_data_case(tmp_path, multipoint_data(unstable))
+    assert result.returncode == 0, result.stderr
+    page = (out / "index.html").read_text(encoding="utf-8")
+    assert said in page
+    assert ('class="stable"' in page) == (not unstable)
+
+
+def test_a_run_without_unstable_roots_says_nothing_of_them(report):
+    out, _ = report  # the synthetic single-condition runs, as of before the check
+    page = (out / "index.html").read_text(encoding="utf-8")
+    assert 'id="stability"' not in page and "stable at the optimum" not in page
+    assert "Flight conditions" not in page
+
+
+def test_a_single_condition_run_names_its_root_without_a_condition(tmp_path):
+    data = synthetic_data()
+    data["runs"][0]["unstable_roots"] = [{"root": "2L", "condition": "", "alpha": 0.00113, "omega": 0.75,
+                                          "constrained": False, "constraint": ""}]
+    data["runs"][1]["unstable_roots"] = []
+    path, out, result = bad_data_case(tmp_path, data)
+    assert result.returncode == 0, result.stderr
+    page = (out / "index.html").read_text(encoding="utf-8")
+    assert "generic-feasible: 2L unstable at the optimum: alpha = +0.00113/rev, not constrained" in page
+    assert "generic-infeasible: every root is stable at the optimum" in page
+    assert not (out / "objective_by_condition.png").exists()
+
+
+def test_overlay_of_a_multipoint_and_a_single_condition_run(tmp_path):
+    data = multipoint_data([])
+    data["runs"].append(synthetic_run("single", 0.8))
+    path, out, result = bad_data_case(tmp_path, data)
+    assert result.returncode == 0, result.stderr
+    for name in FIGURES + CONDITION_FIGURES:
+        assert matplotlib.image.imread(out / f"{name}.png").size > 0, name
+    page = (out / "index.html").read_text(encoding="utf-8")
+    assert "<h3>multipoint</h3>" in page and "not drawn" not in page
+
+
+@needs_chromium
+def test_multipoint_index_renders_in_the_browser(multipoint_report, tmp_path):
+    out, _ = multipoint_report
+    result = browser.check_page(out / "index.html", tmp_path / "multipoint.png")
+    assert len(result["images"]) == len(FIGURES) + len(CONDITION_FIGURES)
+    for image in result["images"]:
+        assert image["complete"] and image["naturalWidth"] > 0, image
+    assert result["console_errors"] == [] and result["exceptions"] == [] and result["failed_requests"] == []
+
+
+@pytest.mark.parametrize("edit, key, problem", [
+    (lambda r: r["conditions"][1].pop("weight"), "runs[0].conditions[1].weight", "missing"),
+    (lambda r: r["conditions"][0]["hub_loads_4p_optimum"].pop("Fz"),
+     "runs[0].conditions[0].hub_loads_4p_optimum.Fz", "missing"),
+    (lambda r: r.update(unstable_roots=[{"root": "2L", "alpha": 0.1, "constrained": "no"}]),
+     "runs[0].unstable_roots[0].constrained", "expected true or false, got string"),
+])
+def test_bad_condition_data_names_the_key(tmp_path, edit, key, problem):
+    data = multipoint_data([])
+    edit(data["runs"][0])
+    path, out, result = bad_data_case(tmp_path, data)
+    assert result.returncode == 2
+    assert result.stderr == f"error: {path}: {key}: {problem}\n"
+    assert not out.exists()
+
+
 # ---------------------------------------------------------------- sweeps
 
 SWEEP_FIGURES = ["sweep_objective", "sweep_damping"]
