@@ -14,28 +14,28 @@ import matplotlib.image  # noqa: E402
 import pytest  # noqa: E402
 
 import browser  # noqa: E402
-from conftest import BUILD, PAPER_CASES, run_cli  # noqa: E402
+from conftest import BUILD, PAPER_CASES, ROOT, run_cli  # noqa: E402
 
 FIGURES = ["objective_history", "damping_history", "frequency_history", "hub_loads_4p", "design_variables",
            "time_per_iteration"]
 SHOTS = BUILD / "report-check"
 
 
-def check_report(out, screenshot_name):
+def check_report(out, screenshot_name, figures=FIGURES):
     """Every figure as a decodable PNG and an SVG, and a page whose images all load, without errors."""
-    for name in FIGURES:
+    for name in figures:
         png = matplotlib.image.imread(out / f"{name}.png")
         assert png.shape[0] > 100 and png.shape[1] > 100, name
         assert (out / f"{name}.svg").read_text().lstrip().startswith("<?xml"), name
     html = (out / "index.html").read_text()
-    for name in FIGURES:
+    for name in figures:
         assert f'src="{name}.' in html, name
     assert "http://" not in html and "https://" not in html  # self-contained: nothing from the network
     if not os.path.exists(browser.CHROMIUM) and os.environ.get("CI") != "true":
         pytest.skip(f"{browser.CHROMIUM} is missing")
     SHOTS.mkdir(exist_ok=True)
     page = browser.check_page(out / "index.html", SHOTS / screenshot_name)
-    assert len(page["images"]) >= len(FIGURES)
+    assert len(page["images"]) >= len(figures)
     for image in page["images"]:
         assert image["complete"] and image["naturalWidth"] > 0, image
     assert page["console_errors"] == [] and page["exceptions"] == [] and page["failed_requests"] == []
@@ -58,6 +58,56 @@ def test_report_of_each_paper_case(paper_runs, name):
     # An active constraint at the last iteration is marked as in the paper's tables.
     if history["iterations"][-1]["active"]:
         assert re.search(r"<sup>a</sup>", html)
+
+
+def test_report_names_case3s_unstable_root(paper_runs, tmp_path):
+    """Box-beam case 3 (a single condition) ends with 2L unstable and unconstrained: the page says so
+    in the warning block above the summary, in the numbers of history.json."""
+    out = tmp_path / "case3"
+    run_cli("report", paper_runs["boxbeam-case3"], "--out", out)
+    html = (out / "index.html").read_text()
+    roots = json.loads((paper_runs["boxbeam-case3"] / "history.json").read_text())["unstable_roots"]
+    assert [(r["root"], r["condition"], r["constrained"]) for r in roots] == [("2L", "", False)]
+    said = f"2L unstable at the optimum: alpha = {roots[0]['alpha']:+.3g}/rev, not constrained"
+    block = re.search(r'<div id="stability" class="warning"[^>]*>(.*?)</div>', html, re.S)
+    assert block and said in block.group(1)
+    assert html.index(said) < html.index("<h2>Summary</h2>")
+
+
+CONDITION_FIGURES = ["objective_by_condition", "hub_loads_by_condition"]
+
+
+def test_report_of_a_multipoint_run(tmp_path):
+    """The shipped multi-point case, three iterations: the two figures of its conditions and their
+    table, the @-named damping and frequencies drawn, the stability block; checked in Chromium."""
+    case = tmp_path / "boxbeam-multipoint.toml"
+    text = (ROOT / "cases/boxbeam-multipoint.toml").read_text()
+    assert "max_iterations = 40" in text
+    case.write_text(text.replace("max_iterations = 40", "max_iterations = 3"))
+    run = tmp_path / "multipoint"
+    p = run_cli("optimize", case, "--out", run, check=False)
+    assert (run / "history.json").exists(), p.stderr
+    history = json.loads((run / "history.json").read_text())
+    assert len(history["conditions"]) == 4 and history["objective_form"] == "weighted"
+    run_cli("report", run)
+    html = check_report(run / "report", "multipoint.png", FIGURES + CONDITION_FIGURES)
+    assert "not drawn, no run records" not in html  # damping and frequencies of the @-names drawn
+    table = html[html.index("<h2>Flight conditions</h2>"):html.index("<h2>Figures</h2>")]
+    for c in history["conditions"]:
+        assert f'<th class="l">{c["name"]}</th><td>{c["weight"]:.4g}</td>' in table, c["name"]
+        j0, js = c["objective_initial"], c["objective_optimum"]
+        if j0 > 1e-9 * max(d["objective_initial"] for d in history["conditions"]):
+            assert f"<td>{100 * (js / j0 - 1):+.1f} %</td>" in table, c["name"]
+    # Every constrained damping is a row of the Table 3-5 history, labelled with its condition.
+    for c in history["constraints"]:
+        base, _, cond = c["function"].partition("@")
+        if base.startswith("alpha_"):
+            assert f'&alpha;<sub>{base[6:]}</sub> <span class="note">{cond}</span>' in html, c["function"]
+    if history["unstable_roots"]:
+        for r in history["unstable_roots"]:
+            assert f"{r['root']} unstable at the optimum at {r['condition']}: alpha = " in html
+    else:
+        assert "every root of every condition is stable at the optimum" in html
 
 
 def blob(b):

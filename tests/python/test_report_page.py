@@ -309,7 +309,8 @@ def synthetic_multipoint_run(label, unstable):
     run["objective_form"] = "weighted"
     run["conditions"] = [
         {"name": "hover", "weight": 0.0, "objective_initial": 1.2e-15, "objective_optimum": 1.3e-15,
-         "hub_loads_4p_initial": {k: 1e-16 for k in loads}, "hub_loads_4p_optimum": {k: 2e-16 for k in loads}},
+         "hub_loads_4p_initial": {k: 1e-16 for k in loads},
+         "hub_loads_4p_optimum": {k: 2e-16 for k in loads}},
         {"name": "cruise", "weight": 1.0, "objective_initial": 1e-3, "objective_optimum": 4e-4,
          "hub_loads_4p_initial": dict(loads), "hub_loads_4p_optimum": {k: 0.4 * v for k, v in loads.items()}}]
     run["constraints"] = [

@@ -37,7 +37,7 @@ TEX = {
 # The data and page helpers (report_page.py).
 if "read_data" not in globals():  # run as a file, not embedded after report_page.py
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-    from report_page import (BEHAVIOUR, DAMPING, HUB, BadData, behaviour_function,  # noqa: F401
+    from report_page import (BEHAVIOUR, HUB, BadData, behaviour_function,  # noqa: F401
                              damping_lines, finite, hub_series, index_html, negligible, quantities,
                              read_data, series, sweep_index_html, sweep_lines)
 
@@ -276,7 +276,8 @@ def fig_objective_by_condition(runs):
             if not len(x):
                 continue
             if all(negligible(float(v), top) or v <= 0 for v in y):
-                handles.append(Line2D([], [], color=c, lw=lw, ls=":", label=f"{label}: J \u2248 0, not drawn"))
+                handles.append(Line2D([], [], color=c, lw=lw, ls=":",
+                                      label=f"{label}: J \u2248 0, not drawn"))
                 continue
             y = np.where(y > 0, y, np.nan)  # log scale
             handles += ax.plot(x, y, color=c, lw=lw, marker="o", ms=ms, label=label)
@@ -303,17 +304,18 @@ def fig_hub_loads_by_condition(runs):
     nrows = math.ceil(len(panels) / ncols)
     fig, axes = plt.subplots(nrows, ncols, squeeze=False, sharey=True,
                              figsize=(8.2 if ncols == 1 else 9.5, 1.0 + 2.6 * nrows))
-    top = max([abs(c[key][h]) for _, _, c in panels for key in ("hub_loads_4p_initial", "hub_loads_4p_optimum")
-               for h in HUB if finite(c[key][h])], default=math.nan)
+    keys = ("hub_loads_4p_initial", "hub_loads_4p_optimum")
+    top = max([abs(c[key][h]) for _, _, c in panels for key in keys for h in HUB if finite(c[key][h])],
+              default=math.nan)
     x = np.arange(len(HUB))
     several = len({id(run) for run, _, _ in panels}) > 1
     for ax, (run, k, c) in zip(axes.flat, panels):
-        for key, dx, style in [("hub_loads_4p_initial", -0.2, dict(color="white", edgecolor=colour(k), hatch="//")),
-                               ("hub_loads_4p_optimum", 0.2, dict(color=colour(k), edgecolor="0.2"))]:
+        for key, dx, style in [(keys[0], -0.2, dict(color="white", edgecolor=colour(k), hatch="//")),
+                               (keys[1], 0.2, dict(color=colour(k), edgecolor="0.2"))]:
             vals = np.array([c[key][h] * 1e3 for h in HUB])
             keep = np.isfinite(vals)
             ax.bar(x[keep] + dx, vals[keep], 0.38, lw=0.8, **style)
-        loads = [c[key][h] for key in ("hub_loads_4p_initial", "hub_loads_4p_optimum") for h in HUB]
+        loads = [c[key][h] for key in keys for h in HUB]
         if all(negligible(v, top) for v in loads if finite(v)):
             ax.text(0.5, 0.6, "4/rev loads \u2248 0", transform=ax.transAxes, ha="center", color="0.35")
         title = condition_label(c) + (f" \u2014 {run['plot_label']}" if several else "")
