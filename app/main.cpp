@@ -205,7 +205,8 @@ int main(int argc, char** argv) {
   std::optional<std::string> condition, threads;
   for (CLI::App* sub : {analyze}) {
     sub->add_option("--condition", condition, "analyse only this [[flight_conditions]] entry");
-    sub->add_option("--threads", threads, "flight conditions analysed at once (default: the machine's cores)");
+    sub->add_option("--threads", threads,
+                    "flight conditions analysed at once (default: the machine's cores)");
   }
 
   auto* sens = app.add_subcommand(
@@ -313,8 +314,8 @@ int main(int argc, char** argv) {
     auto select = [&](rotoropt::input::CaseInput c) {
       if (!condition) return c;
       if (c.conditions.empty())
-        throw rotoropt::InputError(
-            fmt::format("--condition: {} has no [[flight_conditions]] (got \"{}\")", c.path, one_line(*condition)));
+        throw rotoropt::InputError(fmt::format("--condition: {} has no [[flight_conditions]] (got \"{}\")",
+                                               c.path, one_line(*condition)));
       return rotoropt::input::condition_case(c, rotoropt::input::condition_index(c, *condition));
     };
     check_json_path(json_path);
@@ -360,7 +361,8 @@ int main(int argc, char** argv) {
       return rotoropt::commands::sweep(case_path, wo, std::cout);
     }
     if (sens->parsed()) {
-      const rotoropt::commands::Report r = rotoropt::commands::sensitivity(select(load(case_path, n_elements)), so);
+      const rotoropt::commands::Report r =
+          rotoropt::commands::sensitivity(select(load(case_path, n_elements)), so);
       rotoropt::commands::emit(r, json_path);
       if (!r.failure.empty()) {
         std::cerr << "error: " << one_line(r.failure) << "\n";

@@ -7,8 +7,8 @@
 #include <limits>
 #include <numbers>
 
-#include "rotoropt/commands/commands.hpp"
 #include "rotoropt/aero/airloads.hpp"
+#include "rotoropt/commands/commands.hpp"
 #include "rotoropt/core/errors.hpp"
 #include "rotoropt/core/output.hpp"
 #include "rotoropt/core/parallel.hpp"
@@ -131,9 +131,9 @@ Report analyze_condition(const input::CaseInput& c, bool with_stability, const E
   }
 
   const std::string speed =
-      c.flight->flight_speed ? fmt::format("V = {}, mu = {}", format_number(*c.flight->flight_speed, 3),
-                                           format_number(mu, 3))
-                             : fmt::format("mu = {}", format_number(mu, 3));
+      c.flight->flight_speed
+          ? fmt::format("V = {}, mu = {}", format_number(*c.flight->flight_speed, 3), format_number(mu, 3))
+          : fmt::format("mu = {}", format_number(mu, 3));
   std::string t = fmt::format("trimmed periodic response: {}{} ({} trim, {}, {} inflow)\n", c.path, at,
                               trim_name(vehicle.type), speed,
                               c.aero->inflow == input::InflowModel::uniform ? "uniform" : "Drees");

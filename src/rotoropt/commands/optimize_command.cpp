@@ -153,8 +153,9 @@ int optimize(const input::CaseInput& c, const OptimizeCommandOptions& o, std::os
     const std::string conditions =
         c.conditions.empty()
             ? std::string()
-            : fmt::format(" at {} flight conditions ({} objective)", c.conditions.size(),
-                          c.optimization.objective == input::ConditionObjective::worst ? "worst" : "weighted");
+            : fmt::format(
+                  " at {} flight conditions ({} objective)", c.conditions.size(),
+                  c.optimization.objective == input::ConditionObjective::worst ? "worst" : "weighted");
     log << fmt::format("optimize {}: {} over {} variables{}, sensitivities by {}\n", c.path,
                        optimize::algorithm_name(ro.algorithm), space.size(), conditions,
                        sensitivity::method_name(ro.method));

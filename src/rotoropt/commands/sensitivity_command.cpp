@@ -10,10 +10,10 @@
 
 #include "rotoropt/commands/commands.hpp"
 #include "rotoropt/core/errors.hpp"
+#include "rotoropt/core/parallel.hpp"
 #include "rotoropt/core/test_hooks.hpp"
 #include "rotoropt/pipeline/analysis.hpp"
 #include "rotoropt/section/design_space.hpp"
-#include "rotoropt/core/parallel.hpp"
 #include "rotoropt/sensitivity/condition_points.hpp"
 #include "rotoropt/sensitivity/design_point.hpp"
 #include "rotoropt/sensitivity/finite_difference.hpp"
@@ -143,9 +143,8 @@ Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& o
     std::vector<pipeline::Problem> fd_problems;
     std::vector<pipeline::WarmStart> warms;
     std::vector<std::vector<sensitivity::FunctionId>> local(nc);
-    const bool combined = problems.named() && std::any_of(ids.begin(), ids.end(), [](const auto& f) {
-                            return f.condition < 0;
-                          });
+    const bool combined = problems.named() &&
+                          std::any_of(ids.begin(), ids.end(), [](const auto& f) { return f.condition < 0; });
     for (std::size_t i = 0; i < nc; ++i) {
       fd_problems.push_back(sensitivity::finite_difference_problem(problems.conditions[i].problem));
       warms.push_back(pipeline::warm_start(points.point(i).analysis()));
@@ -163,7 +162,8 @@ Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& o
       std::vector<Eigen::VectorXd> v(nc);
       for_each_task(nc, o.threads, [&](std::size_t i) {
         if (!local[i].empty())
-          v[i] = sensitivity::perturbed_values(fd_problems[i], points.point(i), warms[i], xp, local[i], moved);
+          v[i] =
+              sensitivity::perturbed_values(fd_problems[i], points.point(i), warms[i], xp, local[i], moved);
       });
       const auto at = [&](std::size_t i, const sensitivity::FunctionId& id) {
         return v[i][std::find(local[i].begin(), local[i].end(), id) - local[i].begin()];
@@ -272,9 +272,9 @@ Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& o
                             {"steps", row_json(chk->step, r)},
                             {"noise_estimates", finite_row_json(chk->noise, r)},
                             {"failed_entries", entries}};
-      t +=
-          fmt::format("  {:<{}} {:>16}   {:<12} {:>10} {:>10}{}\n", s.functions[k], w, worst, where, entry(step),
-                      std::isfinite(noise) ? entry(noise) : "non-finite", a.passed ? "" : "   FAILED");
+      t += fmt::format("  {:<{}} {:>16}   {:<12} {:>10} {:>10}{}\n", s.functions[k], w, worst, where,
+                       entry(step), std::isfinite(noise) ? entry(noise) : "non-finite",
+                       a.passed ? "" : "   FAILED");
       for (Eigen::Index jv = 0; jv < chk->analytic.cols(); ++jv)
         if (chk->failed(r, jv) && jv != a.variable)
           t += fmt::format("  {:<{}} {:>16}   {:<12} {:>10} {:>10}   FAILED\n", "", w,

@@ -34,12 +34,13 @@ TEX = {
     "alpha_1T": r"$\alpha_{1T}$ (/rev)",
 }
 
-# The data and page helpers (report_page.py).
-if "read_data" not in globals():  # run as a file, not embedded after report_page.py
-    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-    from report_page import (BEHAVIOUR, HUB, BadData, behaviour_function,  # noqa: F401
-                             damping_lines, finite, hub_series, index_html, negligible, quantities,
-                             read_data, series, sweep_index_html, sweep_lines)
+# The data, page and sweep helpers (report_page.py, report_sweep.py): embedded before this file in the
+# program; run as a file, read from beside it into the same namespace.
+if "read_data" not in globals():
+    _here = os.path.dirname(os.path.abspath(__file__))
+    for _name in ("report_page.py", "report_sweep.py"):
+        with open(os.path.join(_here, _name), encoding="utf-8") as _f:
+            exec(compile(_f.read(), _name, "exec"), globals())
 
 
 def colour(i):
@@ -469,109 +470,6 @@ FIGURES = [
 
 
 CONDITION_FIGURES = {"objective_by_condition", "hub_loads_by_condition"}
-
-
-# ---------------------------------------------------------------- sweeps
-
-def sweep_curves(sweeps):
-    """(colour index, legend label, sweep, [(x, point)]) of every line: one per sweep and value of the
-    parameters after the first."""
-    curves = []
-    for sweep in sweeps:
-        for suffix, pts in sweep_lines(sweep):
-            label = sweep["plot_label"] if len(sweeps) > 1 or not suffix else ""
-            label = ", ".join(t for t in (label, suffix) if t)
-            curves.append((len(curves), label, sweep, pts))
-    return curves
-
-
-def draw_sweep_column(ax, curves, column):
-    """A sweep quantity against the first parameter: the failed points (no value) are gaps in the lines,
-    marked x just above the x axis.  Returns True if a failed point was marked."""
-    marked = False
-    for i, _, _, pts in curves:
-        x = np.array([p[0] for p in pts], float)
-        y = np.array([p[1]["numbers"].get(column, math.nan) if p[1]["status"] == "ok" else math.nan
-                      for p in pts], float)
-        ax.plot(x, y, color=colour(i), lw=1.6, marker="o", ms=3.5)
-        bad = ~np.isfinite(y)
-        if bad.any():
-            marked = True
-            # Stacked up from the axis, one row per line, so that no line's marks hide another's.
-            ax.plot(x[bad], np.full(int(bad.sum()), 0.03 + 0.05 * (i % 8)), ls="none", marker="x", ms=8, mew=1.8,
-                    color=colour(i), transform=ax.get_xaxis_transform(), clip_on=False, zorder=4)
-    return marked
-
-
-def sweep_handles(curves, any_failed):
-    handles = [Line2D([], [], color=colour(i), marker="o", ms=3.5, label=label)
-               for i, label, _, _ in curves if label]
-    if any_failed:
-        handles.append(Line2D([], [], ls="none", marker="x", ms=8, mew=1.8, color="0.2",
-                              label="failed point (no value)"))
-    return handles
-
-
-def sweep_xlabel(sweeps):
-    return " / ".join(dict.fromkeys(s["parameters"][0]["key"] for s in sweeps))
-
-
-def fig_sweep_objective(sweeps):
-    curves = sweep_curves(sweeps)
-    fig, ax = plt.subplots(figsize=(8.2, 4.6))
-    failed = draw_sweep_column(ax, curves, "J")
-    ys = [p[1]["numbers"].get("J", math.nan) for c in curves for p in c[3]]
-    ys = [y for y in ys if finite(y)]
-    if ys and min(ys) > 0 and max(ys) > 30 * min(ys):
-        ax.set_yscale("log")
-    ax.set_xlabel(sweep_xlabel(sweeps))
-    ax.set_ylabel(r"$J$ (4/rev hub-load index)")
-    ax.set_title("Objective over the sweep")
-    ax.grid(alpha=0.3)
-    handles = sweep_handles(curves, failed)
-    if handles:
-        bottom_legend(fig, handles, 3)
-    else:
-        fig.tight_layout()
-    return fig
-
-
-def fig_sweep_damping(sweeps):
-    roots = list(dict.fromkeys(r for s in sweeps for r in s["roots"]))
-    if not roots:
-        return None
-    curves = sweep_curves(sweeps)
-    ncols = 1 if len(roots) <= 3 else 2
-    nrows = math.ceil(len(roots) / ncols)
-    fig, axes = plt.subplots(nrows, ncols, squeeze=False, sharex=True,
-                             figsize=(8.2 if ncols == 1 else 9.5, 0.9 + 2.2 * nrows))
-    failed = False
-    for ax, root in zip(axes.flat, roots):
-        failed |= draw_sweep_column(ax, curves, f"alpha_{root}")
-        ax.axhline(0.0, color="0.35", ls="--", lw=1.0, zorder=1)
-        ax.set_ylabel(TEX.get(f"alpha_{root}", rf"$\alpha_{{{root}}}$ (/rev)"))
-        ax.grid(alpha=0.3)
-    for ax in axes.flat[len(roots):]:
-        ax.set_visible(False)
-    for ax in axes.flat[max(0, len(roots) - ncols):len(roots)]:
-        ax.xaxis.set_tick_params(labelbottom=True)
-        ax.set_xlabel(sweep_xlabel(sweeps))
-    handles = sweep_handles(curves, failed) + [
-        Line2D([], [], color="0.35", ls="--", lw=1.0, label="stability boundary")]
-    fig.suptitle("Floquet damping of every root over the sweep (negative = stable)")
-    bottom_legend(fig, handles, 3)
-    return fig
-
-
-SWEEP_FIGURES = [
-    ("sweep_objective", fig_sweep_objective,
-     "Objective J (Eq. 22, the 4/rev hub-load index) against the first swept parameter, one line per "
-     "sweep and value of the other parameters; &times; marks a point that did not converge or was "
-     "refused.", "Objective J versus the swept parameter"),
-    ("sweep_damping", fig_sweep_damping,
-     "Floquet damping &alpha; (per rev, real part of each root; negative = stable) of every root "
-     "against the first swept parameter.", "Damping of every Floquet root versus the swept parameter"),
-]
 
 
 # ---------------------------------------------------------------- writing
