@@ -19,6 +19,21 @@
 
 namespace rotoropt::commands {
 
+input::CaseInput modes_capped_to_mesh(const input::CaseInput& c) {
+  using structure::Motion;
+  const structure::RotatingModes& modes = pipeline::run(c, {false, false}).structure.modes;
+  constexpr int kAll = std::numeric_limits<int>::max();
+  input::CaseInput out = c;
+  out.analysis.modes =
+      std::min(c.analysis.modes,
+               static_cast<int>(response::select_modes(
+                                    modes, kAll, {Motion::lag, Motion::flap, Motion::torsion, Motion::axial})
+                                    .size()));
+  out.analysis.stability_modes = std::min(
+      c.analysis.stability_modes, static_cast<int>(stability::stability_mode_selection(modes, kAll).size()));
+  return out;
+}
+
 namespace {
 constexpr double kRad = 180.0 / std::numbers::pi;
 const char* kComponents[6] = {"Fx", "Fy", "Fz", "Mx", "My", "Mz"};
@@ -43,26 +58,12 @@ const char* trim_name(input::TrimType t) {
       return "prescribed";
   }
 }
-input::CaseInput cap_modes_to_mesh(const input::CaseInput& c) {
-  using structure::Motion;
-  const structure::RotatingModes& modes = pipeline::run(c, {false, false}).structure.modes;
-  constexpr int kAll = std::numeric_limits<int>::max();
-  input::CaseInput out = c;
-  out.analysis.modes =
-      std::min(c.analysis.modes,
-               static_cast<int>(response::select_modes(
-                                    modes, kAll, {Motion::lag, Motion::flap, Motion::torsion, Motion::axial})
-                                    .size()));
-  out.analysis.stability_modes = std::min(
-      c.analysis.stability_modes, static_cast<int>(stability::stability_mode_selection(modes, kAll).size()));
-  return out;
-}
 
 Report analyze_condition(const input::CaseInput& c, bool with_stability, const Eigen::VectorXd* x) {
   // No sensitivities follow `analyze`, so the tangent at the solution is not recomputed.
   // The pipeline refuses a mode count the mesh cannot meet; `analyze` (e.g. with --elements 1)
   // caps the request at what the mesh has and prints the basis it used (docs/model.md, "Pipeline").
-  const input::CaseInput capped = cap_modes_to_mesh(c);
+  const input::CaseInput capped = modes_capped_to_mesh(c);
   const pipeline::Analysis a = pipeline::run(capped, design_of(c, x), {true, with_stability, false});
   const response::BladeModel& blade = *a.blade;
   const response::PeriodicResponse& r = *a.response;

@@ -48,6 +48,10 @@ namespace rotoropt::commands {
 Report analyze(const input::CaseInput& c, bool with_stability = true, const Eigen::VectorXd* x = nullptr,
                int threads = 0);
 
+// `c` with analysis.modes and analysis.stability_modes capped at what its mesh has (analyze and sweep
+// print the basis they used; docs/model.md, "Pipeline").
+input::CaseInput modes_capped_to_mesh(const input::CaseInput& c);
+
 // Frequencies list as in `modes` (shared by the commands).
 nlohmann::ordered_json frequencies_json(const structure::RotatingModes& modes, int count);
 

@@ -71,22 +71,6 @@ std::string without_line(const std::string& message, const std::string& path) {
   return path + message.substr(k);
 }
 
-// The modes analyze would use: the request capped at what the mesh has (as commands::analyze).
-input::CaseInput cap_modes_to_mesh(const input::CaseInput& c) {
-  using structure::Motion;
-  const structure::RotatingModes& modes = pipeline::run(c, {false, false}).structure.modes;
-  constexpr int kAll = std::numeric_limits<int>::max();
-  input::CaseInput out = c;
-  out.analysis.modes =
-      std::min(c.analysis.modes,
-               static_cast<int>(response::select_modes(
-                                    modes, kAll, {Motion::lag, Motion::flap, Motion::torsion, Motion::axial})
-                                    .size()));
-  out.analysis.stability_modes = std::min(
-      c.analysis.stability_modes, static_cast<int>(stability::stability_mode_selection(modes, kAll).size()));
-  return out;
-}
-
 struct Base {
   std::string path;
   CaseDocument document;
@@ -110,7 +94,7 @@ PointResult analyse_point(const Base& base, const std::vector<Parameter>& parame
     const input::CaseInput c = point_case(base, parameters, values);
     // The analysis of `rotoropt analyze` (commands::analyze): response, hub loads, stability.
     const pipeline::Analysis a =
-        pipeline::run(cap_modes_to_mesh(c), design_of(c, nullptr), {true, true, false});
+        pipeline::run(modes_capped_to_mesh(c), design_of(c, nullptr), {true, true, false});
     const response::PeriodicResponse& r = *a.response;
     const hubloads::HubLoads& h = *a.hub;
     p.objective = h.objective;
