@@ -196,18 +196,16 @@ Gradients ConditionPoints::gradients(const std::vector<ConditionFunction>& ids, 
 
 Timing ConditionPoints::take_timing() {
   if (!problems_->named()) return points_[0]->take_timing();
+  // The concurrent phases' wall times, each condition's stages by name, then their total.
   Timing out = std::move(timing_);
   timing_.clear();
-  double total = 0.0;
-  bool gradient = false;
-  for (const auto& [stage, seconds] : out) {
-    if (stage == "analysis") total += seconds;
-    if (stage == "sensitivity") total += seconds, gradient = true;
-  }
+  Timing stages;
   for (std::size_t i = 0; i < size(); ++i)
     for (const auto& [stage, seconds] : points_[i]->take_timing())
-      if (stage != "total") out.emplace_back(stage + "@" + problems_->conditions[i].name, seconds);
-  if (gradient) out.emplace_back("total", total);
+      if (stage != "total") stages.emplace_back(stage + "@" + problems_->conditions[i].name, seconds);
+  out = with_total(std::move(out));
+  const bool total = !out.empty() && out.back().first == "total";
+  out.insert(out.end() - (total ? 1 : 0), stages.begin(), stages.end());
   return out;
 }
 

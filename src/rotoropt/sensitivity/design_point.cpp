@@ -91,17 +91,21 @@ Gradients DesignPoint::gradients(const std::vector<FunctionId>& ids, Method meth
   return g;
 }
 
-Timing DesignPoint::take_timing() {
-  Timing out = std::move(timing_);
-  timing_.clear();
+Timing with_total(Timing timing) {
   double total = 0.0;
   bool gradient = false;
-  for (const auto& [stage, seconds] : out) {
+  for (const auto& [stage, seconds] : timing) {
     if (stage == "analysis") total += seconds;
     if (stage == "sensitivity") total += seconds, gradient = true;
   }
-  if (gradient) out.emplace_back("total", total);
-  return out;
+  if (gradient) timing.emplace_back("total", total);
+  return timing;
+}
+
+Timing DesignPoint::take_timing() {
+  Timing out = std::move(timing_);
+  timing_.clear();
+  return with_total(std::move(out));
 }
 
 }  // namespace rotoropt::sensitivity

@@ -25,6 +25,10 @@ namespace rotoropt::sensitivity {
 
 using Timing = std::vector<std::pair<std::string, double>>;
 
+// `timing` with "total" (its "analysis" and "sensitivity" stages summed) appended if it has a
+// "sensitivity" stage: the form of DesignPoint::take_timing and ConditionPoints::take_timing.
+Timing with_total(Timing timing);
+
 struct GradientOptions {
   // Finite differences: the step of free variable i is fd_step × scale_i (DesignSpace::scale), and the
   // Newton tolerance of the perturbed analyses at most fd_tolerance (finite_difference.hpp).
