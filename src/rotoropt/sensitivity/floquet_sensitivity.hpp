@@ -30,6 +30,9 @@ struct BaseStateDerivative {
   Eigen::MatrixXd dharmonics;  // response modes × harmonic columns, as PeriodicResponse::harmonics
   Eigen::Matrix<double, response::kControls, 1> dcontrols =
       Eigen::Matrix<double, response::kControls, 1>::Zero();
+  // With dynamic inflow: the change of the response's 8 inflow unknowns (PeriodicResponse::inflow,
+  // response/inflow_equations.hpp); empty: none.
+  Eigen::VectorXd dinflow;
 };
 
 struct RootSensitivity {
