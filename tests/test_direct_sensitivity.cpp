@@ -299,3 +299,27 @@ TEST(DirectSensitivity, FreeStreamSpeedWithDreesInflow) {
   const Check r = check_direct(c, section::initial_design(c), {}, kEightVariables, true);
   expect_agreement(r);
 }
+
+// Pitt–Peters dynamic inflow (response/inflow_equations.hpp): the response's 8 inflow unknowns, the mean
+// ν₀ row in the momentum equation's place, the disk loads' design derivative and the blade's inflow at
+// each azimuth in the hub loads. J, the six loads and the trim by both methods, box beam at μ 0.3.
+TEST(DirectSensitivity, BoxBeamResponseWithPittPetersInflow) {
+  input::CaseInput c = read("cases/boxbeam.toml");
+  c.aero->inflow = input::InflowModel::pitt_peters;
+  c.analysis.stability_coordinates = input::StabilityCoordinates::multiblade;
+  const std::vector<std::string> f = {"objective", "Fx4",    "Fy4",     "Fz4",     "Mx4",       "My4",
+                                      "Mz4",       "theta0", "theta1c", "theta1s", "shaft_tilt"};
+  const Check r = check_direct(c, section::initial_design(c), f, kEightVariables, false);
+  expect_agreement(r);
+}
+
+// The articulated, preconed, twisted blade in wind-tunnel trim with Pitt–Peters inflow.
+TEST(DirectSensitivity, ArticulatedResponseWithPittPetersInflow) {
+  input::CaseInput c = test::articulated_case();
+  c.aero->inflow = input::InflowModel::pitt_peters;
+  c.analysis.stability_coordinates = input::StabilityCoordinates::multiblade;
+  const std::vector<std::string> f = {"objective", "Fx4", "Fy4",    "Fz4",     "Mx4",
+                                      "My4",       "Mz4", "theta0", "theta1c", "theta1s"};
+  const Check r = check_direct(c, section::initial_design(c), f, kEightVariables, false, 5e-4);
+  expect_agreement(r);
+}

@@ -40,6 +40,24 @@ BladeInputs blade_inputs_at(const PeriodicResponse& r, int blades, double psi) {
   return b;
 }
 
+Eigen::Matrix<double, 9, 2> inflow_disk_rows(const BladeModel& model, double lambda, double alpha_s, double w,
+                                             double psi) {
+  const int nb = model.blades;
+  const double c = aero::pitt_peters::coefficient_per_force(model.aero.solidity, model.aero.lock_number,
+                                                            model.aero.cl_alpha, nb);
+  const double mu = aero::hub_plane_mu(model.aero, alpha_s);
+  const double scale = 1.0 / (2.0 * std::sqrt(mu * mu + lambda * lambda));
+  const Eigen::Vector3d phi = projection_weights(nb, psi);
+  Eigen::Matrix<double, 3, 2> S = Eigen::Matrix<double, 3, 2>::Zero();
+  S(0, 0) = 1.0, S(1, 1) = std::sin(psi), S(2, 1) = std::cos(psi);
+  Eigen::Matrix<double, 9, 2> raw;  // −∂⟨φ_k, F_i⟩/∂D, rows (k harmonic, i state)
+  for (int k = 0; k < 3; ++k) raw.middleRows<3>(3 * k) = -(w * phi[k] * c * nb) * S;
+  const int order[9] = {0, 1, 2, 3, 6, 4, 7, 5, 8};  // as finish
+  Eigen::Matrix<double, 9, 2> out;
+  for (int r = 0; r < 9; ++r) out.row(r) = scale * raw.row(order[r]);
+  return out;
+}
+
 InflowEquations::InflowEquations(const BladeModel& model, const InflowVector& x, double lambda,
                                  double alpha_s, int nodes, const Eigen::MatrixXd& dcontrols, int trim_lambda,
                                  int trim_alpha, bool with_jacobian)

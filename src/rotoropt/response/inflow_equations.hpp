@@ -36,6 +36,12 @@ struct BladeInputs {
 };
 BladeInputs blade_inputs_at(const PeriodicResponse& r, int blades, double psi);
 
+// ∂E/∂D of one time point (weight w in ψ) of the response's quadrature: E's 9 rows (InflowEquations::
+// finish's order) per unit change of the blade's disk loads D there, at the trim's mean λ and α_s. The
+// design enters the inflow equations only through D (DI-1): the direct and adjoint sensitivities use it.
+Eigen::Matrix<double, 9, 2> inflow_disk_rows(const BladeModel& model, double lambda, double alpha_s, double w,
+                                             double psi);
+
 // Accumulates the time-quadrature of (DI-1) over the points of the response, then gives the 9
 // equations with their Jacobian on the unknowns z = (nodes, trim, inflow) of the coupled system.
 class InflowEquations {

@@ -11,6 +11,7 @@
 
 #include "rotoropt/core/angles.hpp"
 #include "rotoropt/core/quadrature.hpp"
+#include "rotoropt/response/inflow_equations.hpp"
 #include "rotoropt/sensitivity/floquet_adjoint.hpp"
 #include "rotoropt/sensitivity/functions.hpp"
 #include "rotoropt/sensitivity/residual_sensitivity.hpp"
@@ -48,12 +49,13 @@ void harmonic_basis(int N, double psi, Eigen::VectorXd& b, Eigen::VectorXd& bd, 
 void hub_load_adjoint(const response::BladeModel& model, const response::PeriodicResponse& r,
                       const Eigen::MatrixXd& C, const Eigen::MatrixXd& S,
                       std::vector<BladeModelAdjoint>& model_adj, std::vector<Eigen::MatrixXd>& harmonics_adj,
-                      Eigen::MatrixXd& controls_adj) {
+                      Eigen::MatrixXd& controls_adj, Eigen::MatrixXd& inflow_adj) {
   const int Nb = model.blades, m = model.basis.modes, nf = static_cast<int>(C.cols());
   const int ncols = static_cast<int>(r.harmonics.cols());
-  const Eigen::Matrix<double, response::kControls, 1> ctl = r.trim.controls();
+  const int ni = static_cast<int>(r.inflow.size());
   harmonics_adj.assign(nf, Eigen::MatrixXd::Zero(m, ncols));
   controls_adj = Eigen::MatrixXd::Zero(response::kControls, nf);
+  inflow_adj = Eigen::MatrixXd::Zero(ni, nf);  // dynamic inflow: its unknowns through Δλ, λₛ, λ_c
   const int n = hubloads::hub_load_samples(r.max_harmonic, Nb);  // as hubloads::hub_loads
   const Eigen::MatrixXd mu = Eigen::MatrixXd::Zero(m, nf);
   Eigen::VectorXd p, pd, pdd, b, bd, bdd;
@@ -63,7 +65,14 @@ void hub_load_adjoint(const response::BladeModel& model, const response::Periodi
     // dcos += (2 N_b / n) cos(N_b ψ) R(ψ) droot: the root loads' adjoint at this azimuth.
     const Eigen::MatrixXd rho = (2.0 * Nb / n) * response::hub_rotation(psi).transpose() *
                                 (std::cos(Nb * psi) * C + std::sin(Nb * psi) * S);
-    const StateAdjoint st = residual_adjoint(model, p, pd, pdd, ctl, psi, mu, rho, model_adj);
+    const response::BladeInputs in = response::blade_inputs_at(r, Nb, psi);
+    const StateAdjoint st =
+        residual_adjoint(model, p, pd, pdd, in.controls, psi, mu, rho, model_adj, in.inflow_1);
+    if (ni > 0) {
+      const response::InflowAt nu = response::inflow_inputs(response::InflowVector(r.inflow), Nb, psi);
+      inflow_adj.noalias() += nu.d.row(0).transpose() * st.controls.row(3);
+      inflow_adj.noalias() += nu.d.bottomRows<2>().transpose() * st.inflow_1;
+    }
     harmonic_basis(r.max_harmonic, psi, b, bd, bdd);
     for (int f = 0; f < nf; ++f)
       harmonics_adj[f].noalias() +=
@@ -78,6 +87,7 @@ struct StateSeed {
   Eigen::MatrixXd harmonics;  // response modes × harmonic columns
   Eigen::Matrix<double, response::kControls, 1> controls =
       Eigen::Matrix<double, response::kControls, 1>::Zero();
+  Eigen::VectorXd inflow;  // dynamic inflow: its 8 unknowns (empty: none)
 };
 
 // The response stage's pull-back: per function, ∂f/∂(response blade model) of the explicit part
@@ -95,7 +105,9 @@ std::vector<BladeModelAdjoint> response_pullback(const pipeline::Problem& proble
   const int nf = static_cast<int>(functions.size());
   const int m = model.basis.modes, nn = time.nodes(), nx = m * nn;
   const int nt = static_cast<int>(r.trim_unknowns.size());
-  if (r.lu.rows() != nx + nt)
+  const int ni = static_cast<int>(r.inflow.size());  // dynamic inflow (inflow_equations.hpp)
+  const int nz = nx + nt + ni;
+  if (r.lu.rows() != nz)
     throw std::invalid_argument(
         "adjoint sensitivities: the analysis kept no tangent (Options::keep_tangent)");
   std::vector<BladeModelAdjoint> out(nf, zero_model_adjoint(model));
@@ -123,13 +135,13 @@ std::vector<BladeModelAdjoint> response_pullback(const pipeline::Problem& proble
   }
   // ∂f/∂z: the nodes through the harmonic projection (harmonics = nodes P), the trim unknowns through
   // the controls they drive; the trim functions read their unknown (degrees).
-  Eigen::MatrixXd gz = Eigen::MatrixXd::Zero(nx + nt, nf);
+  Eigen::MatrixXd gz = Eigen::MatrixXd::Zero(nz, nf);
   std::vector<int> solved;  // functions with a state dependence
   if (nh > 0) {
     std::vector<BladeModelAdjoint> hub_adj(nh, zero_model_adjoint(model));
     std::vector<Eigen::MatrixXd> Hbar;
-    Eigen::MatrixXd cbar;
-    hub_load_adjoint(model, r, C, S, hub_adj, Hbar, cbar);
+    Eigen::MatrixXd cbar, xbar;
+    hub_load_adjoint(model, r, C, S, hub_adj, Hbar, cbar, xbar);
     const Eigen::MatrixXd P = response::harmonic_projection(time, r.max_harmonic);
     for (int c = 0; c < nh; ++c) {
       const int f = hub[c];
@@ -138,6 +150,7 @@ std::vector<BladeModelAdjoint> response_pullback(const pipeline::Problem& proble
       gz.col(f).head(nx) = Eigen::Map<const Eigen::VectorXd>(nodes_bar.data(), nx);
       for (int k = 0; k < nt; ++k)
         if (const int ci = control_of(r.trim_unknowns[k]); ci >= 0) gz(nx + k, f) = cbar(ci, c);
+      if (ni > 0) gz.col(f).tail(ni) = xbar.col(c);
       solved.push_back(f);
     }
   }
@@ -149,6 +162,7 @@ std::vector<BladeModelAdjoint> response_pullback(const pipeline::Problem& proble
       gz.col(f).head(nx) += Eigen::Map<const Eigen::VectorXd>(nodes_bar.data(), nx);
       for (int k = 0; k < nt; ++k)
         if (const int ci = control_of(r.trim_unknowns[k]); ci >= 0) gz(nx + k, f) += extra[f].controls[ci];
+      if (ni > 0 && extra[f].inflow.size() == ni) gz.col(f).tail(ni) += extra[f].inflow;
       if (std::find(solved.begin(), solved.end(), f) == solved.end()) solved.push_back(f);
     }
   }
@@ -165,17 +179,24 @@ std::vector<BladeModelAdjoint> response_pullback(const pipeline::Problem& proble
   // Kₜᵀ λ = ∂f/∂z with the kept factorization (Eq. 8 transposed), all functions at once.
   std::sort(solved.begin(), solved.end());
   const int ns = static_cast<int>(solved.size());
-  Eigen::MatrixXd rhs(nx + nt, ns);
+  Eigen::MatrixXd rhs(nz, ns);
   for (int c = 0; c < ns; ++c) rhs.col(c) = gz.col(solved[c]);
   const Eigen::MatrixXd lambda = r.lu.transpose().solve(rhs);
 
   // −λᵀ ∂R/∂model: the weak form's rows at each time Gauss point (Σ w H_a r), the trim rows through
   // the hub mean loads and the flapping (as direct.cpp's right-hand side).
   const Eigen::MatrixXd trim_rows = nt > 0 ? trim_equation_rows(problem, a) : Eigen::MatrixXd::Zero(0, 8);
-  const Eigen::MatrixXd tau =
-      nt > 0 ? Eigen::MatrixXd(trim_rows.transpose() * lambda.bottomRows(nt)) : Eigen::MatrixXd::Zero(8, ns);
+  const Eigen::MatrixXd tau = nt > 0 ? Eigen::MatrixXd(trim_rows.transpose() * lambda.middleRows(nx, nt))
+                                     : Eigen::MatrixXd::Zero(8, ns);
+  // Dynamic inflow: the multipliers of its 9 equations (the mean ν₀ row in the momentum equation's
+  // place), which weigh the blade's disk loads at each point through inflow_disk_rows.
+  Eigen::MatrixXd lambda_E = Eigen::MatrixXd::Zero(9, ns), disk;
+  if (ni > 0) {
+    lambda_E.bottomRows(ni) = lambda.bottomRows(ni);
+    const auto it = std::find(r.trim_unknowns.begin(), r.trim_unknowns.end(), "inflow_ratio");
+    if (it != r.trim_unknowns.end()) lambda_E.row(0) = lambda.row(nx + (it - r.trim_unknowns.begin()));
+  }
   std::vector<BladeModelAdjoint> acc(ns, zero_model_adjoint(model));
-  const Eigen::Matrix<double, response::kControls, 1> ctl = r.trim.controls();
   const double span = time.span(), L = model.basis.blade_length;
   const GaussRule& rule = gauss_legendre_01(time.gauss);
   Eigen::VectorXd p(m), pd(m), pdd(m);
@@ -193,7 +214,11 @@ std::vector<BladeModelAdjoint> response_pullback(const pipeline::Problem& proble
       }
       const Eigen::MatrixXd rho =
           -(model.blades * w / (2.0 * kPi)) * response::hub_rotation(psi).transpose() * tau.topRows(6);
-      residual_adjoint(model, p, pd, pdd, ctl, psi, mu, rho, acc);
+      const response::BladeInputs in = response::blade_inputs_at(r, model.blades, psi);
+      if (ni > 0)
+        disk =
+            -response::inflow_disk_rows(model, r.trim.lambda, r.trim.alpha_s, w, psi).transpose() * lambda_E;
+      residual_adjoint(model, p, pd, pdd, in.controls, psi, mu, rho, acc, in.inflow_1, disk);
       if (nt > 0)
         for (int c = 0; c < ns; ++c)
           acc[c].tip_w -=

@@ -11,6 +11,7 @@
 
 #include "rotoropt/core/angles.hpp"
 #include "rotoropt/core/quadrature.hpp"
+#include "rotoropt/response/inflow_equations.hpp"
 #include "rotoropt/sensitivity/floquet_sensitivity.hpp"
 #include "rotoropt/sensitivity/functions.hpp"
 #include "rotoropt/sensitivity/residual_sensitivity.hpp"
@@ -34,6 +35,7 @@ struct ResponseDerivative {
   std::vector<Eigen::MatrixXd> dnodes;
   Eigen::MatrixXd dcontrols;  // kControls × variables
   Eigen::MatrixXd dtrim;      // trim unknowns × variables
+  Eigen::MatrixXd dinflow;    // dynamic inflow: its 8 unknowns × variables (else 0 rows)
 };
 
 // Eq. (8): K_t dz/dD = −∂R/∂D, with ∂R/∂D of the coupled residual (response_residual.hpp's weak form and
@@ -45,12 +47,13 @@ ResponseDerivative response_derivative(const pipeline::Problem& problem, const p
   const response::TimeMesh& time = r.time;
   const int m = model.basis.modes, nn = time.nodes(), nx = m * nn;
   const int nt = static_cast<int>(r.trim_unknowns.size());
+  const int ni = static_cast<int>(r.inflow.size());  // dynamic inflow (inflow_equations.hpp)
   const int nv = static_cast<int>(bs.variables.size());
-  if (r.lu.rows() != nx + nt)
+  if (r.lu.rows() != nx + nt + ni)
     throw std::invalid_argument("direct sensitivities: the analysis kept no tangent (Options::keep_tangent)");
-  const Eigen::Matrix<double, response::kControls, 1> ctl = r.trim.controls();
   const Eigen::MatrixXd dtip = tip_w_sensitivity(bs);  // modes × variables
-  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nx + nt, nv);
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nx + nt + ni, nv);
+  Eigen::MatrixXd dE = Eigen::MatrixXd::Zero(9, nv);   // d(inflow equations)/dD at fixed z (DI-1)
   Eigen::MatrixXd dy8 = Eigen::MatrixXd::Zero(8, nv);  // d(hub mean F, M; β1c, β1s)/dD at fixed z
   const double span = time.span(), L = model.basis.blade_length;
   const GaussRule& rule = gauss_legendre_01(time.gauss);
@@ -64,7 +67,10 @@ ResponseDerivative response_derivative(const pipeline::Problem& problem, const p
         const auto X = r.nodes.col(time.node(j, k));
         p += S.H[k] * X, pd += S.dH[k] / span * X, pdd += S.ddH[k] / (span * span) * X;
       }
-      const ResidualSensitivity rs = residual_sensitivity(model, bs, p, pd, pdd, ctl, psi);
+      const response::BladeInputs in = response::blade_inputs_at(r, model.blades, psi);
+      const ResidualSensitivity rs =
+          residual_sensitivity(model, bs, p, pd, pdd, in.controls, psi, in.inflow_1);
+      if (ni > 0) dE += response::inflow_disk_rows(model, r.trim.lambda, r.trim.alpha_s, w, psi) * rs.ddisk;
       // Weak form rows: Σ w H_a (r − p̈); the −ṗ δṗ term does not depend on D.
       for (int k = 0; k <= time.order; ++k) rhs.middleRows(m * time.node(j, k), m) += (w * S.H[k]) * rs.dr;
       dy8.topRows(6) += (model.blades * w / (2.0 * kPi)) * response::hub_rotation(psi) * rs.droot;
@@ -72,13 +78,19 @@ ResponseDerivative response_derivative(const pipeline::Problem& problem, const p
       dy8.row(6) += (w / kPi * std::cos(psi)) * dtip_p;
       dy8.row(7) += (w / kPi * std::sin(psi)) * dtip_p;
     }
-  if (nt > 0) rhs.bottomRows(nt) = trim_equation_rows(problem, a) * dy8;
+  if (nt > 0) rhs.middleRows(nx, nt) = trim_equation_rows(problem, a) * dy8;
+  if (ni > 0) {  // the inflow rows; the mean ν₀ row replaces the momentum equation (its trim row is 0)
+    rhs.bottomRows(ni) = dE.bottomRows(ni);
+    const auto it = std::find(r.trim_unknowns.begin(), r.trim_unknowns.end(), "inflow_ratio");
+    if (it != r.trim_unknowns.end()) rhs.row(nx + (it - r.trim_unknowns.begin())) += dE.row(0);
+  }
   const Eigen::MatrixXd dz = -r.lu.solve(rhs);
   ResponseDerivative out;
   out.dnodes.reserve(nv);
   for (int c = 0; c < nv; ++c)
     out.dnodes.push_back(Eigen::Map<const Eigen::MatrixXd>(dz.col(c).data(), m, nn));
-  out.dtrim = dz.bottomRows(nt);
+  out.dtrim = dz.middleRows(nx, nt);
+  out.dinflow = dz.bottomRows(ni);
   out.dcontrols = Eigen::MatrixXd::Zero(response::kControls, nv);
   for (int k = 0; k < nt; ++k)
     if (const int ci = control_of(r.trim_unknowns[k]); ci >= 0) out.dcontrols.row(ci) = out.dtrim.row(k);
@@ -90,10 +102,12 @@ ResponseDerivative response_derivative(const pipeline::Problem& problem, const p
 // controls, and their explicit design derivative.
 void hub_load_derivative(const response::BladeModel& model, const response::PeriodicResponse& r,
                          const BladeModelSensitivity& bs, const std::vector<Eigen::MatrixXd>& dharmonics,
-                         const Eigen::MatrixXd& dcontrols, Eigen::MatrixXd& dcos, Eigen::MatrixXd& dsin) {
+                         const Eigen::MatrixXd& dcontrols, const Eigen::MatrixXd& dinflow,
+                         Eigen::MatrixXd& dcos, Eigen::MatrixXd& dsin) {
   const int Nb = model.blades, m = model.basis.modes;
   const int nv = static_cast<int>(bs.variables.size());
-  const Eigen::Matrix<double, response::kControls, 1> ctl = r.trim.controls();
+  const bool dynamic = r.inflow.size() == response::kInflowUnknowns;
+  Eigen::MatrixXd dctl_at = dcontrols, dnu_at;
   dcos = Eigen::MatrixXd::Zero(6, nv);
   dsin = Eigen::MatrixXd::Zero(6, nv);
   const int n = hubloads::hub_load_samples(r.max_harmonic, Nb);  // as hubloads::hub_loads
@@ -106,8 +120,15 @@ void hub_load_derivative(const response::BladeModel& model, const response::Peri
       response::harmonic_state(dharmonics[c], psi, dp, dpd, dpdd);
       dP.col(c) = dp, dPd.col(c) = dpd, dPdd.col(c) = dpdd;
     }
-    const Eigen::MatrixXd droot =
-        root_load_derivative(model, bs, p, pd, pdd, dP, dPd, dPdd, ctl, dcontrols, psi);
+    // The blade's inputs at ψ; with dynamic inflow its Δλ, λₛ, λ_c move with the inflow unknowns.
+    const response::BladeInputs in = response::blade_inputs_at(r, Nb, psi);
+    if (dynamic) {
+      const response::InflowAt nu = response::inflow_inputs(response::InflowVector(r.inflow), Nb, psi);
+      dctl_at.row(3) = dcontrols.row(3) + nu.d.row(0) * dinflow;
+      dnu_at = nu.d.bottomRows<2>() * dinflow;
+    }
+    const Eigen::MatrixXd droot = root_load_derivative(model, bs, p, pd, pdd, dP, dPd, dPdd, in.controls,
+                                                       dctl_at, psi, in.inflow_1, dnu_at);
     const Eigen::MatrixXd dF = response::hub_rotation(psi) * droot;
     dcos += (2.0 * Nb / n * std::cos(Nb * psi)) * dF;
     dsin += (2.0 * Nb / n * std::sin(Nb * psi)) * dF;
@@ -155,7 +176,7 @@ Eigen::MatrixXd direct_gradient(const pipeline::Problem& problem, const pipeline
   // Hub loads and objective (Eq. 9, Eq. 22).
   t0 = Clock::now();
   Eigen::MatrixXd dcos, dsin;
-  hub_load_derivative(*a.blade, r, bs, dharmonics, rd.dcontrols, dcos, dsin);
+  hub_load_derivative(*a.blade, r, bs, dharmonics, rd.dcontrols, rd.dinflow, dcos, dsin);
   const hubloads::HubLoads& h = *a.hub;
   Eigen::MatrixXd damp(6, nv);
   for (int i = 0; i < 6; ++i) {

@@ -189,15 +189,19 @@ ResidualSensitivity residual_sensitivity(const response::BladeModel& model, cons
                                          const Eigen::VectorXd& p, const Eigen::VectorXd& pd,
                                          const Eigen::VectorXd& pdd,
                                          const Eigen::Matrix<double, response::kControls, 1>& controls,
-                                         double psi) {
+                                         double psi, const Eigen::Vector2d& inflow_1) {
   const response::ModalBasis& b = model.basis;
   const int m = b.modes, nv = static_cast<int>(s.variables.size());
+  const bool dynamic = model.aero.inflow == input::InflowModel::pitt_peters;
   ResidualSensitivity out;
   out.dr = Eigen::MatrixXd::Zero(m, nv);
   out.droot = Eigen::MatrixXd::Zero(6, nv);
+  if (dynamic) out.ddisk = Eigen::MatrixXd::Zero(2, nv);
   const std::vector<double> T_outer = response::outer_tension(model);
-  const response::Controls<JetT> ctl{JetT(controls[0]), JetT(controls[1]), JetT(controls[2]),
-                                     JetT(controls[3]), JetT(controls[4])};
+  response::Controls<JetT> ctl{JetT(controls[0]), JetT(controls[1]), JetT(controls[2]), JetT(controls[3]),
+                               JetT(controls[4])};
+  if (dynamic) ctl.lambda_1s = JetT(inflow_1[0]), ctl.lambda_1c = JetT(inflow_1[1]);
+  Eigen::Matrix<double, 2, kIn> Jdisk;
   Eigen::Matrix<double, kIn, Eigen::Dynamic> Din(kIn, nv);
   Eigen::Matrix<double, kOut, Eigen::Dynamic> Dout(kOut, nv);
   Eigen::MatrixXd extra(m, nv);
@@ -228,6 +232,11 @@ ResidualSensitivity residual_sensitivity(const response::BladeModel& model, cons
     extra.noalias() += pb.Gp * Dout.row(kSlots);
     out.dr.noalias() += w * extra;
     out.droot.noalias() += w * Dout.bottomRows(6);
+    if (dynamic) {  // D = (∫f_z, ∫R_x f_z): the inflow equations' forcing (DI-1)
+      Jdisk.row(0) = o.disk_load.v.transpose();
+      Jdisk.row(1) = (o.disk_arm * o.disk_load).v.transpose();
+      out.ddisk.noalias() += w * (Jdisk * Din);
+    }
   }
   // Root springs and lag damper (articulated) through the root rows, and 2 ζ dω ṗ.
   for (int c = 0; c < nv; ++c) {
@@ -246,14 +255,19 @@ ResidualSensitivity residual_sensitivity(const response::BladeModel& model, cons
   return out;
 }
 
-Eigen::MatrixXd root_load_derivative(const response::BladeModel& model, const BladeModelSensitivity& s,
-                                     const Eigen::VectorXd& p, const Eigen::VectorXd& pd,
-                                     const Eigen::VectorXd& pdd, const Eigen::MatrixXd& dP,
-                                     const Eigen::MatrixXd& dPd, const Eigen::MatrixXd& dPdd,
-                                     const Eigen::Matrix<double, response::kControls, 1>& controls,
-                                     const Eigen::MatrixXd& dcontrols, double psi) {
-  // Jet over the local inputs of residual_sensitivity, then the five controls.
-  constexpr int kCtl = kIn, kAll = kIn + response::kControls;
+namespace {
+
+// root_load_derivative's pass: a Jet over the local inputs of residual_sensitivity, the five controls
+// and (X = 2, dynamic inflow) λₛ, λ_c.
+template <int X>
+Eigen::MatrixXd root_load_pass(const response::BladeModel& model, const BladeModelSensitivity& s,
+                               const Eigen::VectorXd& p, const Eigen::VectorXd& pd,
+                               const Eigen::VectorXd& pdd, const Eigen::MatrixXd& dP,
+                               const Eigen::MatrixXd& dPd, const Eigen::MatrixXd& dPdd,
+                               const Eigen::Matrix<double, response::kControls, 1>& controls,
+                               const Eigen::MatrixXd& dcontrols, double psi, const Eigen::Vector2d& inflow_1,
+                               const Eigen::MatrixXd& dinflow_1) {
+  constexpr int kCtl = kIn, kAll = kIn + response::kControls + X;
   using JetR = Jet<kAll>;
   const response::ModalBasis& b = model.basis;
   const int m = b.modes, nv = static_cast<int>(s.variables.size());
@@ -262,9 +276,15 @@ Eigen::MatrixXd root_load_derivative(const response::BladeModel& model, const Bl
     throw std::invalid_argument("root load derivative: state or control directions of the wrong size");
   Eigen::MatrixXd out = Eigen::MatrixXd::Zero(6, nv);
   const std::vector<double> T_outer = response::outer_tension(model);
-  const response::Controls<JetR> ctl{JetR(controls[0], kCtl + 0), JetR(controls[1], kCtl + 1),
-                                     JetR(controls[2], kCtl + 2), JetR(controls[3], kCtl + 3),
-                                     JetR(controls[4], kCtl + 4)};
+  response::Controls<JetR> ctl{JetR(controls[0], kCtl + 0), JetR(controls[1], kCtl + 1),
+                               JetR(controls[2], kCtl + 2), JetR(controls[3], kCtl + 3),
+                               JetR(controls[4], kCtl + 4)};
+  if constexpr (X == 2) {
+    constexpr int kNu = kCtl + response::kControls;
+    ctl.lambda_1s = JetR(inflow_1[0], kNu), ctl.lambda_1c = JetR(inflow_1[1], kNu + 1);
+  } else {
+    (void)inflow_1, (void)dinflow_1;
+  }
   Eigen::Matrix<double, kAll, Eigen::Dynamic> Din(kAll, nv);
   DesignDirections dirs(model, s, p, pd, pdd);
   response::PointBase pb;
@@ -277,17 +297,39 @@ Eigen::MatrixXd root_load_derivative(const response::BladeModel& model, const Bl
     // section and the tension (as residual_sensitivity), and the state change through B and G.
     dirs.set(pb, Din);
     response::add_state_directions(pb, b.B[q], dP, dPd, dPdd, Din);
-    Din.bottomRows(response::kControls) = dcontrols;
+    Din.middleRows(kCtl, response::kControls) = dcontrols;
+    if constexpr (X == 2) Din.bottomRows(2) = dinflow_1;
     out.noalias() += pb.pt.weight * (Jl * Din);
   }
   return out;
+}
+
+}  // namespace
+
+Eigen::MatrixXd root_load_derivative(const response::BladeModel& model, const BladeModelSensitivity& s,
+                                     const Eigen::VectorXd& p, const Eigen::VectorXd& pd,
+                                     const Eigen::VectorXd& pdd, const Eigen::MatrixXd& dP,
+                                     const Eigen::MatrixXd& dPd, const Eigen::MatrixXd& dPdd,
+                                     const Eigen::Matrix<double, response::kControls, 1>& controls,
+                                     const Eigen::MatrixXd& dcontrols, double psi,
+                                     const Eigen::Vector2d& inflow_1, const Eigen::MatrixXd& dinflow_1) {
+  const int nv = static_cast<int>(s.variables.size());
+  if (dinflow_1.size() > 0 && (dinflow_1.rows() != 2 || dinflow_1.cols() != nv))
+    throw std::invalid_argument("root load derivative: inflow directions of the wrong size");
+  if (model.aero.inflow == input::InflowModel::pitt_peters)
+    return root_load_pass<2>(
+        model, s, p, pd, pdd, dP, dPd, dPdd, controls, dcontrols, psi, inflow_1,
+        dinflow_1.size() > 0 ? dinflow_1 : Eigen::MatrixXd(Eigen::MatrixXd::Zero(2, nv)));
+  return root_load_pass<0>(model, s, p, pd, pdd, dP, dPd, dPdd, controls, dcontrols, psi, inflow_1,
+                           dinflow_1);
 }
 
 StateAdjoint residual_adjoint(const response::BladeModel& model, const Eigen::VectorXd& p,
                               const Eigen::VectorXd& pd, const Eigen::VectorXd& pdd,
                               const Eigen::Matrix<double, response::kControls, 1>& controls, double psi,
                               const Eigen::MatrixXd& mu, const Eigen::MatrixXd& rho,
-                              std::vector<BladeModelAdjoint>& adjoints) {
+                              std::vector<BladeModelAdjoint>& adjoints, const Eigen::Vector2d& inflow_1,
+                              const Eigen::MatrixXd& disk) {
   constexpr int kCtl = kIn;
   using TR = TapedJet<0>;  // reverse mode over the values: one sweep for all nf weight sets
   thread_local JetTape<0> tape;
@@ -297,6 +339,11 @@ StateAdjoint residual_adjoint(const response::BladeModel& model, const Eigen::Ve
   if (mu.rows() != m || rho.rows() != 6 || rho.cols() != nf || static_cast<int>(adjoints.size()) != nf ||
       p.size() != m || pd.size() != m || pdd.size() != m)
     throw std::invalid_argument("residual adjoint: weights, states or adjoints of the wrong size");
+  const bool dynamic = model.aero.inflow == input::InflowModel::pitt_peters;
+  if (disk.size() > 0 && (!dynamic || disk.rows() != 2 || disk.cols() != nf))
+    throw std::invalid_argument(
+        "residual adjoint: disk-load weights of the wrong size or without dynamic inflow");
+  constexpr int kNu = kIn + response::kControls;  // λₛ, λ_c: tape nodes after the controls
   for (BladeModelAdjoint& a : adjoints)
     if (a.B.size() != b.points.size() || a.sections.size() != model.sections.size() || a.omega.size() != m ||
         a.root_dw.size() != m)
@@ -304,6 +351,7 @@ StateAdjoint residual_adjoint(const response::BladeModel& model, const Eigen::Ve
   StateAdjoint out;
   out.p = out.pd = out.pdd = Eigen::MatrixXd::Zero(m, nf);
   out.controls = Eigen::MatrixXd::Zero(response::kControls, nf);
+  out.inflow_1 = Eigen::MatrixXd::Zero(2, nf);
   const int ne = static_cast<int>(model.sections.size());
   const std::vector<double>& xe = model.element_ends;
   const std::vector<double> T_outer = response::outer_tension(model);
@@ -330,11 +378,14 @@ StateAdjoint residual_adjoint(const response::BladeModel& model, const Eigen::Ve
     const TR c0 = TR::input(Jet<0>(controls[0])), c1 = TR::input(Jet<0>(controls[1])),
              c2 = TR::input(Jet<0>(controls[2])), c3 = TR::input(Jet<0>(controls[3])),
              c4 = TR::input(Jet<0>(controls[4]));
-    const response::Controls<TR> ctl{c0, c1, c2, c3, c4};
+    response::Controls<TR> ctl{c0, c1, c2, c3, c4};
+    if (dynamic)
+      ctl.lambda_1s = TR::input(Jet<0>(inflow_1[0])), ctl.lambda_1c = TR::input(Jet<0>(inflow_1[1]));
     const response::LocalOutput<TR> o = response::section_loads_at_tension<TR, TR>(
         pb.pt, sec, model.rotor, model.aero, st, ctl, psi, tension);
     for (int k = 0; k < kSlots; ++k) g[k] = o.g[k].x.a;
     const double Nx = o.axial_load.x.a;
+    const TR moment = disk.size() > 0 ? TR(o.disk_arm * o.disk_load) : TR();  // D = (∫f_z, ∫R_x f_z)
     // r = Σ w [Bᵀ g + (G p) N_x]: the outputs' adjoints, then the inputs' (one sweep, kCtl = kIn).
     const double w = pb.pt.weight;
     obar.topRows(kSlots).noalias() = w * B * mu;
@@ -347,9 +398,19 @@ StateAdjoint residual_adjoint(const response::BladeModel& model, const Eigen::Ve
     for (int k = 0; k < kOut; ++k)
       if (outs[k]->id >= 0)
         for (int f = 0; f < nf; ++f) tape.value_adjoint(outs[k]->id, f) += obar(k, f);
+    if (disk.size() > 0) {
+      for (int f = 0; f < nf; ++f) {
+        if (o.disk_load.id >= 0) tape.value_adjoint(o.disk_load.id, f) += w * disk(0, f);
+        if (moment.id >= 0) tape.value_adjoint(moment.id, f) += w * disk(1, f);
+      }
+    }
     tape.sweep();
     for (int i = 0; i < kCtl + response::kControls; ++i)
       for (int f = 0; f < nf; ++f) ibar(i, f) = tape.value_adjoint(i, f);
+    if (dynamic)
+      for (int f = 0; f < nf; ++f)
+        out.inflow_1(0, f) += tape.value_adjoint(kNu, f),
+            out.inflow_1(1, f) += tape.value_adjoint(kNu + 1, f);
     for (int f = 0; f < nf; ++f) {
       BladeModelAdjoint& a = adjoints[f];
       const auto muf = mu.col(f);

@@ -57,14 +57,19 @@ BladeModelSensitivity blade_model_sensitivity(const structure::BladeMesh& mesh,
 struct ResidualSensitivity {
   Eigen::MatrixXd dr;     // modes × variables: ∂r/∂D_j
   Eigen::MatrixXd droot;  // 6 × variables: ∂root/∂D_j (root loads of evaluate_blade)
+  // With dynamic inflow, 2 × variables: ∂D/∂D_j of the disk loads D = (∫f_z, ∫R_x f_z) of
+  // evaluate_blade; empty otherwise.
+  Eigen::MatrixXd ddisk;
 };
 
-// ∂r/∂D_j and ∂root/∂D_j at the given states, controls (radians, as evaluate_blade) and ψ.
+// ∂r/∂D_j and ∂root/∂D_j at the given states, controls (radians, as evaluate_blade), ψ and (dynamic
+// inflow) first-harmonic inflow λₛ, λ_c.
 ResidualSensitivity residual_sensitivity(const response::BladeModel& model, const BladeModelSensitivity& s,
                                          const Eigen::VectorXd& p, const Eigen::VectorXd& pd,
                                          const Eigen::VectorXd& pdd,
                                          const Eigen::Matrix<double, response::kControls, 1>& controls,
-                                         double psi);
+                                         double psi,
+                                         const Eigen::Vector2d& inflow_1 = Eigen::Vector2d::Zero());
 
 // The total derivative of the root loads along each variable: its explicit design change (as
 // `residual_sensitivity`'s droot) plus the state change dP, dṖ, dP̈ (modes × variables) and the
@@ -76,7 +81,10 @@ Eigen::MatrixXd root_load_derivative(const response::BladeModel& model, const Bl
                                      const Eigen::VectorXd& pdd, const Eigen::MatrixXd& dP,
                                      const Eigen::MatrixXd& dPd, const Eigen::MatrixXd& dPdd,
                                      const Eigen::Matrix<double, response::kControls, 1>& controls,
-                                     const Eigen::MatrixXd& dcontrols, double psi);
+                                     const Eigen::MatrixXd& dcontrols, double psi,
+                                     const Eigen::Vector2d& inflow_1 = Eigen::Vector2d::Zero(),
+                                     const Eigen::MatrixXd& dinflow_1 = Eigen::MatrixXd());
+// (dinflow_1: with dynamic inflow the change of λₛ, λ_c, 2 × variables; empty: none.)
 
 // The adjoint of (r, root loads) at one point (p, ṗ, p̈, controls, ψ), for several functions at once:
 // given weights μ (modes × functions) on the modal residual r and ρ (6 × functions) on the root loads,
@@ -88,13 +96,18 @@ Eigen::MatrixXd root_load_derivative(const response::BladeModel& model, const Bl
 struct StateAdjoint {
   Eigen::MatrixXd p, pd, pdd;  // modes × functions
   Eigen::MatrixXd controls;    // kControls × functions
+  Eigen::MatrixXd inflow_1;    // 2 × functions: λₛ, λ_c (dynamic inflow; zero otherwise)
 };
 struct BladeModelAdjoint;
 StateAdjoint residual_adjoint(const response::BladeModel& model, const Eigen::VectorXd& p,
                               const Eigen::VectorXd& pd, const Eigen::VectorXd& pdd,
                               const Eigen::Matrix<double, response::kControls, 1>& controls, double psi,
                               const Eigen::MatrixXd& mu, const Eigen::MatrixXd& rho,
-                              std::vector<BladeModelAdjoint>& adjoints);
+                              std::vector<BladeModelAdjoint>& adjoints,
+                              const Eigen::Vector2d& inflow_1 = Eigen::Vector2d::Zero(),
+                              const Eigen::MatrixXd& disk = Eigen::MatrixXd());
+// (With dynamic inflow, `inflow_1` the blade's λₛ, λ_c and `disk` (2 × functions, empty: none)
+// weights on its disk loads D = (∫f_z, ∫R_x f_z), the forcing of the inflow equations.)
 
 // d(tip row)/dD_j of the tip flap deflection w(L) = tip_w p, as modes × variables (column j is
 // d(tip_w)ᵀ/dD_j); the wind-tunnel trim's flapping equations use it.

@@ -18,8 +18,10 @@ Eigen::MatrixXd trim_equation_rows(const pipeline::Problem& problem, const pipel
   const int m = a.blade->basis.modes, nx = m * r.time.nodes();
   const int nt = static_cast<int>(r.trim_unknowns.size());
   if (nt == 0) return Eigen::MatrixXd::Zero(0, 8);
-  Eigen::VectorXd z(nx + nt);
+  const int ni = static_cast<int>(r.inflow.size());  // dynamic inflow: its unknowns follow the trim's
+  Eigen::VectorXd z(nx + nt + ni);
   z.head(nx) = Eigen::Map<const Eigen::VectorXd>(r.nodes.data(), nx);
+  z.tail(ni) = r.inflow;
   const response::TrimVariables t = r.trim;
   const double* tv[6] = {&t.theta0, &t.theta1c, &t.theta1s, &t.alpha_s, &t.phi_s, &t.lambda};
   static const char* names[6] = {"theta0",     "theta1c",      "theta1s",
