@@ -189,3 +189,27 @@ TEST(SensitivityFiniteDifferences, WarmStartedEqualsColdAndForwardAgreesWithCent
                    tight, base, sensitivity::parse_functions({"alpha_1L"}), true, 1e-4),
                std::invalid_argument);  // a root, but the baseline ran no Floquet stage
 }
+
+// The names of multiblade roots ("alpha_<label>_<type>[n]", as the sweep's columns) parse to the label,
+// the type and the harmonic, and print back; anything else after the label stays part of it.
+TEST(SensitivityApi, MultibladeRootNamesRoundTrip) {
+  const auto id = sensitivity::parse_function("alpha_1L_regressive");
+  ASSERT_TRUE(id);
+  EXPECT_EQ(id->kind, sensitivity::FunctionKind::root_damping);
+  EXPECT_EQ(id->label, "1L");
+  EXPECT_EQ(id->multiblade, "regressive");
+  EXPECT_EQ(id->component, 0);
+  const auto id2 = sensitivity::parse_function("omega_stab_2F_progressive2");
+  ASSERT_TRUE(id2);
+  EXPECT_EQ(id2->kind, sensitivity::FunctionKind::root_frequency);
+  EXPECT_EQ(id2->label, "2F");
+  EXPECT_EQ(id2->multiblade, "progressive");
+  EXPECT_EQ(id2->component, 2);
+  for (const char* n : {"alpha_1L_regressive", "omega_stab_2F_progressive2", "alpha_1L_collective",
+                        "alpha_1F_differential", "alpha_lambda0", "alpha_1L"})
+    EXPECT_EQ(sensitivity::function_name(*sensitivity::parse_function(n)), n);
+  // Not a type, or a harmonic on a type without one: the whole rest is the label.
+  EXPECT_EQ(sensitivity::parse_function("alpha_1L_other")->label, "1L_other");
+  EXPECT_EQ(sensitivity::parse_function("alpha_1L_collective2")->label, "1L_collective2");
+  EXPECT_TRUE(sensitivity::parse_function("alpha_1L_other")->multiblade.empty());
+}

@@ -46,16 +46,19 @@ std::vector<BehaviourConstraint> behaviour_constraints(const input::CaseInput& c
     if (!a.stability)
       throw std::invalid_argument("behaviour constraints: the baseline has no stability stage");
     for (const auto& s : o.stability) {
-      if (a.stability->find(s.label) == nullptr) {
+      // In multiblade coordinates with dynamic inflow, one constraint per multiblade root of the mode.
+      const std::vector<std::string> roots = sensitivity::constrained_roots(a, s.label);
+      if (roots.empty()) {
         std::string known;
-        for (const auto& r : a.stability->roots) known += (known.empty() ? "" : ", ") + r.label;
+        for (const auto& r : sensitivity::root_names(a)) known += (known.empty() ? "" : ", ") + r;
         throw InputError(
             fmt::format("{}: the Floquet stage has no root {} (its roots: {}; more with "
                         "analysis.stability_modes)",
                         s.at, s.label, known));
       }
-      out.push_back({fmt::format("alpha_{} + {:g} <= 0", s.label, s.margin), "alpha_" + s.label, -s.margin,
-                     true, kStabilityUnit});
+      for (const std::string& r : roots)
+        out.push_back({fmt::format("alpha_{} + {:g} <= 0", r, s.margin), "alpha_" + r, -s.margin, true,
+                       kStabilityUnit});
     }
   }
   const auto& labels = a.blade->basis.labels;
@@ -96,18 +99,18 @@ std::vector<BehaviourConstraint> behaviour_constraints(const input::CaseInput& c
         throw std::invalid_argument("behaviour constraints: the baseline has no stability stage");
       std::vector<std::string> labels;
       if (s.label.empty())
-        for (const auto& r : a.stability->roots) labels.push_back(r.label);
+        labels = sensitivity::root_names(a);
       else
-        labels.push_back(s.label);
+        labels = sensitivity::constrained_roots(a, s.label);
+      if (labels.empty()) {
+        std::string known;
+        for (const auto& r : sensitivity::root_names(a)) known += (known.empty() ? "" : ", ") + r;
+        throw InputError(
+            fmt::format("{}: the Floquet stage has no root {} at condition {} (its roots: {}; more with "
+                        "analysis.stability_modes)",
+                        s.at, s.label, cond, known));
+      }
       for (const std::string& label : labels) {
-        if (a.stability->find(label) == nullptr) {
-          std::string known;
-          for (const auto& r : a.stability->roots) known += (known.empty() ? "" : ", ") + r.label;
-          throw InputError(
-              fmt::format("{}: the Floquet stage has no root {} at condition {} (its roots: {}; more with "
-                          "analysis.stability_modes)",
-                          s.at, label, cond, known));
-        }
         const std::string function = "alpha_" + label + "@" + cond;
         const auto same = std::find_if(out.begin(), out.end(),
                                        [&](const BehaviourConstraint& b) { return b.function == function; });
@@ -192,8 +195,8 @@ RotorOptimizationResult optimize_rotor(const sensitivity::ConditionProblems& pro
     for (std::size_t i = 0; i < base.size(); ++i) {
       const std::string at = "@" + problems.conditions[i].name;
       candidates.push_back("objective" + at);
-      for (const auto& r : base.point(i).analysis().stability->roots)
-        candidates.push_back("alpha_" + r.label + at);
+      for (const std::string& r : sensitivity::root_names(base.point(i).analysis()))
+        candidates.push_back("alpha_" + r + at);
     }
   }
   for (const std::string& f : candidates) {
@@ -420,11 +423,15 @@ RotorOptimizationResult optimize_rotor(const sensitivity::ConditionProblems& pro
   for (std::size_t i = 0; i < p1.size(); ++i) {
     const pipeline::Analysis& a = p1.point(i).analysis();
     if (!a.stability) continue;
-    for (const auto& r : a.stability->roots) {
-      if (!(r.real > 0.0)) continue;
-      const std::string function = sensitivity::condition_function_name(
-          problems, static_cast<int>(i), *sensitivity::parse_function("alpha_" + r.label));
-      UnstableRoot u{r.label, problems.conditions[i].name, r.real, r.imag, {}};
+    for (const std::string& name : sensitivity::root_names(a)) {
+      const sensitivity::FunctionId id = *sensitivity::parse_function("alpha_" + name);
+      const std::optional<double> real = sensitivity::value_of(a, id);
+      if (!real || !(*real > 0.0)) continue;
+      sensitivity::FunctionId freq = id;
+      freq.kind = sensitivity::FunctionKind::root_frequency;
+      const std::string function = sensitivity::condition_function_name(problems, static_cast<int>(i), id);
+      UnstableRoot u{
+          name, problems.conditions[i].name, *real, sensitivity::value_of(a, freq).value_or(0.0), {}};
       for (const auto& b : res.constraints)
         if (b.function == function) u.constraint = b.name;
       res.unstable_roots.push_back(u);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <numbers>
 #include <stdexcept>
 
@@ -21,6 +22,31 @@ int place(const Names& names, const std::string& name) {
   return it == names.end() ? -1 : static_cast<int>(it - names.begin());
 }
 
+const std::array<std::string, 4> kTypes = {"collective", "progressive", "regressive", "differential"};
+
+// "<label>_<type>[n]" of a root: the label, the type and the harmonic n (0: not named).
+void split_multiblade(FunctionId& id) {
+  const std::size_t u = id.label.rfind('_');
+  if (u == std::string::npos || u == 0) return;
+  std::string type = id.label.substr(u + 1);
+  int n = 0;
+  std::size_t digits = type.size();
+  while (digits > 0 && std::isdigit(static_cast<unsigned char>(type[digits - 1]))) --digits;
+  if (digits < type.size()) {
+    if (type.size() - digits > 3) return;
+    n = std::stoi(type.substr(digits));
+    type.resize(digits);
+    if (n < 1 || (type != "progressive" && type != "regressive")) return;
+  }
+  if (place(kTypes, type) < 0) return;
+  id.multiblade = type, id.component = n, id.label.resize(u);
+}
+
+std::string root_name(const FunctionId& id) {
+  if (id.multiblade.empty()) return id.label;
+  return id.label + "_" + id.multiblade + (id.component > 0 ? std::to_string(id.component) : std::string());
+}
+
 }  // namespace
 
 std::optional<FunctionId> parse_function(const std::string& name) {
@@ -33,8 +59,11 @@ std::optional<FunctionId> parse_function(const std::string& name) {
   for (const auto& [prefix, kind] :
        {std::pair{&kRootFrequency, K::root_frequency}, std::pair{&kDamping, K::root_damping},
         std::pair{&kFrequency, K::frequency}})
-    if (name.size() > prefix->size() && name.starts_with(*prefix))
-      return FunctionId{kind, 0, name.substr(prefix->size())};
+    if (name.size() > prefix->size() && name.starts_with(*prefix)) {
+      FunctionId id{kind, 0, name.substr(prefix->size())};
+      if (kind != K::frequency) split_multiblade(id);
+      return id;
+    }
   return std::nullopt;
 }
 
@@ -62,9 +91,9 @@ std::string function_name(const FunctionId& id) {
     case FunctionKind::frequency:
       return kFrequency + id.label;
     case FunctionKind::root_damping:
-      return kDamping + id.label;
+      return kDamping + root_name(id);
     case FunctionKind::root_frequency:
-      return kRootFrequency + id.label;
+      return kRootFrequency + root_name(id);
   }
   throw std::invalid_argument("function_name: not a function kind");
 }
@@ -82,6 +111,19 @@ const std::string& trim_name(int component) {
 
 bool any_root(const std::vector<FunctionId>& ids) {
   return std::any_of(ids.begin(), ids.end(), [](const FunctionId& f) { return is_root(f); });
+}
+
+bool is_multiblade_root(const pipeline::Analysis& a, const FunctionId& id) {
+  return is_root(id) && (!id.multiblade.empty() || (a.multiblade && !a.multiblade->fixed_labels.empty()));
+}
+
+const stability::MultibladeRoot* multiblade_root(const pipeline::Analysis& a, const FunctionId& id) {
+  if (!a.multiblade || !is_root(id)) return nullptr;
+  if (!id.multiblade.empty()) return a.multiblade->find(id.label, id.multiblade, id.component);
+  const stability::MultibladeRoot* worst = nullptr;
+  for (const stability::MultibladeRoot& r : a.multiblade->roots)
+    if (r.label == id.label && (!worst || r.real > worst->real)) worst = &r;
+  return worst;
 }
 
 std::vector<std::string> root_labels(const std::vector<FunctionId>& ids) {
@@ -114,6 +156,11 @@ std::optional<double> value_of(const pipeline::Analysis& a, const FunctionId& id
     }
     case FunctionKind::root_damping:
     case FunctionKind::root_frequency: {
+      if (is_multiblade_root(a, id)) {
+        const stability::MultibladeRoot* r = multiblade_root(a, id);
+        if (!r) return std::nullopt;
+        return id.kind == FunctionKind::root_damping ? r->real : r->imag;
+      }
       const stability::StabilityRoot* r = a.stability ? a.stability->find(id.label) : nullptr;
       if (!r) return std::nullopt;
       return id.kind == FunctionKind::root_damping ? r->real : r->imag;

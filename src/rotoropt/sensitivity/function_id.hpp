@@ -6,6 +6,12 @@
 //   omega_<label>                  a rotating frequency of a response mode, per rev
 //   alpha_<label>                  a Floquet root's real part (damping), per rev
 //   omega_stab_<label>             a Floquet root's frequency, per rev
+// In multiblade coordinates (an analysis whose multiblade stage has fixed-frame states, or a name with
+// a type; docs/sensitivity.md, "Multiblade roots"):
+//   alpha_<label>_<type>[n]        one multiblade root: type collective, progressive, regressive or
+//                                  differential, n the harmonic (named for N_b ≥ 5, as the sweep's columns)
+//   alpha_<label>                  the least damped of the mode's multiblade roots (the largest α)
+//   alpha_<state>                  a fixed-frame state's root (lambda0, lambdas, lambdac)
 // The names are the interface of the CLI, the JSON outputs, the optimizer's recorder, the report and the
 // Python module; the ids are what the sensitivity code works with.
 #pragma once
@@ -22,8 +28,10 @@ enum class FunctionKind { objective, hub_load, trim, autorotation, frequency, ro
 
 struct FunctionId {
   FunctionKind kind = FunctionKind::objective;
-  int component = 0;  // hub_load: Fx..Mz (0..5); trim: theta0, theta1c, theta1s, shaft_tilt (0..3)
-  std::string label;  // frequency and Floquet roots: the mode label (1L, 2F, ...)
+  int component = 0;            // hub_load: Fx..Mz (0..5); trim: theta0, theta1c, theta1s, shaft_tilt (0..3);
+                                // a multiblade root: its harmonic (0: the first)
+  std::string label;            // frequency and Floquet roots: the mode label (1L, 2F, ...)
+  std::string multiblade = {};  // a multiblade root's type; empty: none named
   bool operator==(const FunctionId&) const = default;
 };
 
@@ -52,6 +60,14 @@ inline bool is_hub(const FunctionId& id) {
 inline bool is_structural(const FunctionId& id) {
   return id.kind == FunctionKind::frequency || id.kind == FunctionKind::autorotation;
 }
+// Whether a root function of `a` is a multiblade root (multiblade_root): its name has a type, or the
+// analysis' multiblade stage has fixed-frame states (dynamic inflow; its blade-frame roots then lack
+// the inflow states and are not what the functions mean).
+bool is_multiblade_root(const pipeline::Analysis& a, const FunctionId& id);
+// The multiblade root a root function names: the typed root, the least damped root of the mode, or the
+// fixed state's; nullptr when the analysis has none.
+const stability::MultibladeRoot* multiblade_root(const pipeline::Analysis& a, const FunctionId& id);
+
 // The distinct Floquet-root labels of `ids`, in order of first appearance.
 std::vector<std::string> root_labels(const std::vector<FunctionId>& ids);
 

@@ -19,15 +19,28 @@ std::vector<FunctionId> ids_with(const pipeline::Analysis& a, const std::vector<
   for (int i = 0; i < 4; ++i) out.push_back({K::trim, i, {}});
   out.push_back({K::autorotation, 0, {}});
   for (const std::string& l : a.blade->basis.labels) out.push_back({K::frequency, 0, l});
-  for (const std::string& l : roots) {
-    out.push_back({K::root_damping, 0, l});
-    out.push_back({K::root_frequency, 0, l});
+  for (const std::string& l : roots) {  // a label, or a multiblade root's "<label>_<type>[n]"
+    out.push_back(*parse_function("alpha_" + l));
+    out.push_back(*parse_function("omega_stab_" + l));
   }
   return out;
 }
 
-std::vector<std::string> identified_roots(const pipeline::Analysis& a) {
+// The roots of the analysis: the blade frame's, or with fixed-frame states (dynamic inflow) every
+// multiblade root (named as the sweep's columns).
+std::vector<std::string> identified_roots(const pipeline::Analysis& a) {  // root_names
   std::vector<std::string> out;
+  if (a.multiblade && !a.multiblade->fixed_labels.empty()) {
+    for (const stability::MultibladeRoot& r : a.multiblade->roots) {
+      if (r.multiblade == "fixed") {
+        out.push_back(r.label);
+        continue;
+      }
+      const bool numbered = r.harmonic > 0 && a.multiblade->blades >= 5;
+      out.push_back(r.label + "_" + r.multiblade + (numbered ? std::to_string(r.harmonic) : std::string()));
+    }
+    return out;
+  }
   if (a.stability)
     for (const stability::StabilityRoot& r : a.stability->roots) out.push_back(r.label);
   return out;
@@ -74,6 +87,22 @@ std::vector<std::string> function_names(const pipeline::Problem& problem, const 
 bool is_stability_function(const std::string& name) {
   const std::optional<FunctionId> id = parse_function(name.substr(0, name.rfind('@')));  // "<f>@<condition>"
   return id && is_root(*id);
+}
+
+std::vector<std::string> root_names(const pipeline::Analysis& a) {
+  return identified_roots(a);
+}
+
+std::vector<std::string> constrained_roots(const pipeline::Analysis& a, const std::string& label) {
+  std::vector<std::string> out;
+  if (a.multiblade && !a.multiblade->fixed_labels.empty()) {
+    for (const std::string& n : identified_roots(a))
+      if (const std::optional<FunctionId> id = parse_function("alpha_" + n); id && id->label == label)
+        out.push_back(n);
+    return out;
+  }
+  if (a.stability && a.stability->find(label)) out.push_back(label);
+  return out;
 }
 
 }  // namespace rotoropt::sensitivity

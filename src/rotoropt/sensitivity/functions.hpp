@@ -39,4 +39,12 @@ std::vector<std::string> function_names(const pipeline::Problem& problem, const 
 // True for names of Floquet-root functions (alpha_*, omega_stab_*, also at a condition: alpha_2L@hover).
 bool is_stability_function(const std::string& name);
 
+// The roots of an analysis by the names after "alpha_": the blade frame's labels, or, when its
+// multiblade stage has fixed-frame states (dynamic inflow), every multiblade root ("1L_collective",
+// "1L_regressive", …, "lambda0"), named as the sweep's columns.
+std::vector<std::string> root_names(const pipeline::Analysis& a);
+// The roots a stability constraint on the mode `label` holds: the blade-frame root, or in multiblade
+// coordinates with fixed-frame states every multiblade root of that mode. Empty: the analysis has none.
+std::vector<std::string> constrained_roots(const pipeline::Analysis& a, const std::string& label);
+
 }  // namespace rotoropt::sensitivity
