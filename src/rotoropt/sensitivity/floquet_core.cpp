@@ -163,9 +163,10 @@ void batch(int k, const PassInput& in, Chunk ch, int v0, int count, TangentJacob
 }  // namespace
 
 void tangent_jacobian(const ChunkPlan& plan, const PassInput& in, int nv, TangentJacobian& out) {
-  const int coords = 3 * static_cast<int>(in.point->BR.cols());
+  const int coords = pass_coordinates(in);
   out.Jg.resize(kSlots, coords), out.JN.resize(coords);
   out.dJg.resize(kSlots, coords * nv), out.dJN.resize(coords * nv), out.dN.resize(nv);
+  if (in.inflow) out.Jd.resize(2, coords), out.dJd.resize(2, coords * nv);
   auto run = [&](int k, Chunk ch, int v0, int count) {
     switch (plan.jet) {
       case 6:
@@ -216,11 +217,15 @@ void tangent_second_order(const ChunkPlan& plan, const PassInput& in, TangentSec
 
 void tangent_reverse(const ChunkPlan& plan, const PassInput& in, const std::vector<Eigen::MatrixXd>& U,
                      const std::vector<double>& c, TangentReverse& out) {
-  const int coords = 3 * static_cast<int>(in.point->BR.cols());
+  const int coords = pass_coordinates(in);
   const std::size_t nf = U.size();
   out.Jg.resize(kSlots, coords), out.JN.resize(coords);
   out.xb.resize(nf), out.Sb.resize(nf);
   for (std::size_t f = 0; f < nf; ++f) out.xb[f].setZero(), out.Sb[f].resize(kLocal, coords);
+  if (in.inflow) {
+    out.Jd.resize(2, coords);
+    out.xb_inflow.assign(nf, Eigen::Vector2d::Zero());
+  }
   bool first = true;
   for (const Chunk& ch : plan.chunks) {
     switch (plan.jet) {

@@ -106,6 +106,7 @@ struct PointDirection {
   bool own = false;  // the section moves (the variable's element is the point's)
   double dtension = 0.0;
   Eigen::Matrix<double, kControls, 1> dcontrols;
+  Eigen::Vector2d dinflow_1 = Eigen::Vector2d::Zero();  // (dλₛ, dλ_c), with PassInput::inflow
 };
 
 // What a tangent pass reads: the point, its section, the controls, ψ, and the directions.
@@ -115,7 +116,18 @@ struct PassInput {
   const Eigen::Matrix<double, kControls, 1>* controls = nullptr;
   double psi = 0.0;
   const std::vector<PointDirection>* directions = nullptr;
+  // With the Pitt–Peters inflow states (stability/dynamic_inflow.hpp): the first-harmonic inflow
+  // (λₛ, λ_c) of the base state as two more controls, three more coordinates 3n … 3n + 2 seeding
+  // (λ, λₛ, λ_c) (S and dS carry zero columns there), and the disk loads (D of modal_residual.hpp's
+  // InflowTangent) as two more outputs. The model's inflow must be pitt_peters.
+  bool inflow = false;
+  Eigen::Vector2d inflow_1 = Eigen::Vector2d::Zero();
 };
+
+// The coordinates of a pass: 3n, and 3 more with inflow.
+inline int pass_coordinates(const PassInput& in) {
+  return 3 * static_cast<int>(in.point->BR.cols()) + (in.inflow ? 3 : 0);
+}
 
 // The direct pass's outputs on the 3n coordinates (columns), per direction.
 struct TangentJacobian {
@@ -127,6 +139,8 @@ struct TangentJacobian {
   Eigen::Matrix<double, kSlots, Eigen::Dynamic> dJg;
   Eigen::RowVectorXd dJN;
   std::vector<double> dN;
+  // With inflow: the disk loads' Jet parts (2 × coordinates) and their design derivatives.
+  Eigen::Matrix<double, 2, Eigen::Dynamic> Jd, dJd;
 };
 // The chunk [c0, c0 + len) (len ≤ L) for the directions [v0, v0 + count) (count ≤ K).
 template <int L, int K>
@@ -159,6 +173,8 @@ struct TangentReverse {
   double N = 0.0;
   std::vector<Eigen::Matrix<double, 1, kIn>> xb;                  // per weight set
   std::vector<Eigen::Matrix<double, kLocal, Eigen::Dynamic>> Sb;  // per weight set
+  Eigen::Matrix<double, 2, Eigen::Dynamic> Jd;                    // with inflow: the disk loads' Jet parts
+  std::vector<Eigen::Vector2d> xb_inflow;  // with inflow: ∂Φ_f/∂(λₛ, λ_c) (U_f then has kOut + 2 rows)
 };
 template <int L>
 void reverse_pass(const PassInput& in, Chunk chunk, bool first, const std::vector<Eigen::MatrixXd>& U,

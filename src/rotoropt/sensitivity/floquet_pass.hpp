@@ -21,6 +21,13 @@ void seed_chunk(const StabilityPoint& sp, Chunk ch, const std::array<MD*, kLocal
   }
 }
 
+// With inflow, the unit Jet seeds of (λ, λₛ, λ_c) on the coordinates 3n … 3n + 2 within the chunk.
+template <class J>
+void seed_inflow(int n3, Chunk ch, int k, J& x) {
+  const int col = n3 + k - ch.c0;
+  if (col >= 0 && col < ch.len) x.v[col] = 1.0;
+}
+
 // The Jet parts are ∂(g, N_x)/∂(δp, δṗ, δp̈) of the chunk (s = B(p + δp), u_f = −½ (p + δp)ᵀG(p + δp),
 // ...), the dual parts their design derivatives along the directions [v0, v0 + count).
 template <int L, int K>
@@ -50,11 +57,23 @@ void tangent_pass(const PassInput& in, Chunk ch, int v0, int count, TangentJacob
                             MD(Jet<L>(ctl[4]))};
   MD* cds[kControls] = {&cd.theta0, &cd.theta1c, &cd.theta1s, &cd.lambda, &cd.alpha_s};
   MD tension{Jet<L>(pb.pt.tension)};
+  const int n3 = 3 * static_cast<int>(sp.BR.cols());
+  if (in.inflow) {
+    cd.lambda_1s = MD(Jet<L>(in.inflow_1[0]));
+    cd.lambda_1c = MD(Jet<L>(in.inflow_1[1]));
+    seed_inflow(n3, ch, 0, cd.lambda.a);
+    seed_inflow(n3, ch, 1, cd.lambda_1s.a);
+    seed_inflow(n3, ch, 2, cd.lambda_1c.a);
+  }
   for (int j = 0; j < count; ++j) {
     const PointDirection& d = dirs[v0 + j];
     if (d.own)
       for (int i = 0; i < kSec; ++i) sec[i].set_direction(j, Jet<L>(d.dsection[i]));
     for (int k = 0; k < kControls; ++k) cds[k]->set_direction(j, Jet<L>(d.dcontrols[k]));
+    if (in.inflow) {
+      cd.lambda_1s.set_direction(j, Jet<L>(d.dinflow_1[0]));
+      cd.lambda_1c.set_direction(j, Jet<L>(d.dinflow_1[1]));
+    }
     tension.set_direction(j, Jet<L>(d.dtension));
   }
   const response::LocalOutput<MD> o = response::section_loads_at_tension<MD, MD>(
@@ -62,13 +81,23 @@ void tangent_pass(const PassInput& in, Chunk ch, int v0, int count, TangentJacob
   for (int k = 0; k < kSlots; ++k) out.Jg.row(k).segment(ch.c0, ch.len) = o.g[k].a.v.head(ch.len).transpose();
   out.JN.segment(ch.c0, ch.len) = o.axial_load.a.v.head(ch.len).transpose();
   out.N = o.axial_load.a.a;
-  const int coords = 3 * static_cast<int>(sp.BR.cols());
+  const int coords = static_cast<int>(out.JN.size());
   for (int j = 0; j < count; ++j) {
     const int c = v0 + j, at = coords * c + ch.c0;
     for (int k = 0; k < kSlots; ++k)
       out.dJg.row(k).segment(at, ch.len) = o.g[k].dv.col(j).head(ch.len).transpose();
     out.dJN.segment(at, ch.len) = o.axial_load.dv.col(j).head(ch.len).transpose();
     out.dN[c] = o.axial_load.da[j];
+  }
+  if (in.inflow) {
+    const MD moment = o.disk_arm * o.disk_load;
+    out.Jd.row(0).segment(ch.c0, ch.len) = o.disk_load.a.v.head(ch.len).transpose();
+    out.Jd.row(1).segment(ch.c0, ch.len) = moment.a.v.head(ch.len).transpose();
+    for (int j = 0; j < count; ++j) {
+      const int at = coords * (v0 + j) + ch.c0;
+      out.dJd.row(0).segment(at, ch.len) = o.disk_load.dv.col(j).head(ch.len).transpose();
+      out.dJd.row(1).segment(at, ch.len) = moment.dv.col(j).head(ch.len).transpose();
+    }
   }
 }
 
@@ -136,14 +165,30 @@ void reverse_pass(const PassInput& in, Chunk ch, bool first, const std::vector<E
   for (int i = 0; i < kSec; ++i) sec[i] = TJ::input(Jet<L>(model.sections[pe][i]));
   const TJ T = TJ::input(Jet<L>(pb.pt.tension));
   const auto& ctl = *in.controls;
+  const int n3 = 3 * static_cast<int>(sp.BR.cols());
+  Jet<L> lam(ctl[3]);
+  if (in.inflow) seed_inflow(n3, ch, 0, lam);
   const TJ c0 = TJ::input(Jet<L>(ctl[0])), c1 = TJ::input(Jet<L>(ctl[1])), c2 = TJ::input(Jet<L>(ctl[2])),
-           c3 = TJ::input(Jet<L>(ctl[3])), c4 = TJ::input(Jet<L>(ctl[4]));
-  const response::Controls<TJ> cd{c0, c1, c2, c3, c4};
+           c3 = TJ::input(lam), c4 = TJ::input(Jet<L>(ctl[4]));
+  response::Controls<TJ> cd{c0, c1, c2, c3, c4};
+  if (in.inflow) {  // tape nodes kIn, kIn + 1
+    Jet<L> ls(in.inflow_1[0]), lc(in.inflow_1[1]);
+    seed_inflow(n3, ch, 1, ls);
+    seed_inflow(n3, ch, 2, lc);
+    cd.lambda_1s = TJ::input(ls);
+    cd.lambda_1c = TJ::input(lc);
+  }
   const response::LocalOutput<TJ> o =
       response::section_loads_at_tension<TJ, TJ>(pb.pt, sec, model.rotor, model.aero, st, cd, in.psi, T);
   for (int k = 0; k < kSlots; ++k) out.Jg.row(k).segment(ch.c0, ch.len) = o.g[k].x.v.head(ch.len).transpose();
   out.JN.segment(ch.c0, ch.len) = o.axial_load.x.v.head(ch.len).transpose();
   out.N = o.axial_load.x.a;
+  TJ moment;
+  if (in.inflow) {
+    moment = o.disk_arm * o.disk_load;
+    out.Jd.row(0).segment(ch.c0, ch.len) = o.disk_load.x.v.head(ch.len).transpose();
+    out.Jd.row(1).segment(ch.c0, ch.len) = moment.x.v.head(ch.len).transpose();
+  }
   const int nf = static_cast<int>(U.size());
   tape.reset_adjoints(nf);
   for (int f = 0; f < nf; ++f) {
@@ -153,9 +198,17 @@ void reverse_pass(const PassInput& in, Chunk ch, bool first, const std::vector<E
       tape.jet_adjoint(o.axial_load.id, f).head(ch.len) += U[f].row(kSlots).segment(ch.c0, ch.len);
       if (first) tape.value_adjoint(o.axial_load.id, f) += c[f];
     }
+    if (in.inflow) {
+      if (o.disk_load.id >= 0)
+        tape.jet_adjoint(o.disk_load.id, f).head(ch.len) += U[f].row(kOut).segment(ch.c0, ch.len);
+      if (moment.id >= 0)
+        tape.jet_adjoint(moment.id, f).head(ch.len) += U[f].row(kOut + 1).segment(ch.c0, ch.len);
+    }
   }
   tape.sweep();
   for (int f = 0; f < nf; ++f) {
+    if (in.inflow)
+      for (int i = 0; i < 2; ++i) out.xb_inflow[f][i] += tape.value_adjoint(kIn + i, f);
     for (int i = 0; i < kIn; ++i) out.xb[f][i] += tape.value_adjoint(i, f);
     for (int i = 0; i < kLocal; ++i)
       out.Sb[f].row(i).segment(ch.c0, ch.len) = tape.jet_adjoint(i, f).head(ch.len).transpose();

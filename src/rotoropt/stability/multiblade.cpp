@@ -175,10 +175,10 @@ MultibladeResult multiblade_stability(const FloquetResult& blade, const Multibla
         phi = Eigen::MatrixXd::Identity(2 * n, 2 * n);
         for (int j = b * out.steps; j < (b + 1) * out.steps; ++j) phi = blade.propagation.steps[j].E * phi;
       } else {
-        phi = propagate_period(
-                  [&](double psi) { return state_matrix(interpolate_matrices(blade.samples, psi)); }, nb,
-                  kTwoPi * b / nb, out.steps)
-                  .transition;
+        out.propagation.push_back(propagate_period(
+            [&](double psi) { return state_matrix(interpolate_matrices(blade.samples, psi)); }, nb,
+            kTwoPi * b / nb, out.steps));
+        phi = out.propagation.back().transition;
       }
       for (int r = 0; r < 2; ++r)
         for (int c = 0; c < 2; ++c)
@@ -191,10 +191,9 @@ MultibladeResult multiblade_stability(const FloquetResult& blade, const Multibla
       if (!(std::abs(mass_lu.determinant()) > 0.0))
         throw std::invalid_argument("multiblade stability: singular fixed-state mass M_f");
     }
-    out.transition =
-        propagate_period([&](double psi) { return dense_state_matrix(blade, fixed, nb, psi, &mass_lu); }, nb,
-                         0.0, out.steps)
-            .transition;
+    out.propagation.push_back(propagate_period(
+        [&](double psi) { return dense_state_matrix(blade, fixed, nb, psi, &mass_lu); }, nb, 0.0, out.steps));
+    out.transition = out.propagation.back().transition;
   }
   if (!out.transition.allFinite())
     throw ConvergenceError("multiblade stability: non-finite transition matrix");

@@ -73,7 +73,11 @@ struct MultibladeResult {
   Eigen::VectorXd omega;                  // their rotating frequencies, per rev
   std::vector<std::string> fixed_labels;  // fixed states
   Eigen::MatrixXd transition;             // Φ(T_p, 0) in blade coordinates
-  Eigen::MatrixXd monodromy;              // Φ_MB (MB-2), D included
+  // The Magnus steps over T_p in the scaled azimuth τ = N_b ψ (A/N_b, h in τ), for the sensitivities:
+  // the dense path's one propagation, or the blockwise path's one per blade when it does not reuse
+  // the blade-frame steps (empty when it does: blade b's are then steps [b S/N_b, (b+1) S/N_b)).
+  std::vector<MagnusPropagation> propagation;
+  Eigen::MatrixXd monodromy;  // Φ_MB (MB-2), D included
   Eigen::VectorXcd multipliers;
   Eigen::MatrixXcd right;  // eigenvectors of Φ_MB (multiblade coordinates)
   // N_b roots per blade mode (mode by mode; collective, 1 progressive, 1 regressive, …, differential),
