@@ -199,8 +199,7 @@ TEST(MultibladeSensitivity, PittPetersMatchesCentralDifferences) {
   FdCase s = make_setup(c);
   s.vars = {0, 8, 16};
   const Stage s0 = stage_at(s, -1, 0.0);
-  // The adjoint with the inflow states does not yet match the direct method (reported, not asserted).
-  check_case(s, named_roots(s0.mb), 1e-6, false);
+  check_case(s, named_roots(s0.mb), 1e-6);
 }
 
 TEST(MultibladeSensitivity, QuasiSteadyMatchesCentralDifferencesAndTheBladeFrame) {

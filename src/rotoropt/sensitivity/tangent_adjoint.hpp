@@ -101,6 +101,11 @@ class TangentAdjoint {
     U_.resize(nf), cN_.resize(nf);
     for (std::size_t q = 0; q < b.points.size(); ++q) {
       floquet::make_stability_point(model_, T_outer_, R_, q, P_, Pd_, Pdd_, sp_);
+      if (inflow_) {  // the inflow coordinates' zero columns of the state map (the passes read them)
+        const int c0 = static_cast<int>(sp_.S.cols());
+        sp_.S.conservativeResize(Eigen::NoChange, coords_);
+        sp_.S.rightCols(coords_ - c0).setZero();
+      }
       // Output weights on (g, N_x) per stability coordinate, and on N_x's value (the G_RR term).
       const double w = sp_.base.pt.weight;
       for (std::size_t f = 0; f < nf; ++f) {
