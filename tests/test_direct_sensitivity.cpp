@@ -52,10 +52,20 @@ std::vector<double> read_functions(const pipeline::Analysis& a, const std::vecto
     if (n == "autorotation") v = a.autorotation_ratio;
     for (int k = 0; k < a.blade->basis.modes; ++k)
       if (n == "omega_" + a.blade->basis.labels[k]) v = a.blade->basis.omega[k];
-    if (a.stability)
+    const bool fixed_states = a.multiblade && !a.multiblade->fixed_labels.empty();
+    if (a.stability && !fixed_states)
       for (const auto& r : a.stability->roots) {
         if (n == "alpha_" + r.label) v = r.real;
         if (n == "omega_stab_" + r.label) v = r.imag;
+      }
+    if (a.multiblade)  // "<label>_<type>[n]" (n for N_b ≥ 5), a fixed state by its label
+      for (const auto& r : a.multiblade->roots) {
+        std::string name = r.label;
+        if (r.multiblade != "fixed")
+          name += "_" + r.multiblade +
+                  (r.harmonic > 0 && a.multiblade->blades >= 5 ? std::to_string(r.harmonic) : "");
+        if (n == "alpha_" + name) v = r.real;
+        if (n == "omega_stab_" + name) v = r.imag;
       }
     out.push_back(v);
   }
@@ -297,6 +307,25 @@ TEST(DirectSensitivity, FreeStreamSpeedWithDreesInflow) {
   c.flight->flight_speed = 0.32;
   c.aero->inflow = input::InflowModel::drees;
   const Check r = check_direct(c, section::initial_design(c), {}, kEightVariables, true);
+  expect_agreement(r);
+}
+
+// Pitt–Peters dynamic inflow with every function, the multiblade roots with the inflow states among
+// them (each mode's collective, cyclic and differential roots, and the three inflow roots): box beam at
+// μ 0.3 and the articulated blade in wind-tunnel trim.
+TEST(DirectSensitivity, BoxBeamMultibladeRootsWithPittPetersInflow) {
+  input::CaseInput c = read("cases/boxbeam.toml");
+  c.aero->inflow = input::InflowModel::pitt_peters;
+  c.analysis.stability_coordinates = input::StabilityCoordinates::multiblade;
+  const Check r = check_direct(c, section::initial_design(c), {}, kEightVariables, true);
+  expect_agreement(r);
+}
+
+TEST(DirectSensitivity, ArticulatedMultibladeRootsWithPittPetersInflow) {
+  input::CaseInput c = test::articulated_case();
+  c.aero->inflow = input::InflowModel::pitt_peters;
+  c.analysis.stability_coordinates = input::StabilityCoordinates::multiblade;
+  const Check r = check_direct(c, section::initial_design(c), {}, kEightVariables, true, 5e-4);
   expect_agreement(r);
 }
 

@@ -198,9 +198,9 @@ std::string boxbeam_text(const std::string& inflow_line, const std::string& anal
 }  // namespace
 
 // `inflow = "pitt-peters"`: the multiblade stage is the default and "blade" is refused, naming the
-// key; `analyze` reports the inflow states and the multiblade roots; the design sensitivities and
-// the optimization refuse it in one line (exit 2) until they carry the inflow states.
-TEST(DynamicInflowStability, InputAnalyzeAndTheRefusals) {
+// key; `analyze` reports the inflow states and the multiblade roots; `sensitivity` differentiates
+// the multiblade roots with the inflow states (--check: against central differences).
+TEST(DynamicInflowStability, InputAnalyzeAndSensitivity) {
   const std::string pp = "inflow = \"pitt-peters\"";
   EXPECT_EQ(input::parse_case(boxbeam_text(pp, ""), "pp.toml").analysis.stability_coordinates,
             input::StabilityCoordinates::multiblade);
@@ -230,9 +230,14 @@ TEST(DynamicInflowStability, InputAnalyzeAndTheRefusals) {
   EXPECT_EQ(fixed, 3);
   const auto case3 = dir / "pp3.toml";
   { std::ofstream(case3) << boxbeam_text(pp, "", "cases/boxbeam-case3.toml"); }
-  for (const char* cmd : {"sensitivity ", "optimize --out x "}) {
-    const test::CliProcess s = test::run_cli(std::string(cmd) + case3.string(), err);
-    EXPECT_EQ(s.status, 2) << cmd << s.err;
-    EXPECT_NE(s.err.find("aero.inflow = \"pitt-peters\": design sensitivities"), std::string::npos) << s.err;
+  for (const char* method : {"direct", "adjoint"}) {
+    const test::CliProcess s = test::run_cli(
+        std::string("sensitivity --method ") + method +
+            " --check --functions objective,alpha_1L,alpha_1L_regressive,alpha_lambda0 --json - " +
+            case3.string(),
+        err);
+    ASSERT_EQ(s.status, 0) << method << s.err;
+    const nlohmann::json g = nlohmann::json::parse(s.out);
+    EXPECT_EQ(g["functions"].size(), 4u) << s.out;
   }
 }

@@ -88,9 +88,6 @@ int optimize(const input::CaseInput& c, const OptimizeCommandOptions& o, std::os
     throw InputError(
         fmt::format("{}: optimization: missing table (the problem to solve: docs/input.md)", c.path));
   if (o.out_dir.empty()) throw InputError("--out: a directory is required");
-  pipeline::refuse_dynamic_inflow_sensitivities(c, "design sensitivities (needed by optimize)");
-  pipeline::refuse_multiblade_stability_sensitivities(c, !c.optimization.stability.empty(),
-                                                      "stability constraints");
   const optimize::Algorithm algorithm =
       o.optimizer.value_or(optimize::parse_algorithm(c.optimization.optimizer));
   optimize::require_available(algorithm);

@@ -112,8 +112,6 @@ Report sensitivity(const input::CaseInput& c, const SensitivityCommandOptions& o
   const Eigen::VectorXd x = x_given ? space.free_values(design_of(c, x_given)) : space.x0();
   const bool stability = o.functions.empty() || std::any_of(o.functions.begin(), o.functions.end(),
                                                             sensitivity::is_stability_function);
-  pipeline::refuse_dynamic_inflow_sensitivities(c, "design sensitivities");
-  pipeline::refuse_multiblade_stability_sensitivities(c, stability, "stability sensitivities");
   sensitivity::ConditionPoints points(problems, space, x, stability, o.threads);
   const std::vector<sensitivity::ConditionFunction> ids = points.function_ids(o.functions);
   sensitivity::Sensitivity s;

@@ -166,8 +166,7 @@ Analysis run(const Problem& p, const Eigen::VectorXd& design, const Options& opt
   if (!options.stability) return a;
   const stability::PerturbationModel pm(*a.blade, a.mesh, a.structure.modes, *a.response,
                                         c.analysis.stability_modes);
-  const stability::StabilitySettings ss{c.analysis.stability_modes, c.analysis.floquet_steps,
-                                        c.analysis.floquet_samples};
+  const stability::StabilitySettings ss = stability_settings(c);
   if (a.blade->aero.inflow == input::InflowModel::pitt_peters) {
     // Dynamic inflow: M, C, K and the inflow coupling from one pass per sample (about the base
     // inflow with its harmonics); the blade frame from the same samples, without the inflow states.
@@ -193,22 +192,13 @@ bool has_fixed_frame_states(const input::CaseInput& c) {
   return c.aero && c.aero->inflow == input::InflowModel::pitt_peters;
 }
 
-void refuse_dynamic_inflow_sensitivities(const input::CaseInput& c, const std::string& what) {
-  if (has_fixed_frame_states(c))
-    throw InputError(
-        fmt::format("{}: aero.inflow = \"pitt-peters\": {} through the dynamic inflow states "
-                    "are not available yet (use \"uniform\" or \"drees\")",
-                    c.path, what));
+stability::StabilitySettings stability_settings(const input::CaseInput& c) {
+  return {c.analysis.stability_modes, c.analysis.floquet_steps, c.analysis.floquet_samples};
 }
 
-void refuse_multiblade_stability_sensitivities(const input::CaseInput& c, bool stability,
-                                               const std::string& what) {
-  if (stability && c.analysis.stability_coordinates == input::StabilityCoordinates::multiblade &&
-      has_fixed_frame_states(c))
-    throw InputError(
-        fmt::format("{}: analysis.stability_coordinates = \"multiblade\": {} of the multiblade "
-                    "roots with fixed-frame states are not available (use \"blade\")",
-                    c.path, what));
+std::optional<stability::InflowBase> inflow_base_of(const Analysis& a) {
+  if (!a.blade || !a.response || a.blade->aero.inflow != input::InflowModel::pitt_peters) return std::nullopt;
+  return stability::inflow_base(*a.blade, *a.response);
 }
 
 Analysis run(const input::CaseInput& c, const Eigen::VectorXd& design, const Options& options) {

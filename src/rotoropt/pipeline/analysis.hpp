@@ -21,6 +21,7 @@
 #include "rotoropt/response/modal_residual.hpp"
 #include "rotoropt/response/periodic_response.hpp"
 #include "rotoropt/section/design.hpp"
+#include "rotoropt/stability/dynamic_inflow.hpp"
 #include "rotoropt/stability/floquet.hpp"
 #include "rotoropt/stability/multiblade.hpp"
 #include "rotoropt/structure/blade_structure.hpp"
@@ -74,13 +75,11 @@ struct Analysis {
 // sensitivities are exact for them.
 bool has_fixed_frame_states(const input::CaseInput& c);
 
-// InputError naming analysis.stability_coordinates when `stability` functions of a multiblade case with
-// fixed-frame states are asked for (`what`: the command's words), which have no sensitivities yet.
-// InputError naming aero.inflow for the design sensitivities (and so the optimization) of a case
-// with dynamic inflow, which do not carry the inflow states yet.
-void refuse_dynamic_inflow_sensitivities(const input::CaseInput& c, const std::string& what);
-void refuse_multiblade_stability_sensitivities(const input::CaseInput& c, bool stability,
-                                               const std::string& what);
+// The stability stage's settings of a case (its stability modes, Floquet steps and samples).
+stability::StabilitySettings stability_settings(const input::CaseInput& c);
+// The base inflow of the multiblade stage's inflow states (stability::inflow_base of the response) for
+// an analysis with dynamic inflow; nothing otherwise.
+std::optional<stability::InflowBase> inflow_base_of(const Analysis& a);
 
 // The converged state of an analysis run with Options::keep_tangent (std::invalid_argument otherwise).
 WarmStart warm_start(const Analysis& a);

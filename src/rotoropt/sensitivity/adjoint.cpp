@@ -14,6 +14,7 @@
 #include "rotoropt/response/inflow_equations.hpp"
 #include "rotoropt/sensitivity/floquet_adjoint.hpp"
 #include "rotoropt/sensitivity/functions.hpp"
+#include "rotoropt/sensitivity/multiblade_adjoint.hpp"
 #include "rotoropt/sensitivity/residual_sensitivity.hpp"
 #include "rotoropt/sensitivity/structure_adjoint.hpp"
 #include "rotoropt/sensitivity/trim_rows.hpp"
@@ -259,11 +260,45 @@ Eigen::MatrixXd adjoint_gradient(const pipeline::Problem& problem, const pipelin
   std::optional<stability::PerturbationModel> pm;
   if (need_stability) {
     pm.emplace(*a.blade, a.mesh, a.structure.modes, *a.response, c.analysis.stability_modes);
-    const std::vector<RootAdjoint> roots = floquet_root_adjoint(*pm, *a.stability, root_labels(functions));
+    // The blade frame's roots, and the multiblade stage's (with the inflow states): one sweep each.
+    std::vector<FunctionId> blade_frame;
+    std::vector<int> multiblade;  // indices into a.multiblade->roots
+    for (const FunctionId& f : functions) {
+      if (!is_root(f)) continue;
+      if (!is_multiblade_root(a, f)) {
+        blade_frame.push_back(f);
+        continue;
+      }
+      const stability::MultibladeRoot* r = multiblade_root(a, f);
+      if (!r)
+        throw std::invalid_argument(
+            fmt::format("adjoint sensitivities: unknown function '{}'", function_name(f)));
+      const int k = static_cast<int>(r - a.multiblade->roots.data());
+      if (std::find(multiblade.begin(), multiblade.end(), k) == multiblade.end()) multiblade.push_back(k);
+    }
+    const std::vector<RootAdjoint> roots =
+        blade_frame.empty() ? std::vector<RootAdjoint>{}
+                            : floquet_root_adjoint(*pm, *a.stability, root_labels(blade_frame));
+    std::vector<MultibladeRootAdjoint> mroots;
+    if (!multiblade.empty()) {
+      const std::optional<stability::InflowBase> base = pipeline::inflow_base_of(a);
+      mroots = multiblade_root_adjoint(*pm, *a.stability, *a.multiblade, base ? &*base : nullptr,
+                                       pipeline::stability_settings(c), multiblade);
+    }
     extra.resize(nf);
     for (int f = 0; f < nf; ++f) {
       if (!is_root(functions[f])) continue;
       const bool real = functions[f].kind == FunctionKind::root_damping;
+      if (is_multiblade_root(a, functions[f])) {
+        const int k = static_cast<int>(multiblade_root(a, functions[f]) - a.multiblade->roots.data());
+        const MultibladeRootAdjoint& ra =
+            mroots[std::find(multiblade.begin(), multiblade.end(), k) - multiblade.begin()];
+        stability_adj[f] = real ? ra.model_real : ra.model_imag;
+        extra[f].harmonics = real ? ra.harmonics_real : ra.harmonics_imag;
+        extra[f].controls = real ? ra.controls_real : ra.controls_imag;
+        extra[f].inflow = real ? ra.inflow_real : ra.inflow_imag;
+        continue;
+      }
       const std::string& label = functions[f].label;
       const RootAdjoint& ra =
           *std::find_if(roots.begin(), roots.end(), [&](const RootAdjoint& x) { return x.label == label; });

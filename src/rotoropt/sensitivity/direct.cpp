@@ -14,6 +14,7 @@
 #include "rotoropt/response/inflow_equations.hpp"
 #include "rotoropt/sensitivity/floquet_sensitivity.hpp"
 #include "rotoropt/sensitivity/functions.hpp"
+#include "rotoropt/sensitivity/multiblade_sensitivity.hpp"
 #include "rotoropt/sensitivity/residual_sensitivity.hpp"
 #include "rotoropt/sensitivity/structure_sensitivity.hpp"
 #include "rotoropt/sensitivity/trim_rows.hpp"
@@ -190,8 +191,9 @@ Eigen::MatrixXd direct_gradient(const pipeline::Problem& problem, const pipeline
   if (Mn > 0.0) dJ += h.amplitude_Nb.tail(3).transpose() * damp.bottomRows(3) / Mn;
   timing_s.emplace_back("sensitivity.hub_loads", seconds_since(t0));
 
-  // Floquet roots (Eq. 10-12).
+  // Floquet roots (Eq. 10-12): the blade frame's, and the multiblade stage's (with the inflow states).
   std::vector<RootSensitivity> roots;
+  std::vector<MultibladeRootSensitivity> multiblade_roots;
   if (need_stability) {
     t0 = Clock::now();
     const BladeModelSensitivity bs_pm =
@@ -200,8 +202,23 @@ Eigen::MatrixXd direct_gradient(const pipeline::Problem& problem, const pipeline
     for (int k = 0; k < nv; ++k) {
       dbase[k].dharmonics = dharmonics[k];
       dbase[k].dcontrols = rd.dcontrols.col(k);
+      if (rd.dinflow.rows() > 0) dbase[k].dinflow = rd.dinflow.col(k);
     }
-    roots = floquet_root_sensitivity(*pm, *a.stability, bs_pm, dbase);
+    const bool blade_frame = std::any_of(functions.begin(), functions.end(), [&](const FunctionId& f) {
+      return is_root(f) && !is_multiblade_root(a, f);
+    });
+    const bool multiblade = std::any_of(functions.begin(), functions.end(),
+                                        [&](const FunctionId& f) { return is_multiblade_root(a, f); });
+    if (blade_frame) roots = floquet_root_sensitivity(*pm, *a.stability, bs_pm, dbase);
+    if (multiblade) {
+      if (!a.multiblade)
+        throw std::invalid_argument(
+            "direct sensitivities: a multiblade root is asked for, the analysis has none");
+      const std::optional<stability::InflowBase> base = pipeline::inflow_base_of(a);
+      multiblade_roots =
+          multiblade_root_sensitivity(*pm, *a.stability, *a.multiblade, base ? &*base : nullptr,
+                                      pipeline::stability_settings(c), bs_pm, dbase);
+    }
     timing_s.emplace_back("sensitivity.stability", seconds_since(t0));
   }
 
@@ -238,6 +255,15 @@ Eigen::MatrixXd direct_gradient(const pipeline::Problem& problem, const pipeline
       case FunctionKind::root_damping:
       case FunctionKind::root_frequency: {
         const bool real = id.kind == FunctionKind::root_damping;
+        if (is_multiblade_root(a, id)) {
+          const stability::MultibladeRoot* root = multiblade_root(a, id);
+          if (!root)
+            throw std::invalid_argument(
+                fmt::format("direct sensitivities: unknown function '{}'", function_name(id)));
+          const MultibladeRootSensitivity& rs = multiblade_roots[root - a.multiblade->roots.data()];
+          out.row(f) = real ? rs.dreal : rs.dimag;
+          break;
+        }
         const auto it = std::find_if(roots.begin(), roots.end(),
                                      [&](const RootSensitivity& rt) { return rt.label == id.label; });
         if (it == roots.end())
