@@ -8,6 +8,7 @@ docs/optimization.md). Prints one line per constraint; exit 1 if any is violated
 import json
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
 ROTOROPT = Path(__file__).resolve().parent.parent / "build" / "rotoropt"
@@ -29,6 +30,24 @@ def check(directory):
         values["omega_" + f["label"]] = f["per_rev"]
     for r in analysis.get("stability", []):
         values["alpha_" + r["label"]] = r["real"]
+    # In multiblade coordinates with dynamic inflow the root functions are the multiblade roots
+    # (docs/sensitivity.md, "Multiblade roots"): "<label>_<type>[n]" (n for N_b >= 5), a fixed state
+    # by its label, and "alpha_<label>" the least damped of the mode's roots.
+    multiblade = analysis.get("stability_multiblade", [])
+    if any(r["multiblade"] == "fixed" for r in multiblade):
+        blades = tomllib.loads(Path(optimum).read_text())["rotor"]["blades"]
+        least, seen = {}, {}
+        for r in multiblade:  # per mode: collective, 1 progressive, 1 regressive, 2 progressive, ...
+            name = r["label"]
+            if r["multiblade"] != "fixed":
+                key = (r["label"], r["multiblade"])
+                seen[key] = seen.get(key, 0) + 1
+                cyclic = r["multiblade"] in ("progressive", "regressive")
+                name += "_" + r["multiblade"] + (str(seen[key]) if cyclic and blades >= 5 else "")
+                least[r["label"]] = max(least.get(r["label"], r["real"]), r["real"])
+            values["alpha_" + name] = r["real"]
+        for label, a in least.items():
+            values["alpha_" + label] = a
     ok = True
     print(f"{h['case']}: {h['status']}, J {h['initial']['objective']:.6e} -> {values['objective']:.6e} "
           f"({100 * (values['objective'] / h['initial']['objective'] - 1):+.1f} %)")
