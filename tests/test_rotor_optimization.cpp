@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -11,7 +12,9 @@
 #include "rotoropt/input/case_input.hpp"
 #include "rotoropt/optimize/rotor_optimization.hpp"
 #include "rotoropt/pipeline/analysis.hpp"
+#include "rotoropt/section/design.hpp"
 #include "rotoropt/section/design_space.hpp"
+#include "rotoropt/sensitivity/function_id.hpp"
 #include "test_support.hpp"
 
 using namespace rotoropt;
@@ -98,4 +101,35 @@ TEST(RotorOptimization, ScaledGradientsMatchCentralDifferences) {
   };
   optimize::optimize_rotor(problem, space, o);
   EXPECT_TRUE(checked);
+}
+
+// Case 3 with Pitt–Peters inflow: the 2 % margin on a mode is one constraint per multiblade root of it
+// (collective, progressive, regressive, differential), each on that root's α as the analysis gives it.
+TEST(RotorOptimization, DynamicInflowMarginHoldsEveryMultibladeRootOfTheMode) {
+  const input::CaseInput c = input::read_case(test::source_path("cases/boxbeam-case3-pitt-peters.toml"));
+  const pipeline::Analysis a = pipeline::run(c, section::initial_design(c), {true, true, false});
+  ASSERT_TRUE(a.multiblade);
+  const std::vector<optimize::BehaviourConstraint> cs = optimize::behaviour_constraints(c, a);
+  int stability = 0;
+  for (const std::string label : {"1L", "1F", "1T"})
+    for (const std::string type : {"collective", "progressive", "regressive", "differential"}) {
+      const std::string f = "alpha_" + label + "_" + type;
+      const auto it = std::find_if(cs.begin(), cs.end(), [&](const auto& b) { return b.function == f; });
+      ASSERT_NE(it, cs.end()) << f;
+      EXPECT_EQ(it->name, f + " + 0.02 <= 0");
+      EXPECT_DOUBLE_EQ(it->bound, -0.02);
+      EXPECT_TRUE(it->upper);
+      const stability::MultibladeRoot* r = a.multiblade->find(label, type);
+      ASSERT_NE(r, nullptr) << f;
+      EXPECT_EQ(*sensitivity::value_of(a, *sensitivity::parse_function(f)), r->real) << f;
+      ++stability;
+    }
+  EXPECT_EQ(
+      std::count_if(cs.begin(), cs.end(), [](const auto& b) { return b.function.starts_with("alpha_"); }),
+      stability);
+  // The least damped of the mode's roots is what alpha_1L reads.
+  double worst = -1e300;
+  for (const auto& r : a.multiblade->roots)
+    if (r.label == "1L") worst = std::max(worst, r.real);
+  EXPECT_EQ(*sensitivity::value_of(a, *sensitivity::parse_function("alpha_1L")), worst);
 }
