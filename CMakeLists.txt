@@ -10,7 +10,7 @@ endif()
 
 option(ROTOROPT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ROTOROPT_BENCHMARKS "Build the Google Benchmark programs in bench/" ON)
-option(ROTOROPT_PYTHON "Build the Python module (pybind11) into build/python" ON)
+option(ROTOROPT_PYTHON "Build the Python package (its pybind11 core) into build/python/rotoropt" ON)
 option(ROTOROPT_FUZZ "Build the libFuzzer target in fuzz/ (needs clang; scripts/ci_fuzz.sh)" OFF)
 
 add_compile_options(-Wall -Wextra)
@@ -51,9 +51,13 @@ add_custom_command(
 
 file(GLOB_RECURSE ROTOROPT_SOURCES CONFIGURE_DEPENDS src/rotoropt/*.cpp)
 add_library(rotoropt_lib STATIC ${ROTOROPT_SOURCES} ${ROTOROPT_GENERATED}/rotoropt/report/figures_py.hpp)
-target_include_directories(rotoropt_lib PUBLIC src PRIVATE ${ROTOROPT_GENERATED})
-# Position-independent, so that the Python module links the same library.
-set_target_properties(rotoropt_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(rotoropt_lib PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src> $<INSTALL_INTERFACE:include>
+                                        PRIVATE ${ROTOROPT_GENERATED})
+target_compile_features(rotoropt_lib PUBLIC cxx_std_20)
+# Position-independent, so that the Python module links the same library; installed as
+# librotoropt.a, the target rotoropt::rotoropt of the CMake package.
+set_target_properties(rotoropt_lib PROPERTIES POSITION_INDEPENDENT_CODE ON OUTPUT_NAME rotoropt EXPORT_NAME
+                                                                                      rotoropt)
 # ... without giving up inlining within the library (as -fPIE, which the program would use anyway).
 target_compile_options(rotoropt_lib PRIVATE -fno-semantic-interposition)
 target_link_libraries(rotoropt_lib PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS}
@@ -87,8 +91,10 @@ target_link_libraries(rotoropt PRIVATE rotoropt_lib CLI11::CLI11)
 target_include_directories(rotoropt PRIVATE ${ROTOROPT_GENERATED})
 add_dependencies(rotoropt rotoropt_version)
 
-# The Python module `rotoropt` (python/rotoropt_module.cpp) for the system interpreter, into
-# build/python (PYTHONPATH). Not under the sanitizers: the interpreter is not instrumented.
+# The Python package `rotoropt` for the system interpreter, into build/python/rotoropt (PYTHONPATH=
+# build/python): its pure-Python modules (python/rotoropt/, copied at build time) and its compiled core
+# rotoropt._core (python/rotoropt_module.cpp). Not under the sanitizers: the interpreter is not
+# instrumented.
 if(ROTOROPT_PYTHON AND NOT ROTOROPT_SANITIZE)
   set(PYBIND11_FINDPYTHON ON)
   if(NOT Python_EXECUTABLE)
@@ -97,8 +103,49 @@ if(ROTOROPT_PYTHON AND NOT ROTOROPT_SANITIZE)
   find_package(pybind11 2.10 CONFIG REQUIRED)
   pybind11_add_module(rotoropt_python NO_EXTRAS python/rotoropt_module.cpp)
   target_link_libraries(rotoropt_python PRIVATE rotoropt_lib)
-  set_target_properties(rotoropt_python PROPERTIES OUTPUT_NAME rotoropt LIBRARY_OUTPUT_DIRECTORY
-                                                                          ${CMAKE_BINARY_DIR}/python)
+  set_target_properties(rotoropt_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY
+                                                                       ${CMAKE_BINARY_DIR}/python/rotoropt)
+  # The single-file module of earlier builds, build/python/rotoropt.*.so, would sit beside the package.
+  file(GLOB ROTOROPT_STALE_MODULE ${CMAKE_BINARY_DIR}/python/rotoropt.*.so)
+  if(ROTOROPT_STALE_MODULE)
+    file(REMOVE ${ROTOROPT_STALE_MODULE})
+  endif()
+  file(GLOB_RECURSE ROTOROPT_PY_SOURCES CONFIGURE_DEPENDS RELATIVE ${CMAKE_SOURCE_DIR}/python
+       ${CMAKE_SOURCE_DIR}/python/rotoropt/*.py)
+  set(ROTOROPT_PY_COPIES)
+  foreach(f IN LISTS ROTOROPT_PY_SOURCES)
+    add_custom_command(
+      OUTPUT ${CMAKE_BINARY_DIR}/python/${f}
+      COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_SOURCE_DIR}/python/${f} ${CMAKE_BINARY_DIR}/python/${f}
+      DEPENDS ${CMAKE_SOURCE_DIR}/python/${f})
+    list(APPEND ROTOROPT_PY_COPIES ${CMAKE_BINARY_DIR}/python/${f})
+  endforeach()
+  add_custom_target(rotoropt_python_sources DEPENDS ${ROTOROPT_PY_COPIES} COMMENT "The package's Python modules")
+  add_dependencies(rotoropt_python rotoropt_python_sources)
+endif()
+
+# `cmake --install BUILD --prefix P`:
+#   P/bin/rotoropt, P/lib/rotoropt/librotoropt_ipopt.so (where the installed program and package look
+#     for it, nlp.cpp), nothing that needs LD_LIBRARY_PATH (the library is static, the rest is Debian's);
+#   P/lib/librotoropt.a, P/include/rotoropt/..., P/lib/cmake/rotoropt (find_package(rotoropt));
+#   P/${ROTOROPT_PYTHON_INSTALL_DIR}/rotoropt, the Python package (Debian's layout for /usr/bin/python3).
+set(ROTOROPT_PYTHON_INSTALL_DIR lib/python3/dist-packages
+    CACHE STRING "where `cmake --install` puts the Python package, relative to the prefix")
+install(TARGETS rotoropt RUNTIME DESTINATION bin)
+install(TARGETS rotoropt_ipopt LIBRARY DESTINATION lib/rotoropt)
+install(TARGETS rotoropt_lib EXPORT rotoroptTargets ARCHIVE DESTINATION lib)
+install(DIRECTORY src/rotoropt DESTINATION include FILES_MATCHING PATTERN "*.hpp")
+install(EXPORT rotoroptTargets NAMESPACE rotoropt:: DESTINATION lib/cmake/rotoropt)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/rotoroptConfig.cmake.in ${CMAKE_BINARY_DIR}/rotoroptConfig.cmake
+                              INSTALL_DESTINATION lib/cmake/rotoropt)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/rotoroptConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/rotoroptConfig.cmake ${CMAKE_BINARY_DIR}/rotoroptConfigVersion.cmake
+        DESTINATION lib/cmake/rotoropt)
+if(TARGET rotoropt_python)
+  install(TARGETS rotoropt_python LIBRARY DESTINATION ${ROTOROPT_PYTHON_INSTALL_DIR}/rotoropt)
+  install(DIRECTORY python/rotoropt DESTINATION ${ROTOROPT_PYTHON_INSTALL_DIR} FILES_MATCHING PATTERN "*.py"
+          PATTERN __pycache__ EXCLUDE)
 endif()
 
 include(CTest)

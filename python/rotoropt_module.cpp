@@ -1,4 +1,5 @@
-// The Python module `rotoropt`: a thin layer over the library's commands, for design studies.
+// rotoropt._core, the compiled core of the Python package `rotoropt` (python/rotoropt/__init__.py
+// re-exports it whole): a thin layer over the library's commands, for design studies.
 //   case = rotoropt.Case.load("cases/boxbeam-case3.toml")
 //   case.design, case.names, case.lower, case.upper        (the free design variables)
 //   case.modes(x), case.analyze(x), case.sensitivity(x, method="direct", functions=[...])
@@ -254,12 +255,9 @@ py::dict optimize(const Case& c, const std::string& out, const std::optional<std
 namespace doc {
 // The docstrings: units (docs/input.md: nondimensional, length by R, mass per length by m0, time by 1/Ω;
 // angles in degrees; frequencies per rev; box-beam spar dimensions in inches) and numpy shapes.
-constexpr const char* module = R"(rotoropt: aeroelastic analysis and optimization of helicopter rotor blades.
-
-Units as in docs/input.md: nondimensional (length by the radius R, mass per length by m0, time by
-1/Omega), angles in degrees, frequencies and Floquet roots per rev (by Omega), box-beam spar
-dimensions in inches. Vectors are float64 numpy arrays of shape (n_variables,), n_variables =
-len(Case.names). See docs/python.md.)";
+// The package's docstring, with the units, is python/rotoropt/__init__.py's.
+constexpr const char* module = R"(rotoropt's compiled core (pybind11): Case, optimize, InputError and
+ConvergenceError, re-exported by the package rotoropt; import them from there (see help(rotoropt)).)";
 
 constexpr const char* case_class = R"(A case file with its free design variables ([design_variables]).
 
@@ -332,7 +330,7 @@ constexpr const char* convergence_error =
     "(nondimensional) and by how much.";
 }  // namespace doc
 
-PYBIND11_MODULE(rotoropt, m) {
+PYBIND11_MODULE(_core, m) {
   m.doc() = doc::module;
   static py::exception<rotoropt::InputError> input_error(m, "InputError", PyExc_ValueError);
   static py::exception<rotoropt::ConvergenceError> convergence_error(m, "ConvergenceError",

@@ -425,9 +425,11 @@ Result run_nlopt(Driver& driver) {
 // --- IPOPT (a module opened at run time: ipopt_plugin.hpp) ------------------------------------
 
 // The IPOPT module, opened once (never closed): ROTOROPT_IPOPT_PLUGIN, or librotoropt_ipopt.so in the
-// folder of the object holding this code (the program, the test program or the Python module) or in
-// its parent (the build folder). InputError if it cannot be opened: the optimizer asked for is not
-// available.
+// build folder, seen from the object holding this code (the program, the test program: that folder or
+// its parent; the Python package's core: build/python/rotoropt), or where `cmake --install` puts it,
+// PREFIX/lib/rotoropt, seen from the installed program (PREFIX/bin) or the installed Python package
+// (PREFIX/lib/python3/dist-packages/rotoropt). InputError if it cannot be opened: the optimizer asked
+// for is not available.
 ipopt_plugin::EntryPoint ipopt_entry_point() {
   static const std::pair<ipopt_plugin::EntryPoint, std::string> loaded = [] {
     std::vector<std::string> candidates;
@@ -439,6 +441,13 @@ ipopt_plugin::EntryPoint ipopt_entry_point() {
         const std::filesystem::path self = std::filesystem::absolute(info.dli_fname).parent_path();
         candidates.push_back((self / ipopt_plugin::kFileName).string());
         candidates.push_back((self.parent_path() / ipopt_plugin::kFileName).string());
+        candidates.push_back(
+            (self / "../lib/rotoropt" / ipopt_plugin::kFileName).lexically_normal().string());
+        if (self.filename() == "rotoropt") {  // the Python package's folder, built or installed
+          candidates.push_back((self / "../.." / ipopt_plugin::kFileName).lexically_normal().string());
+          candidates.push_back(
+              (self / "../../../rotoropt" / ipopt_plugin::kFileName).lexically_normal().string());
+        }
       }
     }
     std::string tried;
