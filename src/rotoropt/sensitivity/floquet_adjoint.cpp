@@ -45,10 +45,12 @@ std::vector<RootAdjoint> floquet_root_adjoint(const stability::PerturbationModel
   const std::vector<floquet::MagnusPoint> points = floquet::magnus_points(floquet);
   std::vector<std::vector<Eigen::MatrixXd>> W(nf);
   Eigen::MatrixXd Ob;
+  std::vector<const floquet::RootSweep*> roots;
+  for (const floquet::RootSweep& r : sweep) roots.push_back(&r);
   for (std::size_t j = 0; j < prop.steps.size(); ++j) {
-    const stability::MagnusStep& step = prop.steps[j];
+    const std::vector<Eigen::MatrixXcd> Z = floquet::step_frechet_adjoint(prop.steps[j].Omega, roots, j);
     for (int k = 0; k < nr; ++k) {
-      const Eigen::MatrixXcd Zl = floquet::step_frechet_adjoint(step.Omega, sweep[k], j) * inv_lambda[k];
+      const Eigen::MatrixXcd Zl = Z[k] * inv_lambda[k];
       Ob = Zl.real() / floquet::kTwoPi;
       floquet::add_sample_adjoint<double>(floquet, points, j, Ob, W[2 * k]);
       Ob = sweep[k].wsign * Zl.imag() / floquet::kTwoPi;

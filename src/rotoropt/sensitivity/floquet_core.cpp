@@ -39,19 +39,24 @@ RootSweep root_sweep(const stability::PerturbationModel& pm, const stability::Fl
   return out;
 }
 
-Eigen::MatrixXcd step_frechet_adjoint(const Eigen::MatrixXd& Omega, const RootSweep& root, std::size_t j) {
-  const double scale = std::max(Omega.cwiseAbs().colwise().sum().maxCoeff(), 1e-300);
-  const Eigen::MatrixXcd ab = root.sweep.backward[j] * root.sweep.forward[j].transpose();
-  Eigen::MatrixXd Z[2];
-  for (int part = 0; part < 2; ++part) {
-    const Eigen::MatrixXd Wp = part == 0 ? Eigen::MatrixXd(ab.real()) : Eigen::MatrixXd(ab.imag());
-    const double wn = Wp.cwiseAbs().colwise().sum().maxCoeff();
-    if (wn == 0.0)
-      Z[part].setZero(Wp.rows(), Wp.cols());
-    else
-      Z[part] = exp_frechet(Omega.transpose(), (scale / wn) * Wp).frechet * (wn / scale);
+std::vector<Eigen::MatrixXcd> step_frechet_adjoint(const Eigen::MatrixXd& Omega,
+                                                   const std::vector<const RootSweep*>& roots,
+                                                   std::size_t j) {
+  ExpFrechetPade frechet(Omega.transpose());
+  std::vector<Eigen::MatrixXcd> out(roots.size());
+  Eigen::MatrixXd Wp, Z[2];
+  for (std::size_t r = 0; r < roots.size(); ++r) {
+    const Eigen::MatrixXcd ab = roots[r]->sweep.backward[j] * roots[r]->sweep.forward[j].transpose();
+    for (int part = 0; part < 2; ++part) {
+      Wp = part == 0 ? Eigen::MatrixXd(ab.real()) : Eigen::MatrixXd(ab.imag());
+      if ((Wp.array() == 0.0).all())
+        Z[part].setZero(Wp.rows(), Wp.cols());
+      else
+        frechet.frechet(Wp, Z[part]);
+    }
+    out[r] = Z[0].cast<std::complex<double>>() + std::complex<double>(0.0, 1.0) * Z[1];
   }
-  return Z[0].cast<std::complex<double>>() + std::complex<double>(0.0, 1.0) * Z[1];
+  return out;
 }
 
 std::vector<MagnusPoint> magnus_points(const stability::FloquetResult& floquet) {

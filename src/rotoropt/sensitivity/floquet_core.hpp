@@ -47,9 +47,11 @@ struct RootSweep {
 RootSweep root_sweep(const stability::PerturbationModel& pm, const stability::FloquetResult& floquet,
                      const stability::StabilityRoot& root, const char* who);
 
-// Z = L_exp(Ωᵀ, a bᵀ) of step j (a, b: the backward and forward sweeps), real and imaginary parts each
-// scaled to Ω's 1-norm so that the exponential's scaling follows Ω: ⟨Z, dΩ⟩ = a_jᵀ L_exp(Ω_j, dΩ_j) b_j.
-Eigen::MatrixXcd step_frechet_adjoint(const Eigen::MatrixXd& Omega, const RootSweep& root, std::size_t j);
+// Z_r = L_exp(Ωᵀ, a bᵀ) of step j for each root r (a, b: its backward and forward sweeps), so that
+// ⟨Z_r, dΩ⟩ = a_jᵀ L_exp(Ω_j, dΩ_j) b_j: one batched Fréchet derivative (ExpFrechetPade of Ωᵀ) for the
+// real and imaginary parts of every root.
+std::vector<Eigen::MatrixXcd> step_frechet_adjoint(const Eigen::MatrixXd& Omega,
+                                                   const std::vector<const RootSweep*>& roots, std::size_t j);
 
 // The Magnus points of a Floquet result (two per step, 2j + g): azimuth, interpolation weights on the
 // samples (stability/periodic_interpolation.hpp), the interpolated M's transposed factorization, and A.

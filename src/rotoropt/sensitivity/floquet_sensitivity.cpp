@@ -49,13 +49,16 @@ std::vector<RootSensitivity> roots(const stability::PerturbationModel& pm,
   // two Fréchet derivatives per step, pulled back onto the samples' [K C M] (floquet_core.hpp), then
   // one inner product per sample and variable (Eq. 10).
   if (2 * nroots < nv) {
-    std::vector<Eigen::MatrixXcd> Wk;
+    std::vector<std::vector<Eigen::MatrixXcd>> W(nroots);
+    std::vector<const floquet::RootSweep*> rs;
+    for (const floquet::RootSweep& r : sweep) rs.push_back(&r);
+    for (std::size_t j = 0; j < prop.steps.size(); ++j) {
+      const std::vector<Eigen::MatrixXcd> Z = floquet::step_frechet_adjoint(prop.steps[j].Omega, rs, j);
+      for (int k = 0; k < nroots; ++k)
+        floquet::add_sample_adjoint<std::complex<double>>(floquet, points, j, Z[k], W[k]);
+    }
     for (int k = 0; k < nroots; ++k) {
-      Wk.clear();
-      for (std::size_t j = 0; j < prop.steps.size(); ++j) {
-        const Eigen::MatrixXcd Z = floquet::step_frechet_adjoint(prop.steps[j].Omega, sweep[k], j);
-        floquet::add_sample_adjoint<std::complex<double>>(floquet, points, j, Z, Wk);
-      }
+      const std::vector<Eigen::MatrixXcd>& Wk = W[k];
       for (int i = 0; i < ns; ++i) {
         const Eigen::MatrixXd Wr = Wk[i].real(), Wi = Wk[i].imag();
         for (int c = 0; c < nv; ++c) {
@@ -74,6 +77,7 @@ std::vector<RootSensitivity> roots(const stability::PerturbationModel& pm,
     // derivatives of the samples.
     std::vector<std::array<Eigen::MatrixXd, 2>> dA(nv);
     Eigen::VectorXcd dEb;
+    Eigen::MatrixXd dE;
     stability::PerturbationMatrices dX;
     for (std::size_t j = 0; j < prop.steps.size(); ++j) {
       const stability::MagnusStep& step = prop.steps[j];
@@ -90,10 +94,11 @@ std::vector<RootSensitivity> roots(const stability::PerturbationModel& pm,
           dA[c][g] = state_matrix_derivative(M, *pt.A, dX.M, dX.C, dX.K);
         }
       }
+      ExpFrechetPade frechet(step.Omega);  // shared by the variables' dΩ
       for (int c = 0; c < nv; ++c) {
         const Eigen::MatrixXd dOmega =
             magnus_exponent_derivative(step.A1, step.A2, dA[c][0], dA[c][1], prop.h);
-        const Eigen::MatrixXd dE = exp_frechet(step.Omega, dOmega).frechet;
+        frechet.frechet(dOmega, dE);
         for (int k = 0; k < nroots; ++k) {
           dEb.noalias() = dE * sweep[k].sweep.forward[j];
           dlambda(k, c) += sweep[k].sweep.backward[j].cwiseProduct(dEb).sum();

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 #include <array>
 #include <complex>
 #include <vector>
@@ -32,6 +33,41 @@ struct ExpFrechet {
   Eigen::MatrixXd exp, frechet;
 };
 ExpFrechet exp_frechet(const Eigen::MatrixXd& Omega, const Eigen::MatrixXd& direction);
+
+// exp(Ω) and L_exp(Ω, E) for many E by scaling and squaring with the Padé approximant and its Fréchet
+// derivative (Al-Mohy & Higham 2009, Algorithm 6.4; degree and scaling s from ‖Ω‖₁ as Eigen's exp).
+// The constructor does what depends on Ω alone (s, the even powers, U, V, the LU of V − U, the squares
+// R_i); each frechet() costs the products M₂ₖ, L_U, L_V, one solve and the recurrence L ← R L + L R.
+// The block form exp_frechet is its reference (same result to round-off).
+class ExpFrechetPade {
+ public:
+  explicit ExpFrechetPade(const Eigen::MatrixXd& Omega);
+  const Eigen::MatrixXd& exp() const { return R_.back(); }
+  int degree() const { return degree_; }
+  int squarings() const { return static_cast<int>(R_.size()) - 1; }
+  // L = L_exp(Ω, E) (L must not alias E; the workspace makes this not const).
+  void frechet(const Eigen::MatrixXd& E, Eigen::MatrixXd& L);
+  Eigen::MatrixXd frechet(const Eigen::MatrixXd& E) {
+    Eigen::MatrixXd L;
+    frechet(E, L);
+    return L;
+  }
+
+ private:
+  int degree_ = 13;
+  double scale_ = 1.0;                       // 2^−s
+  Eigen::MatrixXd A_;                        // 2^−s Ω
+  std::vector<Eigen::MatrixXd> pow_;         // A², A⁴, … (A⁸ with degree 9)
+  Eigen::MatrixXd W_, W1_, Z1_;              // U = A W; with degree 13 also W₁, Z₁ of Algorithm 6.4
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;  // of V − U
+  std::vector<Eigen::MatrixXd> R_;           // R_0 = r_m(A), R_{i+1} = R_i², R_s = exp(Ω)
+  std::vector<Eigen::MatrixXd> M_;           // workspace: M₂, M₄, …
+  Eigen::MatrixXd E_, Lw_, Lu_, Lv_, T_;     // workspace
+};
+
+// L_exp(Ω, E_i) for each direction, sharing the per-Ω work (ExpFrechetPade).
+std::vector<Eigen::MatrixXd> exp_frechet_many(const Eigen::MatrixXd& Omega,
+                                              const std::vector<Eigen::MatrixXd>& directions);
 
 // dΦ for the given dA at every step's two Gauss points (dA[j] = {dA₁, dA₂}).
 Eigen::MatrixXd transition_derivative(const stability::MagnusPropagation& prop,

@@ -29,21 +29,25 @@ std::vector<MultibladeRootAdjoint> multiblade_root_adjoint(const stability::Pert
   std::vector<std::vector<multiblade::SampleBlocks>> w(nf);
   std::vector<Eigen::MatrixXd> Dbar(nf);
   const double kc = std::sqrt(3.0) / 12.0;
-  for (int k = 0; k < nr; ++k) {
-    const multiblade::RootSweeps rs = multiblade::root_sweeps(st, mb, roots[k], who);
-    const std::complex<double> inv = 1.0 / rs.mu;
-    for (std::size_t sg = 0; sg < st.segments.size(); ++sg) {
-      const multiblade::Segment& seg = st.segments[sg];
-      const double h = seg.prop->h;
-      for (int j = seg.j0; j < seg.j1; ++j) {
-        const stability::MagnusStep& step = seg.prop->steps[j];
-        const Eigen::MatrixXcd Z =
-            floquet::step_frechet_adjoint(step.Omega, rs.segments[sg], j - seg.j0) * inv;
-        const std::vector<multiblade::PointBlade> p1 = multiblade::point_blades(st, seg, j, 0);
-        const std::vector<multiblade::PointBlade> p2 = multiblade::point_blades(st, seg, j, 1);
+  std::vector<multiblade::RootSweeps> rs;
+  for (int k = 0; k < nr; ++k) rs.push_back(multiblade::root_sweeps(st, mb, roots[k], who));
+  std::vector<const floquet::RootSweep*> seg_roots(nr);
+  for (std::size_t sg = 0; sg < st.segments.size(); ++sg) {
+    const multiblade::Segment& seg = st.segments[sg];
+    const double h = seg.prop->h;
+    for (int k = 0; k < nr; ++k) seg_roots[k] = &rs[k].segments[sg];
+    for (int j = seg.j0; j < seg.j1; ++j) {
+      const stability::MagnusStep& step = seg.prop->steps[j];
+      // Every root's Z of the step by one batched Fréchet derivative (floquet_core.hpp).
+      const std::vector<Eigen::MatrixXcd> Zs =
+          floquet::step_frechet_adjoint(step.Omega, seg_roots, j - seg.j0);
+      const std::vector<multiblade::PointBlade> p1 = multiblade::point_blades(st, seg, j, 0);
+      const std::vector<multiblade::PointBlade> p2 = multiblade::point_blades(st, seg, j, 1);
+      for (int k = 0; k < nr; ++k) {
+        const Eigen::MatrixXcd Z = Zs[k] * (1.0 / rs[k].mu);
         for (int part = 0; part < 2; ++part) {
           const Eigen::MatrixXd Ob =
-              (part == 0 ? Eigen::MatrixXd(Z.real()) : Eigen::MatrixXd(rs.wsign * Z.imag())) / mb.period;
+              (part == 0 ? Eigen::MatrixXd(Z.real()) : Eigen::MatrixXd(rs[k].wsign * Z.imag())) / mb.period;
           // The Magnus exponent's adjoint (τ form), then A_τ = A_ψ / scale.
           const Eigen::MatrixXd A1b =
               (0.5 * h * Ob + kc * h * h * (step.A2.transpose() * Ob - Ob * step.A2.transpose())) / seg.scale;

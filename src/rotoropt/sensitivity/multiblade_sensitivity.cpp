@@ -110,6 +110,7 @@ std::vector<MultibladeRootSensitivity> multiblade_root_sensitivity(
   Eigen::MatrixXcd dmu = Eigen::MatrixXcd::Zero(nr, nv);
   std::vector<std::array<Eigen::MatrixXd, 2>> dA(nv);
   Eigen::VectorXcd dEb;
+  Eigen::MatrixXd dE;
   for (std::size_t sg = 0; sg < st.segments.size(); ++sg) {
     const multiblade::Segment& seg = st.segments[sg];
     for (int j = seg.j0; j < seg.j1; ++j) {
@@ -119,10 +120,11 @@ std::vector<MultibladeRootSensitivity> multiblade_root_sensitivity(
         for (int c = 0; c < nv; ++c)
           dA[c][g] = multiblade::state_derivative(st, seg, pts, sd.d[c], sd.dDf[c]) / seg.scale;
       }
+      ExpFrechetPade frechet(step.Omega);  // shared by the variables' dΩ
       for (int c = 0; c < nv; ++c) {
         const Eigen::MatrixXd dOmega =
             magnus_exponent_derivative(step.A1, step.A2, dA[c][0], dA[c][1], seg.prop->h);
-        const Eigen::MatrixXd dE = exp_frechet(step.Omega, dOmega).frechet;
+        frechet.frechet(dOmega, dE);
         for (int k = 0; k < nr; ++k) {
           const floquet::RootSweep& rs = sweeps[k].segments[sg];
           dEb.noalias() = dE * rs.sweep.forward[j - seg.j0];
