@@ -67,3 +67,37 @@ BENCHMARK_CAPTURE(BM_Sensitivity, direct_30_response, Method::direct, 30, false)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Sensitivity, direct_5_all, Method::direct, 5, true)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Sensitivity, direct_30_all, Method::direct, 30, true)->Unit(benchmark::kMillisecond);
+
+// The Fréchet derivative of the exponential for k = 12 directions of an n = 51 Ω (the Pitt–Peters
+// multiblade system's size, 12 roots): the block exponential per direction (first argument 0) against
+// the batched Padé form sharing the per-Ω work (1); second argument ‖Ω‖₁ (3: degree 13, s = 0; 10: s = 1).
+#include <random>
+
+#include "rotoropt/sensitivity/magnus_sensitivity.hpp"
+static void BM_ExpFrechet(benchmark::State& state) {
+  constexpr int n = 51, k = 12;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> d(0.0, 1.0);
+  const auto random = [&](double norm) {
+    Eigen::MatrixXd X = Eigen::MatrixXd::NullaryExpr(n, n, [&] { return d(rng); });
+    return Eigen::MatrixXd(X * (norm / X.cwiseAbs().colwise().sum().maxCoeff()));
+  };
+  const Eigen::MatrixXd Omega = random(static_cast<double>(state.range(1)));
+  std::vector<Eigen::MatrixXd> E;
+  for (int i = 0; i < k; ++i) E.push_back(random(1.0));
+  for (auto _ : state) {
+    if (state.range(0) == 0) {
+      for (const Eigen::MatrixXd& e : E)
+        benchmark::DoNotOptimize(sensitivity::exp_frechet(Omega, e).frechet.data());
+    } else {
+      const auto L = sensitivity::exp_frechet_many(Omega, E);
+      benchmark::DoNotOptimize(L.data());
+    }
+  }
+}
+BENCHMARK(BM_ExpFrechet)
+    ->Args({0, 3})
+    ->Args({1, 3})
+    ->Args({0, 10})
+    ->Args({1, 10})
+    ->Unit(benchmark::kMillisecond);
