@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -139,6 +140,30 @@ class Case {
         roots[py::str(root["label"].get<std::string>())] = one;
       }
     d["roots"] = roots;
+    // The multiblade roots (stability_multiblade) keyed by their function names' suffix: "1L_regressive",
+    // …, a fixed state by its label (docs/sensitivity.md, "Multiblade roots"), in the list's order.
+    py::dict multiblade;
+    if (r.json.contains("stability_multiblade")) {
+      const int blades = input_->rotor.blades;
+      std::map<std::string, int> seen;
+      for (const Json& root : r.json["stability_multiblade"]) {
+        const std::string label = root["label"].get<std::string>(),
+                          type = root["multiblade"].get<std::string>();
+        std::string name = label;
+        if (type != "fixed") {
+          const int n = ++seen[label + "_" + type];
+          const bool numbered = (type == "progressive" || type == "regressive") && blades >= 5;
+          name += "_" + type + (numbered ? std::to_string(n) : std::string());
+        }
+        py::dict one;
+        one["label"] = label, one["multiblade"] = type;
+        one["alpha"] = root["real"].get<double>();
+        one["omega"] = root["imag"].get<double>();
+        one["damping_ratio"] = root["damping_ratio"].get<double>();
+        multiblade[py::str(name)] = one;
+      }
+    }
+    d["multiblade_roots"] = multiblade;
     return d;
   }
 

@@ -8,6 +8,7 @@ import subprocess
 import sys
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -46,7 +47,7 @@ def without(d, *keys):
 
 # The keys the module adds to the CLI's JSON (docs/python.md): analyze's functions and roots, and
 # sensitivity's jacobian; compared with the CLI's numbers by the tests below.
-ANALYZE_ONLY = ("functions", "roots")
+ANALYZE_ONLY = ("functions", "roots", "multiblade_roots")
 SENSITIVITY_ONLY = ("jacobian",)
 
 
@@ -343,3 +344,20 @@ def test_a_multi_condition_case_matches_the_cli_over_the_same_path():
     for f in functions:
         np.testing.assert_allclose(s["functions"][f]["gradient"], c["functions"][f]["gradient"], rtol=0,
                                    atol=1e-12 * np.max(np.abs(c["functions"][f]["gradient"])))
+
+
+def test_multiblade_roots_with_dynamic_inflow_are_the_root_functions(tmp_path):
+    """With Pitt–Peters inflow analyze()["multiblade_roots"] holds the CLI's stability_multiblade list
+    by the functions' names, and functions["alpha_<name>"] is each root's alpha."""
+    text = Path(BOX).read_text().replace('inflow = "uniform"', 'inflow = "pitt-peters"')
+    path = tmp_path / "pp.toml"
+    path.write_text(text)
+    module = rotoropt.Case.load(str(path)).analyze()
+    cli = cli_json("analyze", str(path))
+    mb, f = module["multiblade_roots"], module["functions"]
+    assert len(mb) == len(cli["stability_multiblade"]) and "1L_regressive" in mb and "lambda0" in mb
+    for r in cli["stability_multiblade"]:
+        name = r["label"] if r["multiblade"] == "fixed" else f"{r['label']}_{r['multiblade']}"
+        assert close(mb[name]["alpha"], r["real"]) and close(f[f"alpha_{name}"], r["real"]), name
+        assert mb[name]["label"] == r["label"] and mb[name]["multiblade"] == r["multiblade"]
+    assert rotoropt.Case.load(BOX).analyze()["multiblade_roots"] == {}

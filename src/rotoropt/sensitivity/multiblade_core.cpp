@@ -9,6 +9,7 @@
 
 #include "rotoropt/aero/pitt_peters.hpp"
 #include "rotoropt/core/dual.hpp"
+#include "rotoropt/core/errors.hpp"
 #include "rotoropt/response/inflow_equations.hpp"
 #include "rotoropt/stability/periodic_interpolation.hpp"
 
@@ -109,18 +110,19 @@ RootSweeps root_sweeps(const Stage& st, const stability::MultibladeResult& mb, i
   const int idx = r.eigen_index, D = static_cast<int>(mb.multipliers.size()), N = st.nb * st.n, n = st.n;
   RootSweeps out;
   out.mu = mb.multipliers[idx];
-  // A repeated multiplier has no derivative (its eigenvectors are not unique): refused.
+  // A repeated multiplier has no derivative (its eigenvectors are not unique): a design point without
+  // a gradient, a ConvergenceError as the analysis' own failures are (the optimizer steps back from it).
   for (int j = 0; j < D; ++j)
     if (j != idx && std::abs(mb.multipliers[j] - out.mu) <= 1e-8 * std::abs(out.mu))
-      throw std::invalid_argument(fmt::format("{}: root {} {} has a repeated multiplier {} (no derivative)",
-                                              who, r.label, r.multiblade, out.mu.real()));
+      throw ConvergenceError(fmt::format("{}: root {} {} has a repeated multiplier {} (no derivative)", who,
+                                         r.label, r.multiblade, out.mu.real()));
   Eigen::VectorXcd e = Eigen::VectorXcd::Zero(D);
   e[idx] = 1.0;
   Eigen::VectorXcd y = st.vt_lu.solve(e);  // row idx of V⁻¹: yᵀ v = 1
   const Eigen::VectorXcd v = mb.right.col(idx);
   if (!y.allFinite() || y.norm() * v.norm() > 1e10)
-    throw std::invalid_argument(fmt::format("{}: root {} {}: ill-conditioned eigenvector (nearly defective)",
-                                            who, r.label, r.multiblade));
+    throw ConvergenceError(fmt::format("{}: root {} {}: ill-conditioned eigenvector (nearly defective)", who,
+                                       r.label, r.multiblade));
   if (st.nb % 2 == 0 && st.nb >= 2)  // D (MB-2) on the differential coordinate
     for (int s = 0; s < 2; ++s) y.segment(s * N + (st.nb - 1) * n, n) *= -1.0;
   const Eigen::VectorXcd left = real_solve(st.tp_t, y);

@@ -59,7 +59,7 @@ Stage make_stage(const stability::FloquetResult& blade, const stability::Multibl
                  const stability::FixedFrameStates* fixed, const char* who);
 
 // One root: μ (the eigenvalue of its eigen_index), the sign of dω, the period, and per segment the
-// forward and backward sweeps. std::invalid_argument for a repeated (or nearly repeated) multiplier.
+// forward and backward sweeps. ConvergenceError for a repeated (or nearly repeated) multiplier.
 struct RootSweeps {
   std::complex<double> mu;
   double wsign = 1.0;

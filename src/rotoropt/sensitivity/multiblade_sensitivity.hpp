@@ -27,8 +27,9 @@ struct MultibladeRootSensitivity {
 // pm.model(), one BaseStateDerivative each). `blade` is the blade-frame result `mb` was built from (its
 // samples, and its Magnus steps for the blockwise path); `base` the base inflow of the Pitt–Peters
 // states (mb then the result of multiblade_stability(blade, {blades}, dynamic_inflow_stages(pm, *base,
-// settings).fixed)), nullptr without fixed-frame states. std::invalid_argument on mismatched sizes and
-// for a root with a repeated multiplier (locked real pairs at coalescence: no derivative).
+// settings).fixed)), nullptr without fixed-frame states. std::invalid_argument on mismatched sizes;
+// ConvergenceError for a root with a repeated multiplier (locked real pairs at coalescence: no
+// derivative).
 std::vector<MultibladeRootSensitivity> multiblade_root_sensitivity(
     const stability::PerturbationModel& pm, const stability::FloquetResult& blade,
     const stability::MultibladeResult& mb, const stability::InflowBase* base,
