@@ -24,8 +24,10 @@
 #include <vector>
 
 #include "rotoropt/commands/commands.hpp"
+#include "rotoropt/commands/sweep_rows.hpp"
 #include "rotoropt/core/errors.hpp"
 #include "rotoropt/input/case_input.hpp"
+#include "rotoropt/input/toml_reader.hpp"
 #include "rotoropt/optimize/nlp.hpp"
 #include "rotoropt/optimize/rotor_optimization.hpp"
 #include "rotoropt/pipeline/analysis.hpp"
@@ -275,6 +277,126 @@ py::dict optimize(const Case& c, const std::string& out, const std::optional<std
   return result;
 }
 
+// A sweep of `rotoropt sweep` for rotoropt.study (docs/studies.md): checked as the command checks it
+// (sweep_rows::prepare), its points analysed a few at a time (on any process: the case travels as its
+// text), and sweep.csv's text built from every point's result by the command's own function
+// (sweep_rows::table), so that a study's results.csv is the command's sweep.csv byte for byte.
+class SweepPoints {
+ public:
+  // text: the case file's text (None: read from case_path).
+  SweepPoints(const std::string& case_path, const std::vector<std::string>& parameters,
+              const std::string& condition, std::optional<int> elements,
+              const std::optional<std::string>& text)
+      : parameters_(parameters), condition_(condition), elements_(elements) {
+    py::gil_scoped_release release;
+    constexpr std::uintmax_t kMaxCaseFileBytes = 100u << 20;
+    text_ = text ? *text : rotoropt::input::reader::read_text_file(case_path, kMaxCaseFileBytes);
+    sweep_ = std::make_shared<const rotoropt::commands::sweep_rows::Sweep>(
+        rotoropt::commands::sweep_rows::prepare(case_path, text_, parameters_, condition_, elements_));
+  }
+
+  py::tuple state() const { return py::make_tuple(sweep_->path, parameters_, condition_, elements_, text_); }
+  const std::string& path() const { return sweep_->path; }
+  const std::string& text() const { return text_; }
+  const std::vector<std::string>& parameters() const { return parameters_; }
+  const std::string& condition() const { return condition_; }
+  std::optional<int> elements() const { return elements_; }
+  std::size_t size() const { return sweep_->n_points; }
+  std::optional<std::string> notice() const { return sweep_->notice; }
+  std::vector<std::string> keys() const {
+    std::vector<std::string> k;
+    for (const auto& p : sweep_->parameters) k.push_back(p.key);
+    return k;
+  }
+  std::vector<std::vector<double>> points() const {
+    std::vector<std::vector<double>> v;
+    for (std::size_t i = 0; i < sweep_->n_points; ++i)
+      v.push_back(rotoropt::commands::sweep_rows::point_values(*sweep_, i));
+    return v;
+  }
+
+  // The points `indices`, one after the other on this thread, without the GIL.
+  py::list analyse(const std::vector<std::size_t>& indices) const {
+    for (const std::size_t i : indices)
+      if (i >= sweep_->n_points)
+        throw py::index_error("sweep point " + std::to_string(i) + " of a grid of " +
+                              std::to_string(sweep_->n_points));
+    std::vector<rotoropt::commands::sweep_rows::PointResult> results(indices.size());
+    {
+      py::gil_scoped_release release;
+      for (std::size_t k = 0; k < indices.size(); ++k)
+        results[k] = rotoropt::commands::sweep_rows::analyse_point(*sweep_, indices[k]);
+    }
+    py::list out;
+    for (const auto& r : results) out.append(to_dict(r));
+    return out;
+  }
+
+  // sweep.csv's text from the results of every point (dicts of analyse()), in index order.
+  std::string csv(const py::list& results) const {
+    std::vector<rotoropt::commands::sweep_rows::PointResult> all;
+    for (const py::handle& r : results) all.push_back(from_dict(py::reinterpret_borrow<py::dict>(r)));
+    if (all.size() != sweep_->n_points)
+      throw py::value_error(std::to_string(all.size()) + " results for a grid of " +
+                            std::to_string(sweep_->n_points) + " points");
+    py::gil_scoped_release release;
+    return rotoropt::commands::sweep_rows::table(*sweep_, all).csv;
+  }
+
+ private:
+  using Result = rotoropt::commands::sweep_rows::PointResult;
+  using Root = rotoropt::commands::sweep_rows::Root;
+  static py::list roots_to_list(const std::vector<Root>& roots) {
+    py::list l;
+    for (const Root& r : roots) l.append(py::make_tuple(r.label, r.alpha, r.omega));
+    return l;
+  }
+  static std::vector<Root> roots_from(const py::handle& list) {
+    std::vector<Root> roots;
+    for (const py::handle& r : list) {
+      const py::sequence t = py::reinterpret_borrow<py::sequence>(r);
+      roots.push_back({t[0].cast<std::string>(), t[1].cast<double>(), t[2].cast<double>()});
+    }
+    return roots;
+  }
+  static py::dict to_dict(const Result& r) {
+    py::dict d;
+    d["status"] = rotoropt::commands::sweep_rows::status_name(r.status);
+    d["message"] = r.message;
+    d["J"] = r.objective;
+    d["hub"] = std::vector<double>(r.hub.begin(), r.hub.end());
+    d["trim"] = std::vector<double>(r.trim.begin(), r.trim.end());
+    d["roots"] = roots_to_list(r.roots);
+    d["multiblade"] = roots_to_list(r.multiblade);
+    return d;
+  }
+  static Result from_dict(const py::dict& d) {
+    Result r;
+    try {
+      r.status = rotoropt::commands::sweep_rows::parse_status(d["status"].cast<std::string>());
+    } catch (const std::invalid_argument& e) {
+      throw py::value_error(e.what());
+    }
+    r.message = d["message"].cast<std::string>();
+    r.objective = d["J"].cast<double>();
+    const auto hub = d["hub"].cast<std::vector<double>>();
+    const auto trim = d["trim"].cast<std::vector<double>>();
+    if (hub.size() != r.hub.size() || trim.size() != r.trim.size())
+      throw py::value_error("a sweep point's result needs 6 hub loads and 7 trim values");
+    std::copy(hub.begin(), hub.end(), r.hub.begin());
+    std::copy(trim.begin(), trim.end(), r.trim.begin());
+    r.roots = roots_from(d["roots"]);
+    r.multiblade = roots_from(d["multiblade"]);
+    return r;
+  }
+
+  std::vector<std::string> parameters_;
+  std::string condition_;
+  std::optional<int> elements_;
+  std::string text_;
+  std::shared_ptr<const rotoropt::commands::sweep_rows::Sweep> sweep_;
+};
+
 }  // namespace
 
 namespace doc {
@@ -347,6 +469,19 @@ history (the dict of OUT/history.json: x of shape (n_variables,) in the units of
 nondimensional) and optimum (str, the path of OUT/optimum.toml). optimizer: slsqp, ccsaq or ipopt;
 sensitivity: direct, adjoint, auto or fd.)";
 
+constexpr const char* sweep_points = R"(A sweep of `rotoropt sweep CASE --parameter ...` (docs/sweep.md), for
+rotoropt.study (docs/studies.md): SweepPoints(case_path, parameters, condition="", elements=None,
+text=None) checks it as the command does (InputError: one line); parameters are the command's
+--parameter strings ("KEY=START:STOP:STEP" or "KEY=v1,v2,..."), text the case file's text (None: read
+from case_path). Pickled as its case text and arguments, so a worker needs no case file.)";
+constexpr const char* sweep_analyse = R"(Analyse the points `indices` (grid order, the first parameter
+slowest) one after the other, without the GIL: a list of dicts {status ("ok", "no_convergence",
+"bad_input"), message, J, hub (6: Fx4 ... Mz4), trim (7: theta0, theta1c, theta1s, shaft and lateral
+tilt in degrees, inflow ratio, advance ratio), roots and multiblade (lists of (label, alpha, omega),
+per rev)}, the command's numbers.)";
+constexpr const char* sweep_csv = R"(The text of sweep.csv from the result dicts of every point, in index
+order: the command's own table (the root columns the union over the points), byte for byte.)";
+
 constexpr const char* input_error =
     "Bad input (a ValueError; the CLI's exit status 2): the CLI's one-line message naming file, key "
     "and problem, with the key's units where it has them (docs/input.md).";
@@ -391,4 +526,27 @@ PYBIND11_MODULE(_core, m) {
            py::arg("functions") = py::none(), py::arg("step") = 1e-4, doc::sensitivity);
   m.def("optimize", &optimize, py::arg("case"), py::arg("out"), py::arg("optimizer") = py::none(),
         py::arg("sensitivity") = py::none(), py::arg("resume") = false, doc::optimize);
+
+  py::class_<SweepPoints>(m, "SweepPoints", doc::sweep_points)
+      .def(py::init<const std::string&, const std::vector<std::string>&, const std::string&,
+                    std::optional<int>, const std::optional<std::string>&>(),
+           py::arg("case_path"), py::arg("parameters"), py::arg("condition") = "",
+           py::arg("elements") = py::none(), py::arg("text") = py::none())
+      .def_property_readonly("path", &SweepPoints::path)
+      .def_property_readonly("text", &SweepPoints::text)
+      .def_property_readonly("parameters", &SweepPoints::parameters)
+      .def_property_readonly("condition", &SweepPoints::condition)
+      .def_property_readonly("elements", &SweepPoints::elements)
+      .def_property_readonly("notice", &SweepPoints::notice)
+      .def_property_readonly("keys", &SweepPoints::keys, "the parameters' keys, the first columns")
+      .def_property_readonly("points", &SweepPoints::points, "every point's parameter values, in grid order")
+      .def("__len__", &SweepPoints::size)
+      .def("analyse", &SweepPoints::analyse, py::arg("indices"), doc::sweep_analyse)
+      .def("csv", &SweepPoints::csv, py::arg("results"), doc::sweep_csv)
+      .def(py::pickle([](const SweepPoints& s) { return s.state(); },
+                      [](const py::tuple& t) {
+                        return SweepPoints(t[0].cast<std::string>(), t[1].cast<std::vector<std::string>>(),
+                                           t[2].cast<std::string>(), t[3].cast<std::optional<int>>(),
+                                           t[4].cast<std::string>());
+                      }));
 }

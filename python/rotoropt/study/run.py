@@ -1,0 +1,184 @@
+"""The driver of a study: python3 -m rotoropt.study STUDY.toml --out DIR [--scheduler ADDRESS]
+[--workers N] [--resume] (docs/studies.md).
+
+Tasks are batches of point indices, submitted to a Dask cluster (a LocalCluster on 127.0.0.1 unless
+--scheduler names one); each finished task is committed to DIR/study.sqlite as it ends; at the end
+DIR/results.csv is written (temporary file, then rename) from the database by the core's own table.
+
+Exit status: 0 the study ran (whatever its points' statuses: they are results); 2 bad input (one
+line); 6 incomplete: a task raised (a lost worker, ...) and its points are not stored: --resume
+analyses them.
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import logging
+import os
+import sys
+import time
+
+from rotoropt.study.spec import Study, StudyInputError, load_study
+from rotoropt.study.store import FORMAT, Store
+
+EXIT_INCOMPLETE = 6
+# A point of boxbeam.toml takes about 25 ms on one core: up to this many points make a task of a few
+# hundred ms, and at least this many tasks per worker thread balance the load.
+MAX_BATCH = 16
+TASKS_PER_THREAD = 4
+
+
+def default_batch(n_points: int, threads: int) -> int:
+    return max(1, min(MAX_BATCH, -(-n_points // (TASKS_PER_THREAD * max(1, threads)))))
+
+
+def _identity(study: Study, sweep) -> dict:
+    return {
+        "format": FORMAT,
+        "kind": study.kind,
+        "case": sweep.path,
+        "case_sha256": hashlib.sha256(sweep.text.encode()).hexdigest(),
+        "parameters": json.dumps(list(sweep.parameters)),
+        "condition": sweep.condition,
+        "elements": json.dumps(sweep.elements),
+        "points": str(len(sweep)),
+    }
+
+
+def _open_store(study: Study, sweep, out: str, resume: bool) -> Store:
+    try:
+        os.makedirs(out, exist_ok=True)
+    except OSError as e:
+        raise StudyInputError(f"--out: cannot create the directory {out} ({e.strerror})") from None
+    path = os.path.join(out, "study.sqlite")
+    exists = os.path.exists(path)
+    if exists and not resume:
+        raise StudyInputError(f"{path}: holds a study already: give --resume to continue it, or another --out")
+    store = Store(path)
+    want = _identity(study, sweep)
+    have = store.identity()
+    if not have:
+        store.set_identity(want)
+    else:
+        for key, value in want.items():
+            if have.get(key) != value:
+                store.close()
+                raise StudyInputError(
+                    f"{path}: {key}: the stored study has {have.get(key)!r}, {study.path} gives {value!r} "
+                    "(--resume continues the same study)")
+    return store
+
+
+def _write_atomic(path: str, text: str):
+    tmp = f"{path}.tmp{os.getpid()}"
+    with open(tmp, "w", encoding="utf-8", newline="") as f:
+        f.write(text)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def _client(scheduler: str | None, workers: int | None):
+    import distributed  # only when a study runs
+
+    if scheduler:
+        client = distributed.Client(scheduler, timeout="30s")
+        client.wait_for_workers(1, timeout=120)
+        return client, None
+    cluster = distributed.LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                                       processes=True, host="127.0.0.1", dashboard_address=None,
+                                       silence_logs=logging.ERROR)
+    return distributed.Client(cluster), cluster
+
+
+def run_study(study: Study, out: str, scheduler: str | None = None, workers: int | None = None,
+              resume: bool = False, log=sys.stderr) -> int:
+    """Run `study` into `out`; the exit status (module docstring)."""
+    from rotoropt.study.sweep import analyse_batch, make_sweep, state_of
+
+    sweep = make_sweep(study)
+    if sweep.notice:
+        print(sweep.notice, file=log)
+    store = _open_store(study, sweep, out, resume)
+    try:
+        n_points = len(sweep)
+        stored = store.stored()
+        todo = [i for i in range(n_points) if i not in stored]
+        failed = store.failed()
+        done = n_points - len(todo)
+        errors = []
+        if todo:
+            import distributed
+
+            client, cluster = _client(scheduler, workers)
+            try:
+                threads = sum(client.nthreads().values())
+                batch = study.batch or default_batch(n_points, threads)
+                batches = [todo[k:k + batch] for k in range(0, len(todo), batch)]
+                run = store.begin_run(scheduler or f"LocalCluster({len(client.nthreads())} workers)", len(todo))
+                print(f"study {study.path}: {n_points} points, {done} stored, {len(todo)} to analyse in "
+                      f"{len(batches)} tasks of up to {batch} on {threads} worker threads (run {run})", file=log)
+                state = state_of(sweep)
+                start = time.monotonic()
+                futures = {}
+                for task, indices in enumerate(batches):
+                    futures[client.submit(analyse_batch, state, indices, pure=False,
+                                          key=f"rotoropt-sweep-{run}-{task}-{os.getpid()}")] = (task, indices)
+                pending = len(futures)
+                analysed = lost = 0
+                for future in distributed.as_completed(futures):
+                    task, indices = futures[future]
+                    pending -= 1
+                    try:
+                        got, results, seconds, worker = future.result()
+                    except Exception as e:  # a lost worker, ...: the points stay to do
+                        errors.append(f"task {task} (points {indices[0]}..{indices[-1]}): "
+                                      f"{type(e).__name__}: {' '.join(str(e).split())}")
+                        print(f"study: {errors[-1]}", file=log)
+                        lost += len(indices)
+                        continue
+                    store.commit_task(run, task, got, results, seconds, worker)
+                    analysed += len(got)
+                    done += len(got)
+                    failed += sum(r["status"] != "ok" for r in results)
+                    elapsed = time.monotonic() - start
+                    left = elapsed / analysed * (len(todo) - analysed - lost)
+                    print(f"study: {done}/{n_points} done, {failed} failed, {min(pending, threads)} tasks "
+                          f"running, about {max(left, 0.0):.0f} s left", file=log, flush=True)
+            finally:
+                client.close()
+                if cluster is not None:
+                    cluster.close()
+        if errors:
+            print(f"study: {len(errors)} task(s) raised; {n_points - len(store.stored())} points not stored: "
+                  f"run again with --resume", file=log)
+            return EXIT_INCOMPLETE
+        _write_atomic(os.path.join(out, "results.csv"), sweep.csv(store.results()))
+        print(f"study {study.path}: {n_points} points, {n_points - failed} ok, {failed} failed, into "
+              f"{os.path.join(out, 'results.csv')}", file=log)
+        return 0
+    finally:
+        store.close()
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python3 -m rotoropt.study",
+                                     description="Run a study of a case on a Dask cluster (docs/studies.md).")
+    parser.add_argument("study", help="the study file (TOML)")
+    parser.add_argument("--out", required=True, help="directory for study.sqlite and results.csv")
+    parser.add_argument("--scheduler", help="a Dask scheduler's address, e.g. tcp://host:8786 "
+                        "(default: a local cluster on 127.0.0.1)")
+    parser.add_argument("--workers", type=int, help="worker processes of the local cluster (default: the cores)")
+    parser.add_argument("--resume", action="store_true", help="continue the study in --out: analyse only "
+                        "the points not stored")
+    args = parser.parse_args(argv)
+    try:
+        if args.workers is not None and args.workers < 1:
+            raise StudyInputError(f"--workers: expected a positive integer, got {args.workers}")
+        if args.workers is not None and args.scheduler:
+            raise StudyInputError("--workers: the workers of --scheduler are its own (start them with dask worker)")
+        return run_study(load_study(args.study), args.out, args.scheduler, args.workers, args.resume)
+    except StudyInputError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2

@@ -1,0 +1,194 @@
+"""rotoropt.study on Dask (docs/studies.md): a sweep study's results.csv is `rotoropt sweep`'s sweep.csv
+byte for byte (the reference is the command itself, run here on the same grid), on a local cluster and
+on a scheduler and workers started here; --resume analyses only the points not stored; bad study input
+is one line naming the file and the key, exit 2."""
+import json
+import os
+import sqlite3
+import subprocess
+import sys
+import time
+
+import pytest
+
+from conftest import BUILD, ROOT, run_cli
+
+pytest.importorskip("distributed", reason="rotoropt.study runs on Dask: apt-get install python3-distributed")
+
+PYTHON = "/usr/bin/python3"
+CASE = ROOT / "cases/boxbeam.toml"
+# 16 points: four free-stream speeds by four thrust levels, all of which trim.
+PARAMETERS = {"flight.flight_speed": "0.1:0.25:0.05", "trim.CW_over_sigma": [0.06, 0.07, 0.08, 0.09]}
+CLI_PARAMETERS = ["flight.flight_speed=0.1:0.25:0.05", "trim.CW_over_sigma=0.06,0.07,0.08,0.09"]
+ENV = dict(os.environ, PYTHONPATH=str(BUILD / "python"))
+
+
+def write_study(path, batch=None, **extra):
+    lines = [f'case = "{CASE}"', 'kind = "sweep"']
+    if batch:
+        lines.append(f"batch = {batch}")
+    lines += [f"{k} = {json.dumps(v)}" for k, v in extra.items()]
+    lines.append("[parameters]")
+    lines += [f'"{k}" = {json.dumps(v)}' for k, v in PARAMETERS.items()]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def study(*args, timeout=120):
+    start = time.monotonic()
+    p = subprocess.run([PYTHON, "-m", "rotoropt.study", *map(str, args)], cwd=ROOT, env=ENV,
+                       capture_output=True, text=True, timeout=timeout)
+    p.seconds = time.monotonic() - start
+    return p
+
+
+def tasks_of_run(out, run):
+    with sqlite3.connect(out / "study.sqlite") as db:
+        return db.execute("SELECT task, first, count FROM tasks WHERE run = ?", (run,)).fetchall()
+
+
+def points_of_run(out, run):
+    with sqlite3.connect(out / "study.sqlite") as db:
+        return sorted(i for (i,) in db.execute("SELECT idx FROM points WHERE run = ?", (run,)))
+
+
+@pytest.fixture(scope="module")
+def sweep_csv(tmp_path_factory):
+    """The reference: `rotoropt sweep` over the same grid."""
+    out = tmp_path_factory.mktemp("sweep")
+    args = ["sweep", CASE, "--threads", "2", "--out", out]
+    for p in CLI_PARAMETERS:
+        args += ["--parameter", p]
+    run_cli(*args)
+    text = (out / "sweep.csv").read_bytes()
+    assert text.count(b"\n") == 17
+    return text
+
+
+def test_local_cluster_gives_the_sweep_byte_for_byte(tmp_path, sweep_csv):
+    out = tmp_path / "out"
+    p = study(write_study(tmp_path / "study.toml"), "--out", out, "--workers", "2")
+    assert p.returncode == 0, p.stderr
+    assert (out / "results.csv").read_bytes() == sweep_csv
+    assert "16/16 done" in p.stderr
+    # Every point in exactly one task; the default batch gives several tasks per worker thread.
+    tasks = tasks_of_run(out, 1)
+    assert sum(c for _, _, c in tasks) == 16 and len(tasks) >= 4
+    assert points_of_run(out, 1) == list(range(16))
+    print(f"local cluster, 2 workers: {p.seconds:.1f} s")
+
+
+def test_scheduler_and_workers_started_here_give_the_sweep(tmp_path, sweep_csv):
+    scheduler_file = tmp_path / "scheduler.json"
+    procs = []
+    try:
+        procs.append(subprocess.Popen(
+            [PYTHON, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port", "0",
+             "--no-dashboard", "--scheduler-file", str(scheduler_file)],
+            env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        deadline = time.monotonic() + 30
+        while not scheduler_file.exists() and time.monotonic() < deadline:
+            assert procs[0].poll() is None, "the scheduler exited"
+            time.sleep(0.2)
+        time.sleep(0.2)  # written whole
+        address = json.loads(scheduler_file.read_text())["address"]
+        assert address.startswith("tcp://127.0.0.1:")
+        for _ in range(2):
+            procs.append(subprocess.Popen(
+                [PYTHON, "-m", "distributed.cli.dask_worker", address, "--nworkers", "1", "--nthreads", "1",
+                 "--host", "127.0.0.1", "--no-dashboard"],
+                env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        out = tmp_path / "out"
+        p = study(write_study(tmp_path / "study.toml"), "--out", out, "--scheduler", address)
+        assert p.returncode == 0, p.stderr
+        assert (out / "results.csv").read_bytes() == sweep_csv
+        # The tasks ran on the two workers started here (their pids), not in the driver.
+        with sqlite3.connect(out / "study.sqlite") as db:
+            pids = {w.rsplit(":", 1)[1] for (w,) in db.execute("SELECT worker FROM tasks")}
+        assert len(pids) == 2 and not pids & {str(pr.pid) for pr in procs[:1]}
+        print(f"scheduler and 2 workers: {p.seconds:.1f} s")
+    finally:
+        for proc in reversed(procs):
+            proc.terminate()
+        for proc in reversed(procs):
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait(timeout=10)
+
+
+def test_resume_analyses_only_the_points_not_stored(tmp_path, sweep_csv):
+    out = tmp_path / "out"
+    study_file = write_study(tmp_path / "study.toml", batch=2)
+    p = study(study_file, "--out", out, "--workers", "2")
+    assert p.returncode == 0, p.stderr
+    # A run stopped part way: half the tasks' points (and the tasks) gone, results.csv gone.
+    with sqlite3.connect(out / "study.sqlite") as db:
+        lost = sorted(i for (i,) in db.execute("SELECT idx FROM points WHERE task % 2 = 1"))
+        db.execute("DELETE FROM points WHERE task % 2 = 1")
+        db.execute("DELETE FROM tasks WHERE task % 2 = 1")
+    (out / "results.csv").unlink()
+    assert len(lost) == 8
+    again = study(study_file, "--out", out)
+    assert again.returncode == 2 and "--resume" in again.stderr  # not over a stored study by mistake
+    p = study(study_file, "--out", out, "--workers", "2", "--resume")
+    assert p.returncode == 0, p.stderr
+    assert "8 stored, 8 to analyse in 4 tasks" in p.stderr
+    assert points_of_run(out, 2) == lost  # exactly the missing points, each once
+    assert sum(c for _, _, c in tasks_of_run(out, 2)) == 8
+    assert (out / "results.csv").read_bytes() == sweep_csv
+    # Nothing left to do: no task, the same file again.
+    (out / "results.csv").unlink()
+    p = study(study_file, "--out", out, "--resume")
+    assert p.returncode == 0, p.stderr
+    assert tasks_of_run(out, 3) == [] and "to analyse" not in p.stderr
+    assert (out / "results.csv").read_bytes() == sweep_csv
+
+
+def test_resume_of_another_study_is_refused(tmp_path):
+    from rotoropt.study import load_study
+    from rotoropt.study.run import _open_store
+    from rotoropt.study.sweep import make_sweep
+
+    out = tmp_path / "out"
+    other = tmp_path / "other.toml"
+    other.write_text(f'case = "{CASE}"\nkind = "sweep"\n[parameters]\n"trim.CW_over_sigma" = [0.07]\n')
+    first = load_study(str(other))
+    _open_store(first, make_sweep(first), str(out), resume=False).close()  # its identity, no point
+    p = study(write_study(tmp_path / "study.toml"), "--out", out, "--resume")
+    assert p.returncode == 2
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and "study.sqlite: parameters: " in lines[0], p.stderr
+
+
+@pytest.mark.parametrize("body, key, problem", [
+    ('case = "{case}"\nkind = "multistart"\n[parameters]\n"trim.CW_over_sigma" = [0.07]\n', "kind",
+     "not yet built"),
+    ('case = "{case}"\nkind = "montecarlo"\n[parameters]\n"trim.CW_over_sigma" = [0.07]\n', "kind",
+     "not yet built"),
+    ('case = "{case}"\nkind = "sweep"\n', "parameters", "missing"),
+    ('kind = "sweep"\n[parameters]\n"trim.CW_over_sigma" = [0.07]\n', "case", "missing"),
+    ('case = "no-such.toml"\nkind = "sweep"\n[parameters]\n"trim.CW_over_sigma" = [0.07]\n', "case",
+     "no-such.toml"),
+    ('case = "{case}"\nkind = "sweep"\nbatch = 0\n[parameters]\n"trim.CW_over_sigma" = [0.07]\n', "batch",
+     "positive integer"),
+    ('case = "{case}"\nkind = "sweep"\nthreads = 2\n[parameters]\n"trim.CW_over_sigma" = [0.07]\n',
+     "threads", "unknown key"),
+    ('case = "{case}"\nkind = "sweep"\n[parameters]\n"trim.CW_over_sigma" = [0.07, "x"]\n',
+     "parameters.trim.CW_over_sigma", "expected numbers"),
+    # A value outside its key's range: the case reader's message, under the study's key.
+    ('case = "{case}"\nkind = "sweep"\n[parameters]\nflight.flight_speed = "0.1:0.7:0.3"\n',
+     "parameters.flight.flight_speed", "must be in [0, 0.5]"),
+    ('case = "{case}"\nkind = "sweep"\n[parameters]\nflight.flight_speed = "0.3:0.1:0.1"\n',
+     "parameters.flight.flight_speed", "below START"),
+])
+def test_bad_study_input_is_one_line_naming_the_file_and_key(tmp_path, body, key, problem):
+    path = tmp_path / "study.toml"
+    path.write_text(body.replace("{case}", str(CASE)))
+    p = study(path, "--out", tmp_path / "out")
+    assert p.returncode == 2, p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1, p.stderr
+    assert lines[0].startswith(f"error: {path}: {key}: ") and problem in lines[0], lines[0]
+    assert not (tmp_path / "out").exists()  # nothing written
