@@ -118,6 +118,30 @@ def test_scheduler_and_workers_started_here_give_the_sweep(tmp_path, sweep_csv):
                 proc.wait(timeout=10)
 
 
+def test_multiblade_roots_and_a_refused_point_give_the_sweep(tmp_path):
+    """The root columns are the union over the points (a bad_input row has none), the multiblade ones
+    after the blade-frame ones; the refused point's message names the case as the study resolves it
+    (relative to the study file)."""
+    text = CASE.read_text().replace("[analysis]\n", '[analysis]\nstability_coordinates = "multiblade"\n', 1)
+    (tmp_path / "multiblade.toml").write_text(text)
+    # 2 t_b < h_s is a cross-key check: t_b = 0.5 with h_s = 0.9 is refused, each value alone is not.
+    grid = {"blade.boxbeam.t_b": [0.3, 0.5], "blade.boxbeam.h_s": [0.9, 1.2]}
+    out = tmp_path / "sweep"
+    args = ["sweep", tmp_path / "multiblade.toml", "--threads", "2", "--out", out]
+    for k, v in grid.items():
+        args += ["--parameter", f"{k}={','.join(map(str, v))}"]
+    run_cli(*args)
+    reference = (out / "sweep.csv").read_bytes()
+    assert b"bad_input" in reference and b"alpha_1F_regressive" in reference
+    body = 'case = "multiblade.toml"\nkind = "sweep"\nbatch = 1\n[parameters]\n'
+    body += "".join(f'"{k}" = {json.dumps(v)}\n' for k, v in grid.items())
+    (tmp_path / "study.toml").write_text(body)
+    p = study(tmp_path / "study.toml", "--out", tmp_path / "out", "--workers", "1")
+    assert p.returncode == 0, p.stderr
+    assert (tmp_path / "out/results.csv").read_bytes() == reference
+    assert "3 ok, 1 failed" in p.stderr
+
+
 def test_resume_analyses_only_the_points_not_stored(tmp_path, sweep_csv):
     out = tmp_path / "out"
     study_file = write_study(tmp_path / "study.toml", batch=2)
@@ -143,6 +167,35 @@ def test_resume_analyses_only_the_points_not_stored(tmp_path, sweep_csv):
     p = study(study_file, "--out", out, "--resume")
     assert p.returncode == 0, p.stderr
     assert tasks_of_run(out, 3) == [] and "to analyse" not in p.stderr
+    assert (out / "results.csv").read_bytes() == sweep_csv
+
+
+def test_resume_after_an_interrupted_run(tmp_path, sweep_csv):
+    """The driver interrupted (SIGINT) after its first task: the tasks committed stay, --resume
+    analyses only the others."""
+    import signal
+
+    out = tmp_path / "out"
+    study_file = write_study(tmp_path / "study.toml", batch=1)
+    driver = subprocess.Popen([PYTHON, "-m", "rotoropt.study", str(study_file), "--out", str(out), "--workers",
+                               "1"], cwd=ROOT, env=ENV, stderr=subprocess.PIPE, text=True)
+    try:
+        for line in driver.stderr:
+            if " done, " in line:
+                driver.send_signal(signal.SIGINT)
+                break
+        rest = driver.communicate(timeout=60)[1]
+    finally:
+        if driver.poll() is None:
+            driver.kill()
+            driver.wait(timeout=10)
+    assert driver.returncode == 130, rest
+    assert not (out / "results.csv").exists()
+    stored = points_of_run(out, 1)
+    assert 1 <= len(stored) < 16
+    p = study(study_file, "--out", out, "--workers", "2", "--resume")
+    assert p.returncode == 0, p.stderr
+    assert points_of_run(out, 2) == sorted(set(range(16)) - set(stored))
     assert (out / "results.csv").read_bytes() == sweep_csv
 
 

@@ -7,7 +7,7 @@ DIR/results.csv is written (temporary file, then rename) from the database by th
 
 Exit status: 0 the study ran (whatever its points' statuses: they are results); 2 bad input (one
 line); 6 incomplete: a task raised (a lost worker, ...) and its points are not stored: --resume
-analyses them.
+analyses them; 130 interrupted (SIGINT): the tasks committed so far stay, --resume continues.
 """
 from __future__ import annotations
 
@@ -182,3 +182,7 @@ def main(argv=None) -> int:
     except StudyInputError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"study: interrupted: the tasks committed to {os.path.join(args.out, 'study.sqlite')} stay; "
+              "--resume continues", file=sys.stderr)
+        return 130
