@@ -245,3 +245,11 @@ def test_bad_study_input_is_one_line_naming_the_file_and_key(tmp_path, body, key
     assert len(lines) == 1, p.stderr
     assert lines[0].startswith(f"error: {path}: {key}: ") and problem in lines[0], lines[0]
     assert not (tmp_path / "out").exists()  # nothing written
+
+
+def test_a_scheduler_that_cannot_be_reached_is_one_line_and_leaves_no_study(tmp_path):
+    p = study(write_study(tmp_path / "study.toml"), "--out", tmp_path / "out", "--scheduler", "nonsense://x")
+    assert p.returncode == 2, p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: --scheduler nonsense://x: cannot connect"), p.stderr
+    assert not (tmp_path / "out/study.sqlite").exists()  # the next run needs no --resume

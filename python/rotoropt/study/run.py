@@ -83,8 +83,16 @@ def _client(scheduler: str | None, workers: int | None):
     import distributed  # only when a study runs
 
     if scheduler:
-        client = distributed.Client(scheduler, timeout="30s")
-        client.wait_for_workers(1, timeout=120)
+        try:
+            client = distributed.Client(scheduler, timeout="20s")
+        except (OSError, ValueError, TypeError) as e:
+            raise StudyInputError(f"--scheduler {scheduler}: cannot connect ({' '.join(str(e).split())})") from None
+        try:
+            client.wait_for_workers(1, timeout=120)
+        except (TimeoutError, distributed.TimeoutError):
+            client.close()
+            raise StudyInputError(f"--scheduler {scheduler}: no worker joined in 120 s (start them with "
+                                  "dask worker ADDRESS)") from None
         return client, None
     cluster = distributed.LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
                                        processes=True, host="127.0.0.1", dashboard_address=None,
@@ -111,7 +119,13 @@ def run_study(study: Study, out: str, scheduler: str | None = None, workers: int
         if todo:
             import distributed
 
-            client, cluster = _client(scheduler, workers)
+            try:
+                client, cluster = _client(scheduler, workers)
+            except StudyInputError:
+                if not stored and store.runs() == 0:  # nothing of this study yet: as if never begun
+                    store.close()
+                    store.remove()
+                raise
             try:
                 threads = sum(client.nthreads().values())
                 batch = study.batch or default_batch(n_points, threads)

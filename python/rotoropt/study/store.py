@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import datetime
 import json
+import os
 import sqlite3
 
 FORMAT = "rotoropt-study-sweep 1"
@@ -33,6 +34,15 @@ class Store:
 
     def close(self):
         self.db.close()
+
+    def runs(self) -> int:
+        return self.db.execute("SELECT count(*) FROM runs").fetchone()[0]
+
+    def remove(self):
+        """Delete the (closed) database's files."""
+        for suffix in ("", "-wal", "-shm"):
+            if os.path.exists(self.path + suffix):
+                os.remove(self.path + suffix)
 
     def identity(self) -> dict:
         return dict(self.db.execute("SELECT key, value FROM study"))
