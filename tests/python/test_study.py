@@ -78,6 +78,7 @@ def test_local_cluster_gives_the_sweep_byte_for_byte(tmp_path, sweep_csv):
     print(f"local cluster, 2 workers: {p.seconds:.1f} s")
 
 
+@pytest.mark.filterwarnings("ignore:make_current is deprecated:DeprecationWarning")  # Debian's tornado
 def test_scheduler_and_workers_started_here_give_the_sweep(tmp_path, sweep_csv):
     scheduler_file = tmp_path / "scheduler.json"
     procs = []
@@ -98,6 +99,10 @@ def test_scheduler_and_workers_started_here_give_the_sweep(tmp_path, sweep_csv):
                 [PYTHON, "-m", "distributed.cli.dask_worker", address, "--nworkers", "1", "--nthreads", "1",
                  "--host", "127.0.0.1", "--no-dashboard"],
                 env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        import distributed
+
+        with distributed.Client(address, timeout="30s") as client:  # both workers joined: both get tasks
+            client.wait_for_workers(2, timeout=60)
         out = tmp_path / "out"
         p = study(write_study(tmp_path / "study.toml"), "--out", out, "--scheduler", address)
         assert p.returncode == 0, p.stderr
