@@ -6,7 +6,7 @@ dimensions in inches. Vectors are float64 numpy arrays of shape (n_variables,), 
 len(Case.names). See docs/python.md.
 
 The package: the compiled core rotoropt._core (Case, optimize, InputError, ConvergenceError, all
-re-exported here) and rotoropt.study (design studies on a Dask cluster, to come).
+re-exported here) and rotoropt.study (design studies on a Dask cluster, docs/studies.md; sweeps so far).
 """
 from rotoropt._core import Case, ConvergenceError, InputError, optimize
 
