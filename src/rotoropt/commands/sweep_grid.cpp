@@ -1,5 +1,7 @@
 #include "rotoropt/commands/sweep_grid.hpp"
 
+#include "rotoropt/stability/multiblade.hpp"
+
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
@@ -180,9 +182,7 @@ std::vector<double> grid_point(const std::vector<Parameter>& parameters, std::si
 
 std::string multiblade_column(const std::string& label, const std::string& multiblade, int harmonic,
                               int blades) {
-  if (multiblade == "fixed") return label;
-  const bool numbered = harmonic > 0 && blades >= 5;
-  return label + "_" + multiblade + (numbered ? std::to_string(harmonic) : std::string());
+  return stability::multiblade_root_name(label, multiblade, harmonic, blades);
 }
 
 struct CaseDocument::Impl {

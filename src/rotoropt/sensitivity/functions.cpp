@@ -31,14 +31,8 @@ std::vector<FunctionId> ids_with(const pipeline::Analysis& a, const std::vector<
 std::vector<std::string> identified_roots(const pipeline::Analysis& a) {  // root_names
   std::vector<std::string> out;
   if (a.multiblade && !a.multiblade->fixed_labels.empty()) {
-    for (const stability::MultibladeRoot& r : a.multiblade->roots) {
-      if (r.multiblade == "fixed") {
-        out.push_back(r.label);
-        continue;
-      }
-      const bool numbered = r.harmonic > 0 && a.multiblade->blades >= 5;
-      out.push_back(r.label + "_" + r.multiblade + (numbered ? std::to_string(r.harmonic) : std::string()));
-    }
+    for (const stability::MultibladeRoot& r : a.multiblade->roots)
+      out.push_back(stability::multiblade_root_name(r.label, r.multiblade, r.harmonic, a.multiblade->blades));
     return out;
   }
   if (a.stability)

@@ -116,6 +116,13 @@ std::string multiblade_name(const MultibladeRoot& r, int blades) {
   return r.multiblade;
 }
 
+std::string multiblade_root_name(const std::string& label, const std::string& multiblade, int harmonic,
+                                 int blades) {
+  if (multiblade == "fixed") return label;
+  const bool numbered = harmonic > 0 && blades >= 5;
+  return label + "_" + multiblade + (numbered ? std::to_string(harmonic) : std::string());
+}
+
 Eigen::MatrixXd coleman_matrix(int blades, int modes, double psi, bool derivative) {
   if (blades < 1 || modes < 1) throw std::invalid_argument("coleman_matrix: blades and modes must be >= 1");
   Eigen::MatrixXd t = Eigen::MatrixXd::Zero(blades, blades);

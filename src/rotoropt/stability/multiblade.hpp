@@ -88,6 +88,10 @@ struct MultibladeResult {
 
 // "collective", "1 progressive", … (harmonic named for N_b ≥ 5), "fixed".
 std::string multiblade_name(const MultibladeRoot& r, int blades);
+// The root's name in the functions and the sweep's columns: "<label>_<type>[n]" (n for N_b ≥ 5), a
+// fixed state by its label ("1L_regressive", "2F_progressive2", "lambda0").
+std::string multiblade_root_name(const std::string& label, const std::string& multiblade, int harmonic,
+                                 int blades);
 
 // The Coleman matrix T(ψ) (N_b n × N_b n, rows blade by blade, columns coordinate by coordinate, mode
 // fastest) and its derivative Ṫ = dT/dψ; and 𝒯(ψ) of (MB-2) with n_f fixed states.
