@@ -131,6 +131,19 @@ inline int pass_coordinates(const PassInput& in) {
   return 3 * static_cast<int>(in.point->BR.cols()) + (in.inflow ? 3 : 0);
 }
 
+// With inflow: the model with pitt_peters inflow (as stability::dynamic_inflow_stages), and a state map
+// padded with the inflow coordinates' zero columns up to `coords` (the passes read every column).
+inline response::BladeModel pitt_peters_model(const response::BladeModel& m) {
+  response::BladeModel out = m;
+  out.aero.inflow = input::InflowModel::pitt_peters;
+  return out;
+}
+inline void pad_inflow_columns(response::StateMap& S, int coords) {
+  const int c0 = static_cast<int>(S.cols());
+  S.conservativeResize(Eigen::NoChange, coords);
+  S.rightCols(coords - c0).setZero();
+}
+
 // The direct pass's outputs on the 3n coordinates (columns), per direction.
 struct TangentJacobian {
   Eigen::Matrix<double, kSlots, Eigen::Dynamic> Jg;  // ∂g/∂(δp, δṗ, δp̈)

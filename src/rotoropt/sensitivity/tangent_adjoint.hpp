@@ -55,7 +55,7 @@ class TangentAdjoint {
   TangentAdjoint(const stability::PerturbationModel& pm, int functions, bool inflow = false)
       : pm_(pm),
         inflow_(inflow),
-        inflow_model_(inflow ? pitt_peters_model(pm.model()) : response::BladeModel{}),
+        inflow_model_(inflow ? floquet::pitt_peters_model(pm.model()) : response::BladeModel{}),
         model_(inflow ? inflow_model_ : pm.model()),
         R_(pm.rows()) {
     const response::ModalBasis& b = model_.basis;
@@ -101,11 +101,7 @@ class TangentAdjoint {
     U_.resize(nf), cN_.resize(nf);
     for (std::size_t q = 0; q < b.points.size(); ++q) {
       floquet::make_stability_point(model_, T_outer_, R_, q, P_, Pd_, Pdd_, sp_);
-      if (inflow_) {  // the inflow coordinates' zero columns of the state map (the passes read them)
-        const int c0 = static_cast<int>(sp_.S.cols());
-        sp_.S.conservativeResize(Eigen::NoChange, coords_);
-        sp_.S.rightCols(coords_ - c0).setZero();
-      }
+      if (inflow_) floquet::pad_inflow_columns(sp_.S, coords_);
       // Output weights on (g, N_x) per stability coordinate, and on N_x's value (the G_RR term).
       const double w = sp_.base.pt.weight;
       for (std::size_t f = 0; f < nf; ++f) {
@@ -169,12 +165,6 @@ class TangentAdjoint {
   std::vector<Accumulator>& accumulators() { return acc_; }
 
  private:
-  static response::BladeModel pitt_peters_model(const response::BladeModel& m) {
-    response::BladeModel out = m;
-    out.aero.inflow = input::InflowModel::pitt_peters;
-    return out;
-  }
-
   // Φ = w [⟨W, BRᵀ Jg + GpR JN⟩ + N ⟨W_K, GRR⟩] (Eq. 11) pulled back to the inputs, the maps BR, Gp,
   // GRR, then to B_q, G_q, p, ṗ, p̈, the sections, the tension and the controls. xb = ∂Φ/∂(inputs) and
   // S̄ = ∂Φ/∂S come from the reverse pass (second order and through the seed map).

@@ -48,7 +48,7 @@ class TangentSensitivity {
         s_(s),
         dbase_(dbase),
         inflow_(inflow),
-        inflow_model_(inflow ? pitt_peters_model(pm.model()) : response::BladeModel{}),
+        inflow_model_(inflow ? floquet::pitt_peters_model(pm.model()) : response::BladeModel{}),
         model_(inflow ? inflow_model_ : pm.model()),
         R_(pm.rows()) {
     const response::ModalBasis& b = model_.basis;
@@ -136,7 +136,7 @@ class TangentSensitivity {
     if (inflow_) in.controls = &ip->controls, in.inflow = true, in.inflow_1 = ip->inflow_1;
     for (std::size_t q = 0; q < b.points.size(); ++q) {
       floquet::make_stability_point(model_, T_outer_, R_, q, P_, Pd_, Pdd_, sp_);
-      if (inflow_) pad(sp_.S);
+      if (inflow_) floquet::pad_inflow_columns(sp_.S, coords_);
       const response::PointBase& pb = sp_.base;
       const int pe = pb.pt.element;
       const auto& B = b.B[q];
@@ -163,7 +163,7 @@ class TangentSensitivity {
           dr.dGpR[i] = dGp_[R_[i]], dr.dGpdR[i] = dGpd_[R_[i]], dr.dGpddR[i] = dGpdd_[R_[i]];
         dGpRv_.segment(n * c, n) = dr.dGpR;
         response::state_map(dBRt_[q].middleRows(n * c, n).transpose(), dr.dGpR, dr.dGpdR, dr.dGpddR, dr.dS);
-        if (inflow_) pad(dr.dS);
+        if (inflow_) floquet::pad_inflow_columns(dr.dS, coords_);
         const int e = s_.element[c];
         const double dm = s_.dsection[c].mass;
         dr.own = e == pe;
@@ -214,18 +214,6 @@ class TangentSensitivity {
   }
 
  private:
-  static response::BladeModel pitt_peters_model(const response::BladeModel& m) {
-    response::BladeModel out = m;
-    out.aero.inflow = input::InflowModel::pitt_peters;
-    return out;
-  }
-  // The inflow coordinates' zero columns of a state map.
-  void pad(response::StateMap& S) const {
-    const int c0 = static_cast<int>(S.cols());
-    S.conservativeResize(Eigen::NoChange, coords_);
-    S.rightCols(coords_ - c0).setZero();
-  }
-
   void zero(PerturbationMatricesSensitivity& out) const {
     const int n = n_;
     auto z = [n](stability::PerturbationMatrices& x) {
