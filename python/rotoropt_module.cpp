@@ -26,6 +26,7 @@
 #include "rotoropt/commands/commands.hpp"
 #include "rotoropt/commands/sweep_rows.hpp"
 #include "rotoropt/core/errors.hpp"
+#include "rotoropt/core/output.hpp"
 #include "rotoropt/input/case_input.hpp"
 #include "rotoropt/input/toml_reader.hpp"
 #include "rotoropt/optimize/nlp.hpp"
@@ -100,11 +101,15 @@ std::optional<Eigen::VectorXd> design_from(const py::object& design) {
 // A case file, loaded and checked once, with its free design variables.
 class Case {
  public:
-  static Case load(const std::string& path) {
+  // text: the case file's text (None: read from `path`), so that a case travels to a worker as text.
+  static Case load(const std::string& path, const std::optional<std::string>& text) {
     Case c;
     {
       py::gil_scoped_release release;
-      c.input_ = std::make_shared<const rotoropt::input::CaseInput>(rotoropt::input::read_case(path));
+      constexpr std::uintmax_t kMaxCaseFileBytes = 100u << 20;
+      c.text_ = text ? *text : rotoropt::input::reader::read_text_file(path, kMaxCaseFileBytes);
+      c.input_ =
+          std::make_shared<const rotoropt::input::CaseInput>(rotoropt::input::parse_case(c.text_, path));
       c.space_ = std::make_shared<const rotoropt::section::DesignSpace>(
           *c.input_, rotoropt::section::make_section_model(*c.input_));
     }
@@ -112,6 +117,7 @@ class Case {
   }
 
   std::string path() const { return input_->path; }
+  const std::string& text() const { return text_; }
   py::array_t<double> design() const { return to_numpy(space_->x0()); }
   std::vector<std::string> names() const { return space_->names(); }
   py::array_t<double> lower() const { return to_numpy(space_->lower()); }
@@ -239,6 +245,7 @@ class Case {
     return to_python(report(design, std::forward<Command>(run)).json);
   }
 
+  std::string text_;
   std::shared_ptr<const rotoropt::input::CaseInput> input_;
   std::shared_ptr<const rotoropt::section::DesignSpace> space_;
 };
@@ -343,6 +350,20 @@ class SweepPoints {
     return rotoropt::commands::sweep_rows::table(*sweep_, all).csv;
   }
 
+  // sweep.json's text (as `rotoropt sweep` writes it, `program` naming the writer) from the same results.
+  std::string json(const py::list& results, const std::string& program) const {
+    std::vector<rotoropt::commands::sweep_rows::PointResult> all;
+    for (const py::handle& r : results) all.push_back(from_dict(py::reinterpret_borrow<py::dict>(r)));
+    if (all.size() != sweep_->n_points)
+      throw py::value_error(std::to_string(all.size()) + " results for a grid of " +
+                            std::to_string(sweep_->n_points) + " points");
+    py::gil_scoped_release release;
+    rotoropt::commands::sweep_rows::Table t = rotoropt::commands::sweep_rows::table(*sweep_, all);
+    const Json doc = rotoropt::commands::sweep_rows::document(*sweep_, t, program, sweep_->path, condition_);
+    rotoropt::require_finite(doc, "sweep.json");
+    return doc.dump(1) + "\n";
+  }
+
  private:
   using Result = rotoropt::commands::sweep_rows::PointResult;
   using Root = rotoropt::commands::sweep_rows::Root;
@@ -412,8 +433,9 @@ A design is a sequence of n_variables numbers in the units of docs/input.md (non
 y_ns, y0 and stiffness scales; b_s, h_s, t_b, t_h in inches), one per name of `names`.)";
 
 constexpr const char* load = R"(Read and check a case file (TOML), as every command reads it; its keys in the
-units of docs/input.md (nondimensional; box-beam spar dimensions in inches). InputError names file, key
-and problem.)";
+units of docs/input.md (nondimensional; box-beam spar dimensions in inches). text: the file's text
+(str), read from `path` if None; `path` then only names the case in messages, so that a case can travel
+to another process as its text. InputError names file, key and problem.)";
 
 constexpr const char* path = "the case file's path (str; no units)";
 constexpr const char* design =
@@ -509,8 +531,9 @@ PYBIND11_MODULE(_core, m) {
   });
 
   py::class_<Case>(m, "Case", doc::case_class)
-      .def_static("load", &Case::load, py::arg("path"), doc::load)
+      .def_static("load", &Case::load, py::arg("path"), py::arg("text") = py::none(), doc::load)
       .def_property_readonly("path", &Case::path, doc::path)
+      .def_property_readonly("text", &Case::text, "the case file's text (str), as loaded")
       .def_property_readonly("design", &Case::design, doc::design)
       .def_property_readonly("names", &Case::names, doc::names)
       .def_property_readonly("lower", &Case::lower, doc::lower)
@@ -543,6 +566,8 @@ PYBIND11_MODULE(_core, m) {
       .def("__len__", &SweepPoints::size)
       .def("analyse", &SweepPoints::analyse, py::arg("indices"), doc::sweep_analyse)
       .def("csv", &SweepPoints::csv, py::arg("results"), doc::sweep_csv)
+      .def("json", &SweepPoints::json, py::arg("results"), py::arg("program"),
+           "the text of sweep.json (str) from the same result dicts; program: what wrote it")
       .def(py::pickle([](const SweepPoints& s) { return s.state(); },
                       [](const py::tuple& t) {
                         return SweepPoints(t[0].cast<std::string>(), t[1].cast<std::vector<std::string>>(),

@@ -163,7 +163,7 @@ def test_resume_analyses_only_the_points_not_stored(tmp_path, sweep_csv):
     assert again.returncode == 2 and "--resume" in again.stderr  # not over a stored study by mistake
     p = study(study_file, "--out", out, "--workers", "2", "--resume")
     assert p.returncode == 0, p.stderr
-    assert "8 stored, 8 to analyse in 4 tasks" in p.stderr
+    assert "8 stored, 8 to run in 4 tasks" in p.stderr
     assert points_of_run(out, 2) == lost  # exactly the missing points, each once
     assert sum(c for _, _, c in tasks_of_run(out, 2)) == 8
     assert (out / "results.csv").read_bytes() == sweep_csv
@@ -206,14 +206,13 @@ def test_resume_after_an_interrupted_run(tmp_path, sweep_csv):
 
 def test_resume_of_another_study_is_refused(tmp_path):
     from rotoropt.study import load_study
-    from rotoropt.study.run import _open_store
-    from rotoropt.study.sweep import make_sweep
+    from rotoropt.study.run import _open_store, make_kind
 
     out = tmp_path / "out"
     other = tmp_path / "other.toml"
     other.write_text(f'case = "{CASE}"\nkind = "sweep"\n[parameters]\n"trim.CW_over_sigma" = [0.07]\n')
     first = load_study(str(other))
-    _open_store(first, make_sweep(first), str(out), resume=False).close()  # its identity, no point
+    _open_store(first, make_kind(first), str(out), resume=False).close()  # its identity, no point
     p = study(write_study(tmp_path / "study.toml"), "--out", out, "--resume")
     assert p.returncode == 2
     lines = p.stderr.strip().splitlines()
@@ -221,10 +220,9 @@ def test_resume_of_another_study_is_refused(tmp_path):
 
 
 @pytest.mark.parametrize("body, key, problem", [
-    ('case = "{case}"\nkind = "multistart"\n[parameters]\n"trim.CW_over_sigma" = [0.07]\n', "kind",
-     "not yet built"),
-    ('case = "{case}"\nkind = "montecarlo"\n[parameters]\n"trim.CW_over_sigma" = [0.07]\n', "kind",
-     "not yet built"),
+    ('case = "{case}"\nkind = "survey"\n[parameters]\n"trim.CW_over_sigma" = [0.07]\n', "kind",
+     "expected one of 'sweep'"),
+    ('case = "{case}"\n[parameters]\n"trim.CW_over_sigma" = [0.07]\n', "kind", "missing"),
     ('case = "{case}"\nkind = "sweep"\n', "parameters", "missing"),
     ('kind = "sweep"\n[parameters]\n"trim.CW_over_sigma" = [0.07]\n', "case", "missing"),
     ('case = "no-such.toml"\nkind = "sweep"\n[parameters]\n"trim.CW_over_sigma" = [0.07]\n', "case",

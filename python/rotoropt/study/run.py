@@ -1,9 +1,12 @@
 """The driver of a study: python3 -m rotoropt.study STUDY.toml --out DIR [--scheduler ADDRESS]
 [--workers N] [--resume] (docs/studies.md).
 
-Tasks are batches of point indices, submitted to a Dask cluster (a LocalCluster on 127.0.0.1 unless
---scheduler names one); each finished task is committed to DIR/study.sqlite as it ends; at the end
-DIR/results.csv is written (temporary file, then rename) from the database by the core's own table.
+A study is a number of units (a sweep's points, a multi-start's starts, a Monte Carlo's samples), run
+by the study's kind (rotoropt.study.<kind>.Kind: its units, the task function, its files). Tasks are
+batches of unit indices, submitted to a Dask cluster (a LocalCluster on 127.0.0.1 unless --scheduler
+names one); each finished task is committed to DIR/study.sqlite as it ends; at the end the kind's
+files (DIR/results.csv, ...) and DIR/study.json are written (temporary file, then rename) from the
+database.
 
 Exit status: 0 the study ran (whatever its points' statuses: they are results); 2 bad input (one
 line); 6 incomplete: a task raised (a lost worker, ...) and its points are not stored: --resume
@@ -12,7 +15,9 @@ analyses them; 130 interrupted (SIGINT): the tasks committed so far stay, --resu
 from __future__ import annotations
 
 import argparse
+import csv
 import hashlib
+import importlib
 import json
 import logging
 import os
@@ -23,30 +28,25 @@ from rotoropt.study.spec import Study, StudyInputError, load_study
 from rotoropt.study.store import FORMAT, Store
 
 EXIT_INCOMPLETE = 6
-# A point of boxbeam.toml takes about 25 ms on one core: up to this many points make a task of a few
-# hundred ms, and at least this many tasks per worker thread balance the load.
-MAX_BATCH = 16
-TASKS_PER_THREAD = 4
 
 
-def default_batch(n_points: int, threads: int) -> int:
-    return max(1, min(MAX_BATCH, -(-n_points // (TASKS_PER_THREAD * max(1, threads)))))
+def make_kind(study: Study):
+    """The kind's runner of `study` (its checks done: StudyInputError otherwise)."""
+    return importlib.import_module(f"rotoropt.study.{study.kind}").Kind(study)
 
 
-def _identity(study: Study, sweep) -> dict:
+def _identity(study: Study, kind) -> dict:
     return {
         "format": FORMAT,
         "kind": study.kind,
-        "case": sweep.path,
-        "case_sha256": hashlib.sha256(sweep.text.encode()).hexdigest(),
-        "parameters": json.dumps(list(sweep.parameters)),
-        "condition": sweep.condition,
-        "elements": json.dumps(sweep.elements),
-        "points": str(len(sweep)),
+        "case": study.case,
+        "case_sha256": hashlib.sha256(kind.case_text.encode()).hexdigest(),
+        **kind.identity(),
+        "units": str(kind.size),
     }
 
 
-def _open_store(study: Study, sweep, out: str, resume: bool) -> Store:
+def _open_store(study: Study, kind, out: str, resume: bool) -> Store:
     try:
         os.makedirs(out, exist_ok=True)
     except OSError as e:
@@ -56,7 +56,7 @@ def _open_store(study: Study, sweep, out: str, resume: bool) -> Store:
     if exists and not resume:
         raise StudyInputError(f"{path}: holds a study already: give --resume to continue it, or another --out")
     store = Store(path)
-    want = _identity(study, sweep)
+    want = _identity(study, kind)
     have = store.identity()
     if not have:
         store.set_identity(want)
@@ -103,18 +103,17 @@ def _client(scheduler: str | None, workers: int | None):
 def run_study(study: Study, out: str, scheduler: str | None = None, workers: int | None = None,
               resume: bool = False, log=sys.stderr) -> int:
     """Run `study` into `out`; the exit status (module docstring)."""
-    from rotoropt.study.sweep import analyse_batch, make_sweep, state_of
-
-    sweep = make_sweep(study)
-    if sweep.notice:
-        print(sweep.notice, file=log)
-    store = _open_store(study, sweep, out, resume)
+    kind = make_kind(study)
+    if kind.notice:
+        print(kind.notice, file=log)
+    store = _open_store(study, kind, out, resume)
+    unit = kind.unit
     try:
-        n_points = len(sweep)
+        n_units = kind.size
         stored = store.stored()
-        todo = [i for i in range(n_points) if i not in stored]
+        todo = [i for i in range(n_units) if i not in stored]
         failed = store.failed()
-        done = n_points - len(todo)
+        done = n_units - len(todo)
         errors = []
         if todo:
             import distributed
@@ -128,49 +127,59 @@ def run_study(study: Study, out: str, scheduler: str | None = None, workers: int
                 raise
             try:
                 threads = sum(client.nthreads().values())
-                batch = study.batch or default_batch(n_points, threads)
+                batch = study.batch or kind.default_batch(threads)
                 batches = [todo[k:k + batch] for k in range(0, len(todo), batch)]
                 run = store.begin_run(scheduler or f"LocalCluster({len(client.nthreads())} workers)", len(todo))
-                print(f"study {study.path}: {n_points} points, {done} stored, {len(todo)} to analyse in "
+                print(f"study {study.path}: {n_units} {unit}, {done} stored, {len(todo)} to run in "
                       f"{len(batches)} tasks of up to {batch} on {threads} worker threads (run {run})", file=log)
-                state = state_of(sweep)
                 start = time.monotonic()
                 futures = {}
                 for task, indices in enumerate(batches):
-                    futures[client.submit(analyse_batch, state, indices, pure=False,
-                                          key=f"rotoropt-sweep-{run}-{task}-{os.getpid()}")] = (task, indices)
+                    futures[client.submit(kind.task, kind.state, indices, pure=False,
+                                          key=f"rotoropt-{study.kind}-{run}-{task}-{os.getpid()}")] = (task, indices)
                 pending = len(futures)
-                analysed = lost = 0
+                ran = lost = 0
                 for future in distributed.as_completed(futures):
                     task, indices = futures[future]
                     pending -= 1
                     try:
                         got, results, seconds, worker = future.result()
-                    except Exception as e:  # a lost worker, ...: the points stay to do
-                        errors.append(f"task {task} (points {indices[0]}..{indices[-1]}): "
+                    except Exception as e:  # a task that raised, a worker lost too often: its units stay to do
+                        errors.append(f"task {task} ({unit} {indices[0]}..{indices[-1]}): "
                                       f"{type(e).__name__}: {' '.join(str(e).split())}")
                         print(f"study: {errors[-1]}", file=log)
                         lost += len(indices)
                         continue
                     store.commit_task(run, task, got, results, seconds, worker)
-                    analysed += len(got)
+                    ran += len(got)
                     done += len(got)
                     failed += sum(r["status"] != "ok" for r in results)
                     elapsed = time.monotonic() - start
-                    left = elapsed / analysed * (len(todo) - analysed - lost)
-                    print(f"study: {done}/{n_points} done, {failed} failed, {min(pending, threads)} tasks "
+                    left = elapsed / ran * (len(todo) - ran - lost)
+                    print(f"study: {done}/{n_units} done, {failed} failed, {min(pending, threads)} tasks "
                           f"running, about {max(left, 0.0):.0f} s left", file=log, flush=True)
             finally:
                 client.close()
                 if cluster is not None:
                     cluster.close()
         if errors:
-            print(f"study: {len(errors)} task(s) raised; {n_points - len(store.stored())} points not stored: "
+            print(f"study: {len(errors)} task(s) raised; {n_units - len(store.stored())} {unit} not stored: "
                   f"run again with --resume", file=log)
             return EXIT_INCOMPLETE
-        _write_atomic(os.path.join(out, "results.csv"), sweep.csv(store.results()))
-        print(f"study {study.path}: {n_points} points, {n_points - failed} ok, {failed} failed, into "
+        results = store.results()
+        files = kind.files(results)
+        summary, lines = kind.summary(results)
+        columns = next(iter(files["results.csv"].splitlines()), "")
+        doc = {"format": "rotoropt-study", "format_version": 1, "kind": study.kind, "study": study.path,
+               "case": study.case, "unit": unit, "size": n_units, "ok": n_units - failed, "failed": failed,
+               "columns": next(csv.reader([columns])) if columns else [], **summary}
+        files["study.json"] = json.dumps(doc, indent=1, allow_nan=False) + "\n"
+        for name, text in files.items():
+            _write_atomic(os.path.join(out, name), text)
+        print(f"study {study.path}: {n_units} {unit}, {n_units - failed} ok, {failed} failed, into "
               f"{os.path.join(out, 'results.csv')}", file=log)
+        for line in lines:
+            print(line, file=log)
         return 0
     finally:
         store.close()
@@ -184,8 +193,8 @@ def main(argv=None) -> int:
     parser.add_argument("--scheduler", help="a Dask scheduler's address, e.g. tcp://host:8786 "
                         "(default: a local cluster on 127.0.0.1)")
     parser.add_argument("--workers", type=int, help="worker processes of the local cluster (default: the cores)")
-    parser.add_argument("--resume", action="store_true", help="continue the study in --out: analyse only "
-                        "the points not stored")
+    parser.add_argument("--resume", action="store_true", help="continue the study in --out: run only "
+                        "the tasks not stored")
     args = parser.parse_args(argv)
     try:
         if args.workers is not None and args.workers < 1:

@@ -1,7 +1,9 @@
-"""DIR/study.sqlite: a study's identity, every point's result as it is committed, and its tasks.
+"""DIR/study.sqlite: a study's identity, every unit's result as it is committed, and its tasks.
 
-One transaction per finished task: its points (index, status, the result as JSON: Python's float
-repr round-trips every double) and the task's row. --resume analyses only the points not stored.
+One transaction per finished task: its units (a sweep's points, a multi-start's starts, a Monte
+Carlo's samples: index, status, the result as JSON, where Python's float repr round-trips every
+double) and the task's row. --resume runs only the units not stored. The table of units is `points`
+for every kind.
 """
 from __future__ import annotations
 
@@ -10,7 +12,7 @@ import json
 import os
 import sqlite3
 
-FORMAT = "rotoropt-study-sweep 1"
+FORMAT = "rotoropt-study 1"
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS study (key TEXT PRIMARY KEY, value TEXT NOT NULL);

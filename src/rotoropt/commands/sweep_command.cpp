@@ -63,18 +63,7 @@ int sweep(const std::string& case_path, const SweepCommandOptions& o, std::ostre
   });
 
   sweep_rows::Table t = sweep_rows::table(s, results);
-  Json doc;
-  doc["format"] = "rotoropt-sweep";
-  doc["format_version"] = 1;
-  doc["program"] = o.program;
-  doc["case"] = case_path;
-  doc["condition"] = o.condition.empty() ? Json(nullptr) : Json(o.condition);
-  doc["elements"] = o.elements ? Json(*o.elements) : Json(nullptr);
-  doc["parameters"] = Json::array();
-  for (const sweep_grid::Parameter& p : s.parameters)
-    doc["parameters"].push_back({{"key", p.key}, {"values", p.values}});
-  doc["columns"] = t.columns;
-  doc["points"] = std::move(t.points);
+  const Json doc = sweep_rows::document(s, t, o.program, case_path, o.condition);
   require_finite(doc, "sweep.json");
   write_file_atomic((fs::path(o.out_dir) / "sweep.csv").string(), t.csv);
   write_file_atomic((fs::path(o.out_dir) / "sweep.json").string(), doc.dump(1) + "\n");

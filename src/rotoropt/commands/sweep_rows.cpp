@@ -270,4 +270,21 @@ Table table(const Sweep& s, const std::vector<PointResult>& results) {
   return t;
 }
 
+nlohmann::ordered_json document(const Sweep& s, Table& t, const std::string& program,
+                                const std::string& case_path, const std::string& condition) {
+  nlohmann::ordered_json doc;
+  doc["format"] = "rotoropt-sweep";
+  doc["format_version"] = 1;
+  doc["program"] = program;
+  doc["case"] = case_path;
+  doc["condition"] = condition.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(condition);
+  doc["elements"] = s.elements ? nlohmann::ordered_json(*s.elements) : nlohmann::ordered_json(nullptr);
+  doc["parameters"] = nlohmann::ordered_json::array();
+  for (const sweep_grid::Parameter& p : s.parameters)
+    doc["parameters"].push_back({{"key", p.key}, {"values", p.values}});
+  doc["columns"] = t.columns;
+  doc["points"] = std::move(t.points);
+  return doc;
+}
+
 }  // namespace rotoropt::commands::sweep_rows

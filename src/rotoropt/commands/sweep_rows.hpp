@@ -75,4 +75,9 @@ struct Table {
 };
 Table table(const Sweep& s, const std::vector<PointResult>& results);
 
+// sweep.json (docs/sweep.md) of the table `t` of the sweep `s` of the case `case_path` about the flight
+// condition `condition` (empty: none); `program` names what wrote it. Its points moved out of `t`.
+nlohmann::ordered_json document(const Sweep& s, Table& t, const std::string& program,
+                                const std::string& case_path, const std::string& condition);
+
 }  // namespace rotoropt::commands::sweep_rows
