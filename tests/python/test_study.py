@@ -256,3 +256,111 @@ def test_a_scheduler_that_cannot_be_reached_is_one_line_and_leaves_no_study(tmp_
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: --scheduler nonsense://x: cannot connect"), p.stderr
     assert not (tmp_path / "out/study.sqlite").exists()  # the next run needs no --resume
+
+
+# Loaded by each `dask worker --preload` of the kill tests: every sweep task marks its start
+# (MARKS/<worker pid>-<first point>) and takes 0.3 s longer, so that a test can kill a process while a
+# task is running. The driver pickles rotoropt.study.sweep.analyse_batch by its name; a worker resolves
+# the name to this wrapper.
+SLOW_TASKS = '''
+import os, pathlib, time
+import rotoropt.study.sweep as sweep
+_analyse = sweep.__dict__.setdefault("_unwrapped_analyse_batch", sweep.analyse_batch)  # Dask imports this twice
+def analyse_batch(state, indices):
+    (pathlib.Path(os.environ["ROTOROPT_TEST_MARKS"]) / f"{os.getpid()}-{indices[0]}").touch()
+    time.sleep(0.3)
+    return _analyse(state, indices)
+sweep.analyse_batch = analyse_batch
+'''
+
+
+def slow_cluster_env(tmp_path):
+    marks = tmp_path / "marks"
+    marks.mkdir()
+    preload = tmp_path / "slow_tasks.py"
+    preload.write_text(SLOW_TASKS)
+    return preload, marks, dict(ENV, ROTOROPT_TEST_MARKS=str(marks))
+
+
+def started(marks, pid):
+    return {int(m.name.split("-")[1]) for m in marks.iterdir() if m.name.startswith(f"{pid}-")}
+
+
+def committed(out, pid=None):
+    """The points committed (by the worker of process `pid`, if given)."""
+    if not (out / "study.sqlite").exists():
+        return set()
+    with sqlite3.connect(out / "study.sqlite") as db:
+        rows = db.execute("SELECT p.idx, t.worker FROM points p JOIN tasks t ON p.run = t.run AND p.task = t.task")
+        return {i for i, w in rows if pid is None or w.endswith(f":{pid}")}
+
+
+def wait_for(condition, driver, seconds=60):
+    deadline = time.monotonic() + seconds
+    while not condition():
+        assert driver.poll() is None, f"the driver ended first: {driver.communicate()[1]}"
+        assert time.monotonic() < deadline, "timed out"
+        time.sleep(0.05)
+
+
+@pytest.mark.filterwarnings("ignore:make_current is deprecated:DeprecationWarning")
+def test_a_worker_killed_while_the_sweep_runs_loses_nothing(tmp_path, sweep_csv):
+    """SIGKILL of one of two workers (no nanny to restart it) while it runs a task: the scheduler
+    gives that task to the other worker, every row is there and identical to the run without a kill."""
+    from dask_cluster import dask_cluster
+
+    preload, marks, env = slow_cluster_env(tmp_path)
+    out = tmp_path / "out"
+    with dask_cluster(tmp_path, env, workers=2, preload=preload, nanny=False) as (address, _, workers):
+        victim, survivor = workers
+        driver = subprocess.Popen([PYTHON, "-m", "rotoropt.study", str(write_study(tmp_path / "study.toml", batch=1)),
+                                   "--out", str(out), "--scheduler", address], cwd=ROOT, env=ENV,
+                                  stderr=subprocess.PIPE, text=True)
+        try:
+            # Once the victim has committed a task and begun another one (running: not committed).
+            wait_for(lambda: committed(out, victim.pid) and started(marks, victim.pid) - committed(out), driver)
+            victim.kill()
+            victim.wait(timeout=10)
+            err = driver.communicate(timeout=120)[1]
+        finally:
+            if driver.poll() is None:
+                driver.kill()
+                driver.wait(timeout=10)
+    assert driver.returncode == 0, err
+    assert (out / "results.csv").read_bytes() == sweep_csv
+    assert committed(out) == set(range(16))
+    lost = started(marks, victim.pid) - committed(out, victim.pid)  # begun by the victim, never ended there
+    assert lost, "the victim was killed with no task running"
+    assert lost <= committed(out, survivor.pid)  # redone by the other worker
+    print(f"killed worker: points {sorted(lost)} redone by the other worker")
+
+
+@pytest.mark.filterwarnings("ignore:make_current is deprecated:DeprecationWarning")
+def test_a_killed_driver_resumes_without_redoing_the_stored_tasks(tmp_path, sweep_csv):
+    """SIGKILL of the driver part way (no handler runs): the tasks committed stay, and --resume on the
+    same cluster runs exactly the others."""
+    from dask_cluster import dask_cluster
+
+    preload, marks, env = slow_cluster_env(tmp_path)
+    out = tmp_path / "out"
+    study_file = write_study(tmp_path / "study.toml", batch=1)
+    with dask_cluster(tmp_path, env, workers=2, preload=preload) as (address, _, _):
+        driver = subprocess.Popen([PYTHON, "-m", "rotoropt.study", str(study_file), "--out", str(out),
+                                   "--scheduler", address], cwd=ROOT, env=ENV, stderr=subprocess.DEVNULL)
+        try:
+            wait_for(lambda: len(committed(out)) >= 4, driver)
+            driver.kill()
+            driver.wait(timeout=10)
+        finally:
+            if driver.poll() is None:
+                driver.kill()
+                driver.wait(timeout=10)
+        assert driver.returncode == -9
+        assert not (out / "results.csv").exists()
+        stored = points_of_run(out, 1)
+        assert 4 <= len(stored) < 16
+        p = study(study_file, "--out", out, "--scheduler", address, "--resume")
+    assert p.returncode == 0, p.stderr
+    assert f"{len(stored)} stored, {16 - len(stored)} to run" in p.stderr
+    assert points_of_run(out, 2) == sorted(set(range(16)) - set(stored))
+    assert (out / "results.csv").read_bytes() == sweep_csv

@@ -158,6 +158,9 @@ def run_study(study: Study, out: str, scheduler: str | None = None, workers: int
                     left = elapsed / ran * (len(todo) - ran - lost)
                     print(f"study: {done}/{n_units} done, {failed} failed, {min(pending, threads)} tasks "
                           f"running, about {max(left, 0.0):.0f} s left", file=log, flush=True)
+                # From the first submission to the last commit: what the workers' number changes.
+                print(f"study: ran {ran} {unit} in {len(batches)} tasks in {time.monotonic() - start:.2f} s on "
+                      f"{threads} worker threads", file=log)
             finally:
                 client.close()
                 if cluster is not None:
