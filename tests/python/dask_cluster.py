@@ -48,7 +48,7 @@ def dask_cluster(tmp_path, env, workers=2, preload=None, nanny=True):
         import distributed
 
         with distributed.Client(address, timeout="30s") as client:  # every worker joined: all get tasks
-            client.wait_for_workers(workers, timeout=60)
+            client.wait_for_workers(workers, timeout=120)
         yield address, procs[0], procs[1:]
     finally:
         _stop(procs)

@@ -290,9 +290,12 @@ def committed(out, pid=None):
     """The points committed (by the worker of process `pid`, if given)."""
     if not (out / "study.sqlite").exists():
         return set()
-    with sqlite3.connect(out / "study.sqlite") as db:
-        rows = db.execute("SELECT p.idx, t.worker FROM points p JOIN tasks t ON p.run = t.run AND p.task = t.task")
-        return {i for i, w in rows if pid is None or w.endswith(f":{pid}")}
+    try:
+        with sqlite3.connect(out / "study.sqlite") as db:
+            rows = db.execute("SELECT p.idx, t.worker FROM points p JOIN tasks t ON p.run = t.run AND p.task = t.task")
+            return {i for i, w in rows if pid is None or w.endswith(f":{pid}")}
+    except sqlite3.OperationalError:  # the driver is creating it: no table yet
+        return set()
 
 
 def wait_for(condition, driver, seconds=60):
