@@ -34,20 +34,19 @@ find_package(SQLite3 REQUIRED)
 # oneTBB: the flight conditions of a design and the points of a sweep, analysed in parallel.
 find_package(TBB REQUIRED)
 
-# report/report_page.py, report/report_sweep.py and report/figures.py, the script of `rotoropt report`,
-# embedded in the program
-# as one string.
+# report/report_page.py, report/report_sweep.py, report/report_study.py and report/figures.py, the
+# script of `rotoropt report`, embedded in the program as one string.
 set(ROTOROPT_GENERATED ${CMAKE_BINARY_DIR}/generated)
 add_custom_command(
   OUTPUT ${ROTOROPT_GENERATED}/rotoropt/report/figures_py.hpp
   COMMAND ${CMAKE_COMMAND}
-          "-DPREPEND=${CMAKE_SOURCE_DIR}/src/rotoropt/report/report_page.py,${CMAKE_SOURCE_DIR}/src/rotoropt/report/report_sweep.py"
+          "-DPREPEND=${CMAKE_SOURCE_DIR}/src/rotoropt/report/report_page.py,${CMAKE_SOURCE_DIR}/src/rotoropt/report/report_sweep.py,${CMAKE_SOURCE_DIR}/src/rotoropt/report/report_study.py"
           -DINPUT=${CMAKE_SOURCE_DIR}/src/rotoropt/report/figures.py
           -DOUTPUT=${ROTOROPT_GENERATED}/rotoropt/report/figures_py.hpp -DNAME=kFiguresPy
           -P ${CMAKE_SOURCE_DIR}/cmake/embed_text.cmake
-  DEPENDS src/rotoropt/report/report_page.py src/rotoropt/report/report_sweep.py src/rotoropt/report/figures.py
-          cmake/embed_text.cmake
-  COMMENT "Embedding report/report_page.py, report/report_sweep.py and report/figures.py")
+  DEPENDS src/rotoropt/report/report_page.py src/rotoropt/report/report_sweep.py
+          src/rotoropt/report/report_study.py src/rotoropt/report/figures.py cmake/embed_text.cmake
+  COMMENT "Embedding report/report_page.py, report/report_sweep.py, report/report_study.py and report/figures.py")
 
 file(GLOB_RECURSE ROTOROPT_SOURCES CONFIGURE_DEPENDS src/rotoropt/*.cpp)
 add_library(rotoropt_lib STATIC ${ROTOROPT_SOURCES} ${ROTOROPT_GENERATED}/rotoropt/report/figures_py.hpp)

@@ -30,9 +30,10 @@ needs_chromium = pytest.mark.skipif(
 
 
 def run_figures(data, out):
-    """The report script as the program runs it: report_page.py, report_sweep.py, figures.py, one `-c` source."""
+    """The report script as the program runs it: report_page.py, report_sweep.py, report_study.py, figures.py,
+    one `-c` source."""
     source = "\n".join((REPORT / name).read_text(encoding="utf-8")
-                       for name in ("report_page.py", "report_sweep.py", "figures.py"))
+                       for name in ("report_page.py", "report_sweep.py", "report_study.py", "figures.py"))
     return subprocess.run([sys.executable, "-c", source, str(data), str(out)],
                           capture_output=True, text=True, timeout=120)
 

@@ -70,8 +70,12 @@ int report(const std::vector<std::string>& dirs, const std::string& out_given, s
     throw InputError(fmt::format("--out: cannot create the directory {} ({})", out, ec.message()));
   const std::string data_path = (fs::path(out) / "data.json").string();
   write_file_atomic(data_path, data.dump(1) + "\n");
-  log << fmt::format("report of {} {}{} into {}\n", dirs.size(), data.contains("sweeps") ? "sweep" : "run",
-                     dirs.size() == 1 ? "" : "s", out);
+  if (data.contains("study"))
+    log << fmt::format("report of the {} study {} into {}\n", data["kind"].get<std::string>(), dirs.front(),
+                       out);
+  else
+    log << fmt::format("report of {} {}{} into {}\n", dirs.size(), data.contains("sweeps") ? "sweep" : "run",
+                       dirs.size() == 1 ? "" : "s", out);
   log.flush();
   const int status = run_program({python, "-c", std::string(report::kFiguresPy), data_path, out});
   if (status != 0)

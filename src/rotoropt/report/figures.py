@@ -34,11 +34,11 @@ TEX = {
     "alpha_1T": r"$\alpha_{1T}$ (/rev)",
 }
 
-# The data, page and sweep helpers (report_page.py, report_sweep.py): embedded before this file in the
-# program; run as a file, read from beside it into the same namespace.
+# The data, page, sweep and study helpers (report_page.py, report_sweep.py, report_study.py): embedded
+# before this file in the program; run as a file, read from beside it into the same namespace.
 if "read_data" not in globals():
     _here = os.path.dirname(os.path.abspath(__file__))
-    for _name in ("report_page.py", "report_sweep.py"):
+    for _name in ("report_page.py", "report_sweep.py", "report_study.py"):
         with open(os.path.join(_here, _name), encoding="utf-8") as _f:
             exec(compile(_f.read(), _name, "exec"), globals())
 
@@ -521,13 +521,14 @@ def main(argv):
     try:
         writer = Writer(out_dir)
         written, skipped = [], []
-        if runs[0].get("kind") == "sweep":
-            for name, build, _, _ in SWEEP_FIGURES:
+        if runs[0].get("kind") in PAGES:  # sweeps or a study (report_sweep.py, report_study.py)
+            figures, page = PAGES[runs[0]["kind"]]
+            for name, build, _, _ in figures:
                 fig = build(runs)
                 if fig is not None:
                     writer.figure(name, fig)
                     written.append(name)
-            writer.text("index.html", sweep_index_html(runs, [(n, c, a) for n, _, c, a in SWEEP_FIGURES], written))
+            writer.text("index.html", page(runs, [(n, c, a) for n, _, c, a in figures], written))
             return 0
         for name, build, _, _ in FIGURES:
             fig = build(runs)

@@ -10,6 +10,7 @@
 
 #include "rotoropt/core/errors.hpp"
 #include "rotoropt/recorder/recorder.hpp"
+#include "rotoropt/report/study_data.hpp"
 
 namespace rotoropt::report {
 
@@ -196,6 +197,8 @@ Json sweep_data(const std::string& dir) {
   sweep["points"] = need("points", T::array);
   if (sweep["parameters"].empty())
     throw InputError(fmt::format("{}: parameters: empty (a sweep has at least one)", path.string()));
+  // A sweep study of python3 -m rotoropt.study (its study.json beside sweep.json): said on the page.
+  if (Json study = sweep_study(dir, sweep["points"]); !study.is_null()) sweep["study"] = std::move(study);
   return sweep;
 }
 
@@ -203,6 +206,14 @@ Json report_data(const std::vector<std::string>& dirs) {
   Json j;
   j["format"] = "rotoropt-report-data";
   j["version"] = 1;
+  // A multi-start or Monte Carlo study (study.json, no sweep.json): one at a time, drawn as its kind.
+  if (const auto study = std::find_if(dirs.begin(), dirs.end(), is_study); study != dirs.end()) {
+    if (dirs.size() != 1)
+      throw InputError(fmt::format("report: {} is a study (study.json): report one study at a time", *study));
+    j["study"] = study_data(*study);
+    j["kind"] = j["study"]["kind"];
+    return j;
+  }
   // Sweeps (sweep.json and no history.json) and optimization runs are drawn differently: not together.
   const auto sweep = std::find_if(dirs.begin(), dirs.end(), is_sweep);
   const auto run = std::find_if_not(dirs.begin(), dirs.end(), is_sweep);

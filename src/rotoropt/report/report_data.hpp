@@ -20,7 +20,8 @@ nlohmann::ordered_json sweep_data(const std::string& dir);
 
 // {"format": "rotoropt-report-data", "version": 1, "runs": [run_data(d) for d in dirs]}; for sweeps
 // (every DIR holds sweep.json and no history.json) "kind": "sweep" and "sweeps": [sweep_data(d) ...]
-// instead. InputError for a mix of sweeps and runs.
+// instead; for one study of python3 -m rotoropt.study (study_data.hpp) its "kind" and "study".
+// InputError for a mix of sweeps and runs, or a study with other directories.
 nlohmann::ordered_json report_data(const std::vector<std::string>& dirs);
 
 // The unit of a design quantity ("m_ns" → "m0", "b_s" → "in", ...).

@@ -212,8 +212,8 @@ def read_data(path):
         raise BadData("format", "expected \"rotoropt-report-data\"")
     if data.get("version", 1) != 1:
         raise BadData("version", "only version 1 is understood")
-    if data.get("kind", "optimization") == "sweep":
-        return read_sweeps(data)
+    if data.get("kind", "optimization") != "optimization":  # sweeps, a study (report_study.py)
+        return read_kind(data)
     raw_runs = _objects(data, "runs", "")
     if not raw_runs:
         raise BadData("runs", "no runs")

@@ -51,6 +51,11 @@ def read_sweep(raw, path):
     if not parameters:
         raise BadData(f"{path}.parameters", "no parameters")
     sweep["parameters"] = parameters
+    # A sweep study of python3 -m rotoropt.study: its study.json's kind and counts.
+    study = _get(raw, "study", "dict", path, required=False)
+    sweep["study"] = None if study is None else {
+        "study": _get(study, "study", "str", f"{path}.study"), "unit": _get(study, "unit", "str", f"{path}.study"),
+        **{k: int(_get(study, k, "num", f"{path}.study")) for k in ("size", "ok", "failed")}}
     columns = _get(raw, "columns", "list", path)
     for j, c in enumerate(columns):
         if not isinstance(c, str):
@@ -149,6 +154,9 @@ def sweep_index_html(sweeps, figures, written):
         f"<p>{len(sweeps)} sweep{'s' if len(sweeps) != 1 else ''}: {e(labels)}. Each point is the "
         "analysis of <code>rotoropt analyze</code> with stability; failed points are gaps in the lines, "
         "marked &times; just above the x axis.</p>",
+        *[f'<p class="study">{e(s["label"])} is a study of <code>python3 -m rotoropt.study</code> (kind sweep, '
+          f'{e(s["study"]["study"])}): {s["study"]["size"]} {e(s["study"]["unit"])}, {s["study"]["ok"]} ok, '
+          f'{s["study"]["failed"]} failed.</p>' for s in sweeps if s["study"]],
         "<h2>Summary</h2>", sweep_summary_table(sweeps), "<h2>Figures</h2>"]
     number = 0
     for name, caption, alt in figures:
