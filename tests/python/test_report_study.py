@@ -9,6 +9,7 @@ import io
 import json
 import os
 import re
+import subprocess
 
 import matplotlib
 
@@ -17,7 +18,7 @@ import matplotlib.image  # noqa: E402
 import pytest  # noqa: E402
 
 import browser  # noqa: E402
-from conftest import BUILD, run_cli  # noqa: E402
+from conftest import BUILD, ROOT, run_cli  # noqa: E402
 
 SHOTS = BUILD / "report-check"
 FUNCTIONS = ["Fx4", "Fy4", "Fz4", "Mx4", "My4", "Mz4", "theta0", "autorotation", "omega_1L", "omega_1F",
@@ -238,6 +239,21 @@ def test_a_sweep_study_is_drawn_as_a_sweep_and_said_to_be_a_study(tmp_path):
     assert not (tmp_path / "never").exists()
 
 
+def test_the_report_of_a_sweep_study_run_by_the_driver(tmp_path):
+    """The real driver's sweep study (study.json, sweep.json, results.csv): its report says it is one."""
+    pytest.importorskip("distributed", reason="rotoropt.study runs on Dask: apt-get install python3-distributed")
+    study = tmp_path / "grid.toml"
+    study.write_text(f'case = "{ROOT / "cases/boxbeam.toml"}"\nkind = "sweep"\n[parameters]\n'
+                     'flight.flight_speed = [0.1, 0.2]\n')
+    out = tmp_path / "grid"
+    subprocess.run(["/usr/bin/python3", "-m", "rotoropt.study", study, "--out", out, "--workers", "1"], check=True,
+                   capture_output=True, timeout=300, env=dict(os.environ, PYTHONPATH=str(BUILD / "python")))
+    run_cli("report", out)
+    page = (out / "report/index.html").read_text()
+    assert (f"grid is a study of <code>python3 -m rotoropt.study</code> (kind sweep, {html.escape(str(study))}): "
+            "2 points, 2 ok, 0 failed.") in page
+
+
 def edit_csv(d, change):
     lines = (d / "results.csv").read_text().split("\n")
     (d / "results.csv").write_text("\n".join(change(lines)))
@@ -282,6 +298,17 @@ BAD = [  # (name, kind, change, the file named, the problem)
      "study.json", "best: start 2 is not a feasible start"),
     ("ok count", "ms", lambda d: edit_json(d, lambda s: s.update(ok=3, failed=2)), "results.csv",
      "2 rows are ok, but"),
+    ("violated cell", "mc", lambda d: edit_csv(d, lambda ls: [ls[0], ls[1].replace(",omega_1F >= 1.08,", ",,"),
+                                                                *ls[2:]]),
+     "results.csv", 'sample 0: violated: "", but by its functions the sample violates "omega_1F >= 1.08"'),
+    ("sweep without sweep.json", "mc", lambda d: edit_json(d, lambda s: s.update(kind="sweep")), "study.json",
+     'kind "sweep", but'),
+    ("out of order", "ms", lambda d: edit_csv(d, lambda ls: [ls[0], "1" + ls[1][1:], *ls[2:]]), "results.csv",
+     "row 0 is start 1, not start 0"),
+    ("row length", "ms", lambda d: edit_csv(d, lambda ls: [*ls[:2], ls[2] + ",", *ls[3:]]), "results.csv",
+     "start 1: "),
+    ("best null", "ms", lambda d: edit_json(d, lambda s: s.update(best=None)), "study.json",
+     "best: null, but results.csv has a feasible start"),
     ("status", "ms", lambda d: edit_csv(d, lambda ls: [ls[0], ls[1].replace(",ok,", ",fine,", 1), *ls[2:]]),
      "results.csv", 'start 0: status: "fine" is not a status of the study'),
 ]

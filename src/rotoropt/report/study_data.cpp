@@ -212,8 +212,8 @@ void check_statuses(const Table& t, const Json& doc, const fs::path& json_path,
   for (std::size_t i = 0; i < t.rows.size(); ++i) {
     const Json index = t.whole(i, t.unit);
     if (index.is_null() || index.get<long long>() != static_cast<long long>(i))
-      throw InputError(fmt::format("{}: {} rows out of order (row {} is not {} {})", t.path.string(), t.unit,
-                                   i, t.unit, i));
+      throw InputError(fmt::format("{}: row {} is {} {}, not {} {} (one row per {}, in order)",
+                                   t.path.string(), i, t.unit, t.text(i, t.unit), t.unit, i, t.unit));
     const std::string& status = t.text(i, "status");
     if (!known.count(status))
       throw InputError(fmt::format("{}: \"{}\" is not a status of the study", t.where(i, "status"), status));
