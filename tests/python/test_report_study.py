@@ -215,6 +215,15 @@ def test_report_of_a_montecarlo(tmp_path):
     data = json.loads((out / "data.json").read_text())
     assert [f["count"] for f in data["study"]["fractions"]] == [counts[c["name"]] for c in CONSTRAINTS]
 
+    # Without [optimization] constraints: no fraction, no damping figure (the page says so).
+    edit_json(d, lambda s: s.update(constraints=[], fractions={}, violating_any=0.0))
+    edit_csv(d, lambda ls: [ls[0], *[re.sub(r",(alpha|omega)_1. [<>]=[^,]*,", ",,", x) for x in ls[1:]]])
+    run_cli("report", d, "--out", tmp_path / "plain")
+    page = (tmp_path / "plain/index.html").read_text()
+    assert "the case has no [optimization] constraints: no fraction to give" in page
+    assert "Not drawn: Histograms of the constrained roots" in page
+    assert not (tmp_path / "plain/montecarlo_damping.png").exists()
+
 
 # ---------------------------------------------------------------- a sweep study, and bad input
 

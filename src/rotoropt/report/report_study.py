@@ -140,8 +140,10 @@ def violation_words(study):
     """Each constraint's violated fraction in words, one line each, and the share violating any."""
     n, failed = study["ok"], study["failed"]
     lines = [f"{percent(f['fraction'])} of the {n} sampled blades violate {e(f['name'])}"
-             for f in study["fractions"]]
-    if study["fractions"]:
+             for f in study["fractions"]] if n else []
+    if not n:
+        lines.append("no sample was analysed: no fraction to give")
+    elif study["fractions"]:
         lines.append(f"{percent(study['violating_any']['fraction'])} of the {n} sampled blades violate at "
                      "least one constraint")
     else:
@@ -204,6 +206,8 @@ def bound_text(c):
 
 def fractions_table(study):
     n = study["ok"]
+    if not study["constraints"]:
+        return '<p class="note">The case has no [optimization] constraints.</p>'
     head = ('<tr><th class="l">constraint</th><th class="l">function</th><th class="l">bound</th>'
             '<th>nominal</th><th>violating samples</th><th>fraction</th></tr>')
     rows = []
