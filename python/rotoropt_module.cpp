@@ -251,10 +251,16 @@ class Case {
 };
 
 py::dict optimize(const Case& c, const std::string& out, const std::optional<std::string>& optimizer,
-                  const std::optional<std::string>& sensitivity, bool resume) {
+                  const std::optional<std::string>& sensitivity, bool resume, const py::object& start) {
   rotoropt::commands::OptimizeCommandOptions o;
   o.out_dir = out;
   o.resume = resume;
+  o.case_text = c.text();  // the case as loaded: its file need not be on this machine
+  try {
+    o.start = design_from(start);
+  } catch (const rotoropt::InputError&) {
+    throw rotoropt::InputError("start: expected a one-dimensional sequence of numbers");
+  }
   try {
     if (optimizer) o.optimizer = rotoropt::optimize::parse_algorithm(*optimizer);
   } catch (const std::invalid_argument& e) {
@@ -489,7 +495,11 @@ constexpr const char* optimize = R"(Run the case's [optimization] problem, as `r
 OUT`: exit_status (int: 0 converged, 4 iteration limit, 5 infeasible), log (str, one line per iteration),
 history (the dict of OUT/history.json: x of shape (n_variables,) in the units of Case.design, objective
 nondimensional) and optimum (str, the path of OUT/optimum.toml). optimizer: slsqp, ccsaq or ipopt;
-sensitivity: direct, adjoint, auto or fd.)";
+sensitivity: direct, adjoint, auto or fd. start: the optimizer's first iterate, free values within their
+bounds (shape (n_variables,), as Case.design; None: the initial design); the problem stays the case's
+(J0, the constraints' scales and the variable scaling from the initial design), history["start"] is
+it, and --resume replays only a run of the same start. The case's own text (Case.text) is used, so a
+case loaded from text needs no file on disk.)";
 
 constexpr const char* sweep_points = R"(A sweep of `rotoropt sweep CASE --parameter ...` (docs/sweep.md), for
 rotoropt.study (docs/studies.md): SweepPoints(case_path, parameters, condition="", elements=None,
@@ -548,7 +558,8 @@ PYBIND11_MODULE(_core, m) {
       .def("sensitivity", &Case::sensitivity, py::arg("design") = py::none(), py::arg("method") = "direct",
            py::arg("functions") = py::none(), py::arg("step") = 1e-4, doc::sensitivity);
   m.def("optimize", &optimize, py::arg("case"), py::arg("out"), py::arg("optimizer") = py::none(),
-        py::arg("sensitivity") = py::none(), py::arg("resume") = false, doc::optimize);
+        py::arg("sensitivity") = py::none(), py::arg("resume") = false, py::arg("start") = py::none(),
+        doc::optimize);
 
   py::class_<SweepPoints>(m, "SweepPoints", doc::sweep_points)
       .def(py::init<const std::string&, const std::vector<std::string>&, const std::string&,

@@ -98,6 +98,12 @@ struct OptimizeCommandOptions {
   std::optional<sensitivity::Method> method;     // overrides optimization.sensitivity
   bool resume = false;
   int threads = 0;  // flight conditions analysed at once (0: the machine's cores)
+  // The optimizer's first iterate (free values within their bounds), for a multi-start; nothing: the
+  // initial design. Part of the recorder's key: --resume replays only a run of the same start.
+  std::optional<Eigen::VectorXd> start;
+  // The case file's text, for the recorder's key and optimum.toml (nothing: read from c.path), so that a
+  // case loaded from its text (a worker without the file) can be optimized.
+  std::optional<std::string> case_text;
 };
 
 // Exit statuses of `rotoropt optimize` beyond 0 (converged), 2 (bad input) and 3 (an analysis that
@@ -106,8 +112,8 @@ inline constexpr int kExitIterationLimit = 4;
 inline constexpr int kExitInfeasible = 5;
 
 // `rotoropt optimize` (docs/optimization.md): the case's [optimization] problem from its initial
-// design; one log line per iteration on `log`; DIR/optimum.toml (the case with the optimum design),
-// DIR/history.json. Returns the exit status.
+// design (or from o.start); one log line per iteration on `log`; DIR/optimum.toml (the case with the optimum
+// design), DIR/history.json. Returns the exit status.
 int optimize(const input::CaseInput& c, const OptimizeCommandOptions& o, std::ostream& log);
 
 }  // namespace rotoropt::commands

@@ -98,11 +98,17 @@ int optimize(const input::CaseInput& c, const OptimizeCommandOptions& o, std::os
   ro.ftol_rel = c.optimization.ftol_rel;
   ro.ftol_abs = c.optimization.ftol_abs;
   ro.feasibility_tolerance = c.optimization.feasibility_tolerance;
-  // The recorder's key: the case text and the optimizer settings.
-  const std::string text = read_text(c.path);
-  const std::string key =
-      fnv1a(fmt::format("rotoropt-optimize 1\n{}\n{}\n{}\n", text, optimize::algorithm_name(ro.algorithm),
-                        sensitivity::method_name(ro.method)));
+  // The recorder's key: the case text and the optimizer settings, and the start if one is given.
+  const std::string text = o.case_text ? *o.case_text : read_text(c.path);
+  std::string key_text =
+      fmt::format("rotoropt-optimize 1\n{}\n{}\n{}\n", text, optimize::algorithm_name(ro.algorithm),
+                  sensitivity::method_name(ro.method));
+  if (o.start) {
+    key_text += "start";
+    for (Eigen::Index j = 0; j < o.start->size(); ++j) key_text += fmt::format(" {:a}", (*o.start)[j]);
+    key_text += "\n";
+  }
+  const std::string key = fnv1a(key_text);
   const std::filesystem::path out_dir(o.out_dir), db_path = out_dir / "recorder.sqlite";
   // --resume of a run that finished: nothing to do, and nothing is touched.
   if (o.resume)
@@ -117,6 +123,8 @@ int optimize(const input::CaseInput& c, const OptimizeCommandOptions& o, std::os
   const pipeline::Problem& problem = problems.conditions.front().problem;
   const section::DesignSpace space(c, problem.section_model);
   ro.threads = o.threads;
+  if (o.start) optimize::check_start(space, *o.start, "start");
+  ro.start = o.start;
   nlohmann::ordered_json meta;
   meta["case"] = c.path;
   meta["optimizer"] = optimize::algorithm_name(ro.algorithm);
@@ -249,6 +257,7 @@ int optimize(const input::CaseInput& c, const OptimizeCommandOptions& o, std::os
   h["lower"] = vector_json(space.lower());
   h["upper"] = vector_json(space.upper());
   h["x0"] = vector_json(r.x0);
+  h["start"] = vector_json(r.start);  // the optimizer's first iterate: x0 unless a start was given
   h["x"] = vector_json(r.x);
   nlohmann::ordered_json cons = nlohmann::ordered_json::array();
   for (const auto& b : r.constraints)

@@ -145,6 +145,22 @@ std::vector<BehaviourConstraint> behaviour_constraints(const input::CaseInput& c
   return out;
 }
 
+void check_start(const section::DesignSpace& space, const Eigen::VectorXd& start, const std::string& what) {
+  const std::vector<std::string> names = space.names();
+  const Eigen::VectorXd lo = space.lower(), hi = space.upper();
+  if (start.size() != space.size())
+    throw InputError(fmt::format("{}: expected {} values (one per free design variable), got {}", what,
+                                 space.size(), start.size()));
+  for (Eigen::Index j = 0; j < start.size(); ++j) {
+    const std::string& name = names[static_cast<std::size_t>(j)];
+    if (!std::isfinite(start[j]))
+      throw InputError(fmt::format("{}: {}: expected a finite number, got {}", what, name, start[j]));
+    if (!(start[j] >= lo[j] && start[j] <= hi[j]))
+      throw InputError(fmt::format("{}: {} = {:.17g} is outside its bounds [{:.17g}, {:.17g}]", what, name,
+                                   start[j], lo[j], hi[j]));
+  }
+}
+
 RotorOptimizationResult optimize_rotor(const pipeline::Problem& problem, const section::DesignSpace& space,
                                        const RotorOptimizationOptions& opt) {
   sensitivity::ConditionProblems one;
@@ -162,6 +178,8 @@ RotorOptimizationResult optimize_rotor(const sensitivity::ConditionProblems& pro
   if (nd == 0) throw InputError(fmt::format("{}: [design_variables] leaves no variable free", c.path));
   const Eigen::VectorXd lo = space.lower(), hi = space.upper(), range = hi - lo;
   res.x0 = space.x0();
+  if (opt.start) check_start(space, *opt.start, "start");
+  res.start = opt.start ? *opt.start : res.x0;
   const bool named = problems.named();
   const bool worst = named && problems.objective == input::ConditionObjective::worst;
   res.worst_objective = worst;
@@ -313,7 +331,7 @@ RotorOptimizationResult optimize_rotor(const sensitivity::ConditionProblems& pro
   const int n = nd + (worst ? 1 : 0);
   Problem nlp;
   nlp.x0 = Eigen::VectorXd::Zero(n);
-  for (int j = 0; j < nd; ++j) nlp.x0[j] = (res.x0[j] - lo[j]) / range[j];
+  for (int j = 0; j < nd; ++j) nlp.x0[j] = (res.start[j] - lo[j]) / range[j];
   if (worst) nlp.x0[nd] = 0.5;
   nlp.lower = Eigen::VectorXd::Zero(n);
   nlp.upper = Eigen::VectorXd::Ones(n);

@@ -90,7 +90,15 @@ struct RotorOptimizationOptions {
   // Tests: the scaled problem exactly as the optimizer sees it, before it starts.
   std::function<void(const Problem&)> before_minimize;
   int threads = 0;  // flight conditions analysed at once (0: the machine's cores)
+  // The optimizer's starting iterate (free values within their bounds; InputError otherwise), for a
+  // multi-start. The problem stays the case's: J₀, the constraints' checks and the variable scaling
+  // are the initial design's; only the first iterate moves. Nothing: the initial design.
+  std::optional<Eigen::VectorXd> start;
 };
+
+// The checks of a start (RotorOptimizationOptions::start): as many values as free variables, each
+// finite and within its bounds; InputError naming `what` and the variable otherwise.
+void check_start(const section::DesignSpace& space, const Eigen::VectorXd& start, const std::string& what);
 
 // A root found unstable (α > 0) when every root is analysed at every condition at the optimum.
 struct UnstableRoot {
@@ -126,6 +134,7 @@ struct RotorOptimizationResult {
   std::vector<std::string> monitored;
   std::map<std::string, double> monitored0, monitored1;  // at the initial design and at the optimum
   Eigen::VectorXd x0, x;                                 // initial and optimum free values
+  Eigen::VectorXd start;                                 // the optimizer's first iterate (x0 unless given)
   Eigen::VectorXd D;                                     // optimum full design
   Eigen::VectorXd values0, values;                       // functions at the initial design and at the optimum
   Eigen::Matrix<double, 6, 1> loads0, loads;             // 4/rev hub-load amplitudes F_x … M_z there
