@@ -176,3 +176,18 @@ def test_bad_input_is_one_line_naming_file_and_key(tmp_path, case_path, keys, ke
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"error: {spec}: {key}: "), p.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_the_start_is_part_of_the_recorders_key(case_path, tmp_path):
+    # --resume of a run from one start must not replay it for another; the same start finds it finished.
+    case = rotoropt.Case.load(str(case_path))
+    a, b = multistart.latin_hypercube_starts(*case.bounds, 2, SEED)
+    out = str(tmp_path / "run")
+    first = rotoropt.optimize(case, out, start=a)
+    with pytest.raises(rotoropt.InputError):
+        rotoropt.optimize(case, out, resume=True, start=b)
+    with pytest.raises(rotoropt.InputError):
+        rotoropt.optimize(case, out, resume=True)  # nor for the initial design
+    again = rotoropt.optimize(case, out, resume=True, start=a)
+    assert "the run is finished" in again["log"]
+    assert again["history"] == first["history"]
