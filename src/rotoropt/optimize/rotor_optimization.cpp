@@ -156,8 +156,8 @@ void check_start(const section::DesignSpace& space, const Eigen::VectorXd& start
     if (!std::isfinite(start[j]))
       throw InputError(fmt::format("{}: {}: expected a finite number, got {}", what, name, start[j]));
     if (!(start[j] >= lo[j] && start[j] <= hi[j]))
-      throw InputError(fmt::format("{}: {} = {:.17g} is outside its bounds [{:.17g}, {:.17g}]", what, name,
-                                   start[j], lo[j], hi[j]));
+      throw InputError(
+          fmt::format("{}: {} = {} is outside its bounds [{}, {}]", what, name, start[j], lo[j], hi[j]));
   }
 }
 
