@@ -543,7 +543,7 @@ PYBIND11_MODULE(_core, m) {
   py::class_<Case>(m, "Case", doc::case_class)
       .def_static("load", &Case::load, py::arg("path"), py::arg("text") = py::none(), doc::load)
       .def_property_readonly("path", &Case::path, doc::path)
-      .def_property_readonly("text", &Case::text, "the case file's text (str), as loaded")
+      .def_property_readonly("text", &Case::text, "the case file's text (str; no units), as loaded")
       .def_property_readonly("design", &Case::design, doc::design)
       .def_property_readonly("names", &Case::names, doc::names)
       .def_property_readonly("lower", &Case::lower, doc::lower)
