@@ -187,8 +187,61 @@ BoxBeamInput read_boxbeam(const TableView& t, int elements) {
   return bb;
 }
 
+// [blade.property_factors]: the built blade's properties over the design's (docs/input.md). Absent: all
+// ones. The box dimensions' factors only with a box beam, and the factored walls must leave a hollow.
+PropertyFactors read_property_factors(const std::optional<TableView>& t, const BladeInput& b) {
+  PropertyFactors f;
+  struct Key {
+    std::string_view key;
+    bool box_only;
+    std::vector<double> PropertyFactors::*field;
+  };
+  static constexpr Key kKeys[] = {
+      {"mass", false, &PropertyFactors::mass}, {"EIy", false, &PropertyFactors::EIy},
+      {"EIz", false, &PropertyFactors::EIz},   {"GJ", false, &PropertyFactors::GJ},
+      {"b_s", true, &PropertyFactors::b_s},    {"h_s", true, &PropertyFactors::h_s},
+      {"t_b", true, &PropertyFactors::t_b},    {"t_h", true, &PropertyFactors::t_h}};
+  std::optional<Numbers> given[std::size(kKeys)];
+  if (t) {
+    std::vector<std::string_view> known;
+    for (const Key& k : kKeys) known.push_back(k.key);
+    check_unknown_keys(*t, known);
+    f.given = true;
+  }
+  const Range range = closed(kPropertyFactorRange.first, kPropertyFactorRange.second);
+  for (std::size_t i = 0; i < std::size(kKeys); ++i) {
+    const Key& k = kKeys[i];
+    if (t && k.box_only && b.section != SectionKind::boxbeam && t->find(k.key) != nullptr)
+      t->fail(t->find(k.key), t->path(k.key),
+              "only allowed with section = \"boxbeam\" (it multiplies a box dimension; the section is "
+              "\"generic\")");
+    given[i] = t ? get_per_element(*t, k.key, range, b.elements) : std::nullopt;
+    f.*k.field = given[i] ? given[i]->values : std::vector<double>(static_cast<std::size_t>(b.elements), 1.0);
+  }
+  if (!t || b.section != SectionKind::boxbeam) return f;
+  // Each wall pair of the built box must leave a hollow, as the design's must: 2 t_b < h_s, 2 t_h < b_s.
+  const BoxBeamInput& bx = *b.boxbeam;
+  const auto check_wall = [&](std::size_t wall, std::size_t side, const std::vector<double>& w,
+                              const std::vector<double>& s) {
+    const std::vector<double>& fw = f.*kKeys[wall].field;
+    const std::vector<double>& fs = f.*kKeys[side].field;
+    for (std::size_t e = 0; e < w.size(); ++e) {
+      if (2.0 * w[e] * fw[e] < s[e] * fs[e]) continue;
+      const std::size_t key = given[wall] ? wall : side;
+      t->fail(
+          given[key]->nodes[e], given[key]->key_at(e),
+          fmt::format("the built box has no hollow at element {}: 2*{}*{} = {} must be below {}*{} = {}", e,
+                      kKeys[wall].key, fw[e], 2.0 * w[e] * fw[e], kKeys[side].key, fs[e], s[e] * fs[e]));
+    }
+  };
+  if (given[6] || given[5]) check_wall(6, 5, bx.t_b, bx.h_s);  // t_b, h_s
+  if (given[7] || given[4]) check_wall(7, 4, bx.t_h, bx.b_s);  // t_h, b_s
+  return f;
+}
+
 BladeInput read_blade(const TableView& t, Plausibility plausibility) {
-  check_unknown_keys(t, {"elements", "element_edges", "section", "properties", "boxbeam"});
+  check_unknown_keys(t,
+                     {"elements", "element_edges", "section", "properties", "boxbeam", "property_factors"});
   BladeInput b;
   b.section = get_string_enum(t, "section", kSectionNames).value_or(SectionKind::generic);
 
@@ -218,6 +271,7 @@ BladeInput read_blade(const TableView& t, Plausibility plausibility) {
   b.properties = read_properties(require_table(t, "properties"), b.section, plausibility);
   if (b.section == SectionKind::boxbeam)
     b.boxbeam = read_boxbeam(box ? *box : require_table(t, "boxbeam", "section = \"boxbeam\""), b.elements);
+  b.property_factors = read_property_factors(find_table(t, "property_factors"), b);
   return b;
 }
 

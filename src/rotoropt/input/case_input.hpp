@@ -91,12 +91,25 @@ struct DesignVariablesInput {
   std::array<double, kDesignPerElement> lower{}, upper{};  // per variable, the same on every element
 };
 
+// [blade.property_factors]: the built blade's section properties over the design's, per element
+// (docs/input.md, docs/model.md §8): the manufacturing tolerances of a Monte Carlo. mass, EIy, EIz, GJ
+// multiply the section the design gives (any section); b_s, h_s, t_b, t_h (box beam only) multiply the box
+// dimensions of the design before the box-beam formulas. Each has one value per element (1 when not given);
+// an empty vector (a case built in code) is all ones.
+struct PropertyFactors {
+  bool given = false;  // the case has the table
+  std::vector<double> mass, EIy, EIz, GJ;
+  std::vector<double> b_s, h_s, t_b, t_h;
+};
+inline constexpr std::pair<double, double> kPropertyFactorRange{0.5, 1.5};
+
 struct BladeInput {
   int elements = 5;
   std::vector<double> element_edges;  // fractions of blade length, 0 .. 1, size elements + 1
   SectionKind section = SectionKind::generic;
   BladeProperties properties;
   std::optional<BoxBeamInput> boxbeam;  // present iff section == boxbeam
+  PropertyFactors property_factors;
 };
 
 struct AeroInput {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <utility>
 
 #include "rotoropt/core/errors.hpp"
 #include "rotoropt/input/plausibility.hpp"
@@ -34,6 +35,16 @@ CaseInput with_elements(const CaseInput& c, int elements) {
   rebroadcast(d.EIy_scale, elements, c, "design.EIy_scale");
   rebroadcast(d.EIz_scale, elements, c, "design.EIz_scale");
   rebroadcast(d.GJ_scale, elements, c, "design.GJ_scale");
+  PropertyFactors& f = out.blade.property_factors;
+  for (auto [v, key] : {std::pair{&f.mass, "blade.property_factors.mass"},
+                        {&f.EIy, "blade.property_factors.EIy"},
+                        {&f.EIz, "blade.property_factors.EIz"},
+                        {&f.GJ, "blade.property_factors.GJ"},
+                        {&f.b_s, "blade.property_factors.b_s"},
+                        {&f.h_s, "blade.property_factors.h_s"},
+                        {&f.t_b, "blade.property_factors.t_b"},
+                        {&f.t_h, "blade.property_factors.t_h"}})
+    rebroadcast(*v, elements, c, key);
   if (out.blade.boxbeam) {
     BoxBeamInput& b = *out.blade.boxbeam;
     rebroadcast(b.b_s, elements, c, "blade.boxbeam.b_s");

@@ -62,7 +62,7 @@ Problem make_problem(const input::CaseInput& c) {
   const Eigen::VectorXd baseline = section::baseline_design(c);
   p.design_size = static_cast<int>(baseline.size());
   p.baseline_autorotation_inertia = structure::autorotation_inertia<double>(
-      p.mesh, section::element_sections<double>(p.section_model, baseline));
+      p.mesh, section::element_sections<double>(section::as_designed(p.section_model), baseline));
   return p;
 }
 

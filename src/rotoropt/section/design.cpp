@@ -70,7 +70,22 @@ SectionModel make_section_model(const input::CaseInput& c) {
     }
     m.box.m0 = m0;
   }
+  // The factors of the built blade; m0 above (the unit of mass per length) stays the design's.
+  const input::PropertyFactors& f = c.blade.property_factors;
+  if (f.given) {
+    const auto at = [](const std::vector<double>& v, int e) {
+      return v.empty() ? 1.0 : v[static_cast<std::size_t>(e)];
+    };
+    for (int e = 0; e < m.elements; ++e)
+      m.factors.push_back({at(f.mass, e), at(f.EIy, e), at(f.EIz, e), at(f.GJ, e), at(f.b_s, e), at(f.h_s, e),
+                           at(f.t_b, e), at(f.t_h, e)});
+  }
   return m;
+}
+
+SectionModel as_designed(SectionModel model) {
+  model.factors.clear();
+  return model;
 }
 
 Eigen::VectorXd initial_design(const input::CaseInput& c) {

@@ -192,9 +192,11 @@ std::optional<Implausible> find_bad_design_variable(const CaseInput& c) {
 
 std::optional<Implausible> find_implausible_sections(const CaseInput& c) {
   const double chord = c.aero ? c.aero->chord : kDefaultChord;
-  if (auto p = find_implausible_section(c, chord)) return p;
-  if (c.design_variables.given) return find_bad_design_variable(c);
-  return std::nullopt;
+  std::optional<Implausible> p = find_implausible_section(c, chord);
+  if (!p && c.design_variables.given) p = find_bad_design_variable(c);
+  // The checks see the section analysed, the built blade's: say so when factors made it.
+  if (p && c.blade.property_factors.given) p->problem += " (the section with [blade.property_factors])";
+  return p;
 }
 
 }  // namespace rotoropt::section
