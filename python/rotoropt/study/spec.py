@@ -24,6 +24,7 @@ COMMON_KEYS = ("case", "kind", "batch")
 # Each kind's own keys; its options are parsed by rotoropt.study.<kind>.parse_options.
 KIND_KEYS = {
     "sweep": ("parameters", "condition", "elements"),
+    "montecarlo": ("samples", "seed", "scatter"),
 }
 
 
