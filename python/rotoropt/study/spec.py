@@ -25,6 +25,7 @@ COMMON_KEYS = ("case", "kind", "batch")
 KIND_KEYS = {
     "sweep": ("parameters", "condition", "elements"),
     "multistart": ("starts", "seed", "optimizer", "sensitivity"),
+    "montecarlo": ("samples", "seed", "scatter"),
 }
 
 
