@@ -26,6 +26,7 @@ import socket
 import time
 import tomllib
 
+from rotoropt.study.worker import prepare_worker
 from rotoropt.study.spec import Study, StudyInputError, number_text, positive_int
 
 # The properties of [blade.property_factors], in the order of the draws.
@@ -111,6 +112,7 @@ def analyse_sample(path: str, text: str) -> dict:
 def analyse_samples(state: tuple, indices: list):
     """One task, on a worker: the samples `indices`. state = (path, case text, scattered properties,
     their factors: an array (samples, properties, elements)). Returns (indices, results, seconds, worker)."""
+    prepare_worker()
     path, text, properties, factors = state
     start = time.perf_counter()
     results = [analyse_sample(path, text + factor_table(properties, factors[i])) for i in indices]

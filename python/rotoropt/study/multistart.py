@@ -27,6 +27,7 @@ import numpy as np
 import rotoropt
 from rotoropt import ConvergenceError, InputError
 
+from rotoropt.study.worker import prepare_worker
 from rotoropt.study.spec import Study, StudyInputError, positive_int
 
 OPTIMIZERS = ("slsqp", "ccsaq", "ipopt")
@@ -126,6 +127,7 @@ def optimize_starts(state: tuple, indices: list):
     """One task, on a worker: the starts `indices` of the multi-start `state` (the case's path and
     text, the starting designs, the optimizer and sensitivity). Returns (indices, results, seconds,
     worker)."""
+    prepare_worker()
     path, text, starts, optimizer, sensitivity = state
     begin = time.perf_counter()
     results = []

@@ -96,7 +96,7 @@ def _client(scheduler: str | None, workers: int | None):
         return client, None
     cluster = distributed.LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
                                        processes=True, host="127.0.0.1", dashboard_address=None,
-                                       silence_logs=logging.ERROR)
+                                       silence_logs=logging.ERROR, preload=["rotoropt.study.worker"])
     return distributed.Client(cluster), cluster
 
 
@@ -128,7 +128,12 @@ def run_study(study: Study, out: str, scheduler: str | None = None, workers: int
             try:
                 threads = sum(client.nthreads().values())
                 batch = study.batch or kind.default_batch(threads)
-                batches = [todo[k:k + batch] for k in range(0, len(todo), batch)]
+                # Strided: task k takes the units k, k + n, k + 2n, ... of those to do (n tasks), so that
+                # the units' costs (a sweep's fast and slow corners) mix in every task and the tasks
+                # cost about the same: with a few tasks per worker, consecutive batches leave one
+                # worker with the slow corner while the other waits.
+                n_tasks = -(-len(todo) // batch)
+                batches = [todo[k::n_tasks] for k in range(n_tasks)]
                 run = store.begin_run(scheduler or f"LocalCluster({len(client.nthreads())} workers)", len(todo))
                 print(f"study {study.path}: {n_units} {unit}, {done} stored, {len(todo)} to run in "
                       f"{len(batches)} tasks of up to {batch} on {threads} worker threads (run {run})", file=log)
@@ -145,7 +150,7 @@ def run_study(study: Study, out: str, scheduler: str | None = None, workers: int
                     try:
                         got, results, seconds, worker = future.result()
                     except Exception as e:  # a task that raised, a worker lost too often: its units stay to do
-                        errors.append(f"task {task} ({unit} {indices[0]}..{indices[-1]}): "
+                        errors.append(f"task {task} ({unit} {', '.join(map(str, indices))}): "
                                       f"{type(e).__name__}: {' '.join(str(e).split())}")
                         print(f"study: {errors[-1]}", file=log)
                         lost += len(indices)

@@ -14,6 +14,7 @@ import time
 from rotoropt import InputError
 from rotoropt._core import SweepPoints
 
+from rotoropt.study.worker import prepare_worker
 from rotoropt.study.spec import Study, StudyInputError, flatten, number_text, positive_int
 
 _PARAMETER = re.compile(r"--parameter ([^=\s]+)=(\S*): (.*)")
@@ -82,6 +83,7 @@ _SWEEPS: dict = {}
 def analyse_batch(state: tuple, indices: list):
     """One task, on a worker: the points `indices` of the sweep `state` (SweepPoints' pickled state).
     Returns (indices, results, seconds, worker)."""
+    prepare_worker()
     sweep = _SWEEPS.get(state)
     if sweep is None:
         path, parameters, condition, elements, text = state
