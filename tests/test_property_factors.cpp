@@ -3,6 +3,7 @@
 // design with that property scaled (generic: EIy_scale; box beam: the box dimension with the design's
 // baseline spar kept); all-ones factors are the case without them bit for bit; the design
 // sensitivities of a factored case pass the central-difference check; bad factors are one line.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -99,9 +100,10 @@ TEST(PropertyFactors, BoxBeamWallFactorIsTheThickerWall) {
   const std::string base = case_text("cases/boxbeam-case3.toml");
   const sensitivity::FunctionTable by_factor =
       analyze(base + "\n[blade.property_factors]\nt_h = [1.1, 1.0, 0.9, 1.05, 1.2]\n", "factor.toml");
+  // fmt, not a chain of operator+ on literals (GCC 12's -Wrestrict false positive there).
   std::string design = with_line(base, "t_h",
-                                 "[" + repr(0.3 * 1.1) + ", 0.3, " + repr(0.3 * 0.9) + ", " +
-                                     repr(0.3 * 1.05) + ", " + repr(0.3 * 1.2) + "]");
+                                 fmt::format("[{}, 0.3, {}, {}, {}]", repr(0.3 * 1.1), repr(0.3 * 0.9),
+                                             repr(0.3 * 1.05), repr(0.3 * 1.2)));
   design = with_line(design, "radius",
                      "193.0\nbaseline_b_s = 3.0\nbaseline_h_s = 1.2\nbaseline_t_b = 0.3\nbaseline_t_h = 0.3");
   const sensitivity::FunctionTable by_design = analyze(design, "design.toml");
