@@ -347,22 +347,14 @@ class SweepPoints {
 
   // sweep.csv's text from the results of every point (dicts of analyse()), in index order.
   std::string csv(const py::list& results) const {
-    std::vector<rotoropt::commands::sweep_rows::PointResult> all;
-    for (const py::handle& r : results) all.push_back(from_dict(py::reinterpret_borrow<py::dict>(r)));
-    if (all.size() != sweep_->n_points)
-      throw py::value_error(std::to_string(all.size()) + " results for a grid of " +
-                            std::to_string(sweep_->n_points) + " points");
+    const std::vector<Result> all = all_results(results);
     py::gil_scoped_release release;
     return rotoropt::commands::sweep_rows::table(*sweep_, all).csv;
   }
 
   // sweep.json's text (as `rotoropt sweep` writes it, `program` naming the writer) from the same results.
   std::string json(const py::list& results, const std::string& program) const {
-    std::vector<rotoropt::commands::sweep_rows::PointResult> all;
-    for (const py::handle& r : results) all.push_back(from_dict(py::reinterpret_borrow<py::dict>(r)));
-    if (all.size() != sweep_->n_points)
-      throw py::value_error(std::to_string(all.size()) + " results for a grid of " +
-                            std::to_string(sweep_->n_points) + " points");
+    const std::vector<Result> all = all_results(results);
     py::gil_scoped_release release;
     rotoropt::commands::sweep_rows::Table t = rotoropt::commands::sweep_rows::table(*sweep_, all);
     const Json doc = rotoropt::commands::sweep_rows::document(*sweep_, t, program, sweep_->path, condition_);
@@ -373,6 +365,15 @@ class SweepPoints {
  private:
   using Result = rotoropt::commands::sweep_rows::PointResult;
   using Root = rotoropt::commands::sweep_rows::Root;
+  // Every point's result dict back to the core's result, one per point of the grid.
+  std::vector<Result> all_results(const py::list& results) const {
+    std::vector<Result> all;
+    for (const py::handle& r : results) all.push_back(from_dict(py::reinterpret_borrow<py::dict>(r)));
+    if (all.size() != sweep_->n_points)
+      throw py::value_error(std::to_string(all.size()) + " results for a grid of " +
+                            std::to_string(sweep_->n_points) + " points");
+    return all;
+  }
   static py::list roots_to_list(const std::vector<Root>& roots) {
     py::list l;
     for (const Root& r : roots) l.append(py::make_tuple(r.label, r.alpha, r.omega));

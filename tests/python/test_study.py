@@ -80,47 +80,19 @@ def test_local_cluster_gives_the_sweep_byte_for_byte(tmp_path, sweep_csv):
 
 @pytest.mark.filterwarnings("ignore:make_current is deprecated:DeprecationWarning")  # Debian's tornado
 def test_scheduler_and_workers_started_here_give_the_sweep(tmp_path, sweep_csv):
-    scheduler_file = tmp_path / "scheduler.json"
-    procs = []
-    try:
-        procs.append(subprocess.Popen(
-            [PYTHON, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port", "0",
-             "--no-dashboard", "--scheduler-file", str(scheduler_file)],
-            env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
-        deadline = time.monotonic() + 30
-        while not scheduler_file.exists() and time.monotonic() < deadline:
-            assert procs[0].poll() is None, "the scheduler exited"
-            time.sleep(0.2)
-        time.sleep(0.2)  # written whole
-        address = json.loads(scheduler_file.read_text())["address"]
-        assert address.startswith("tcp://127.0.0.1:")
-        for _ in range(2):
-            procs.append(subprocess.Popen(
-                [PYTHON, "-m", "distributed.cli.dask_worker", address, "--nworkers", "1", "--nthreads", "1",
-                 "--host", "127.0.0.1", "--no-dashboard"],
-                env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
-        import distributed
+    from dask_cluster import dask_cluster
 
-        with distributed.Client(address, timeout="30s") as client:  # both workers joined: both get tasks
-            client.wait_for_workers(2, timeout=60)
+    with dask_cluster(tmp_path, ENV, workers=2) as (address, scheduler, _):
         out = tmp_path / "out"
         p = study(write_study(tmp_path / "study.toml"), "--out", out, "--scheduler", address)
         assert p.returncode == 0, p.stderr
         assert (out / "results.csv").read_bytes() == sweep_csv
-        # The tasks ran on the two workers started here (their pids), not in the driver.
+        # The tasks ran on the two workers started here (their pids, under their nannies), not in the
+        # driver or the scheduler.
         with sqlite3.connect(out / "study.sqlite") as db:
             pids = {w.rsplit(":", 1)[1] for (w,) in db.execute("SELECT worker FROM tasks")}
-        assert len(pids) == 2 and not pids & {str(pr.pid) for pr in procs[:1]}
+        assert len(pids) == 2 and str(scheduler.pid) not in pids
         print(f"scheduler and 2 workers: {p.seconds:.1f} s")
-    finally:
-        for proc in reversed(procs):
-            proc.terminate()
-        for proc in reversed(procs):
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait(timeout=10)
 
 
 def test_multiblade_roots_and_a_refused_point_give_the_sweep(tmp_path):

@@ -17,8 +17,6 @@ that has a [blade.property_factors] table already is refused (the factors are th
 """
 from __future__ import annotations
 
-import csv
-import io
 import json
 import math
 import os
@@ -26,6 +24,7 @@ import socket
 import time
 import tomllib
 
+from rotoropt.study.table import csv_cell, csv_text
 from rotoropt.study.worker import prepare_worker
 from rotoropt.study.spec import Study, StudyInputError, number_text, positive_int
 
@@ -143,16 +142,6 @@ def spread(values: list) -> dict | None:
             "p95": float(np.percentile(v, 95))}
 
 
-def _cell(value) -> str:
-    if value is None:
-        return ""
-    if isinstance(value, float):
-        if not math.isfinite(value):
-            raise ValueError(f"non-finite value {value!r} in results.csv")
-        return repr(value)
-    return str(value)
-
-
 class Kind:
     """The Monte Carlo as run.py runs every kind (docs/studies.md, "Kinds"): its units are the samples."""
 
@@ -225,18 +214,17 @@ class Kind:
         """results.csv: one row per sample, in sample order (docs/studies.md, "Monte Carlo")."""
         functions = self.function_names(results)
         factor_columns = [(k, e) for k in range(len(self.properties)) for e in range(self.elements)]
-        out = io.StringIO()
-        w = csv.writer(out, lineterminator="\n")
-        w.writerow(["sample", "status", "exit_status", "message", "J", *functions, "violated",
-                    *(f"factor:{self.properties[k]}[{e + 1}]" for k, e in factor_columns)])
+        header = ["sample", "status", "exit_status", "message", "J", *functions, "violated",
+                  *(f"factor:{self.properties[k]}[{e + 1}]" for k, e in factor_columns)]
+        rows = []
         for i, r in enumerate(results):
             f = r.get("functions")
             ok = r["status"] == "ok"
-            w.writerow([i, r["status"], r["exit_status"], r["message"],
-                        _cell(f["objective"] if ok else None), *(_cell(f.get(n) if ok else None) for n in functions),
-                        "; ".join(violated(self.constraints, f)) if ok else "",
-                        *(_cell(float(self.factors[i, k, e])) for k, e in factor_columns)])
-        return {"results.csv": out.getvalue()}
+            rows.append([i, r["status"], r["exit_status"], r["message"],
+                         csv_cell(f["objective"] if ok else None), *(csv_cell(f.get(n) if ok else None) for n in functions),
+                         "; ".join(violated(self.constraints, f)) if ok else "",
+                         *(csv_cell(float(self.factors[i, k, e])) for k, e in factor_columns)])
+        return {"results.csv": csv_text(header, rows)}
 
     def summary(self, results: list) -> tuple[dict, list]:
         """study.json's part (constraints, scatter, seed, samples, nominal, fractions, violating_any,

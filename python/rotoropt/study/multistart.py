@@ -12,9 +12,7 @@ re-checks it (modes and analyze here, every constraint of case.constraints()).
 """
 from __future__ import annotations
 
-import csv
 import hashlib
-import io
 import json
 import os
 import socket
@@ -27,6 +25,7 @@ import numpy as np
 import rotoropt
 from rotoropt import ConvergenceError, InputError
 
+from rotoropt.study.table import csv_cell, csv_text
 from rotoropt.study.worker import prepare_worker
 from rotoropt.study.spec import Study, StudyInputError, positive_int
 
@@ -141,20 +140,6 @@ def optimize_starts(state: tuple, indices: list):
     return list(indices), results, time.perf_counter() - begin, f"{socket.gethostname()}:{os.getpid()}"
 
 
-def _cell(value) -> str:
-    if value is None:
-        return ""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        if not np.isfinite(value):
-            raise ValueError(f"results.csv: a non-finite number {value!r}")
-        return repr(value)
-    return str(value)
-
-
 class Kind:
     """The multi-start as run.py runs every kind (docs/studies.md, "Kinds"): its units are the starts."""
 
@@ -211,7 +196,7 @@ class Kind:
             cells += [None] * (7 + len(self.function_names) + 1)
         cells += start
         cells += r["optimum"] if ran else [None] * len(self.names)
-        return [_cell(c) for c in cells]
+        return [csv_cell(c) for c in cells]
 
     def best(self, results: list):
         """The index of the best feasible start (least J; the first of equals), or None."""
@@ -220,12 +205,7 @@ class Kind:
 
     def files(self, results: list) -> dict:
         """results.csv, one row per start in start order, and best.toml if a start is feasible."""
-        text = io.StringIO()
-        w = csv.writer(text, lineterminator="\n")
-        w.writerow(self.columns())
-        for i, r in enumerate(results):
-            w.writerow(self.row(i, r))
-        files = {"results.csv": text.getvalue()}
+        files = {"results.csv": csv_text(self.columns(), (self.row(i, r) for i, r in enumerate(results)))}
         best = self.best(results)
         if best is not None:
             files["best.toml"] = results[best]["optimum_toml"]
