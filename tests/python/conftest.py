@@ -28,6 +28,19 @@ def run_cli(*args, check=True, env=None):
     return p
 
 
+def run_study(*args, timeout=300):
+    """Runs `/usr/bin/python3 -m rotoropt.study` with `args` from the repository root, the build's
+    package on PYTHONPATH; returns the CompletedProcess with its wall time as `.seconds`."""
+    import time
+
+    start = time.monotonic()
+    p = subprocess.run(["/usr/bin/python3", "-m", "rotoropt.study", *map(str, args)], cwd=ROOT,
+                       env=dict(os.environ, PYTHONPATH=str(BUILD / "python")), capture_output=True, text=True,
+                       timeout=timeout)
+    p.seconds = time.monotonic() - start
+    return p
+
+
 def cli_json(*args):
     return json.loads(run_cli(*args, "--json", "-").stdout)
 

@@ -6,12 +6,11 @@ import json
 import os
 import sqlite3
 import subprocess
-import sys
 import time
 
 import pytest
 
-from conftest import BUILD, ROOT, run_cli
+from conftest import BUILD, ROOT, run_cli, run_study as study
 
 pytest.importorskip("distributed", reason="rotoropt.study runs on Dask: apt-get install python3-distributed")
 
@@ -34,12 +33,6 @@ def write_study(path, batch=None, **extra):
     return path
 
 
-def study(*args, timeout=120):
-    start = time.monotonic()
-    p = subprocess.run([PYTHON, "-m", "rotoropt.study", *map(str, args)], cwd=ROOT, env=ENV,
-                       capture_output=True, text=True, timeout=timeout)
-    p.seconds = time.monotonic() - start
-    return p
 
 
 def tasks_of_run(out, run):

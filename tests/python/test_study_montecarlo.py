@@ -7,23 +7,18 @@ one line naming the file and the key, exit 2."""
 import csv
 import json
 import math
-import os
-import subprocess
-import time
 
 import pytest
 
-from conftest import BUILD, ROOT
+from conftest import ROOT, run_study as study
 
 pytest.importorskip("distributed", reason="rotoropt.study runs on Dask: apt-get install python3-distributed")
 np = pytest.importorskip("numpy")
 
 import rotoropt  # noqa: E402  (conftest puts BUILD/python on the path)
 
-PYTHON = "/usr/bin/python3"
 CASE = ROOT / "cases/boxbeam-case3.toml"
 GENERIC = ROOT / "cases/generic.toml"
-ENV = dict(os.environ, PYTHONPATH=str(BUILD / "python"))
 # The order of the draws (docs/studies.md): every property gets its z, scattered or not.
 ORDER = ["mass", "EIy", "EIz", "GJ", "b_s", "h_s", "t_b", "t_h"]
 SCATTER = {"EIy": 0.03, "EIz": 0.03, "GJ": [0.05, 0.04, 0.03, 0.02, 0.01], "t_h": 0.02}
@@ -40,12 +35,6 @@ def write_study(path, samples, seed, scatter, case=CASE, batch=None):
     return path
 
 
-def study(*args, timeout=300):
-    start = time.monotonic()
-    p = subprocess.run([PYTHON, "-m", "rotoropt.study", *map(str, args)], cwd=ROOT, env=ENV,
-                       capture_output=True, text=True, timeout=timeout)
-    p.seconds = time.monotonic() - start
-    return p
 
 
 def read_rows(out):

@@ -5,14 +5,11 @@ run here); best.toml re-analysed by `rotoropt analyze` gives the best row's J; b
 line naming the file and the key, exit 2."""
 import csv
 import json
-import os
-import subprocess
-import time
 
 import numpy as np
 import pytest
 
-from conftest import BUILD, ROOT, run_cli
+from conftest import ROOT, run_cli, run_study as study
 
 pytest.importorskip("distributed", reason="rotoropt.study runs on Dask: apt-get install python3-distributed")
 pytest.importorskip("scipy.stats", reason="the multistart's Latin hypercube: apt-get install python3-scipy")
@@ -20,8 +17,6 @@ pytest.importorskip("scipy.stats", reason="the multistart's Latin hypercube: apt
 import rotoropt  # noqa: E402  (after conftest put the build's package on the path)
 from rotoropt.study import multistart  # noqa: E402
 
-PYTHON = "/usr/bin/python3"
-ENV = dict(os.environ, PYTHONPATH=str(BUILD / "python"))
 STARTS, SEED = 3, 11
 
 
@@ -49,12 +44,6 @@ def write_study(path, case, **keys):
     return path
 
 
-def study(*args, timeout=300):
-    start = time.monotonic()
-    p = subprocess.run([PYTHON, "-m", "rotoropt.study", *map(str, args)], cwd=ROOT, env=ENV,
-                       capture_output=True, text=True, timeout=timeout)
-    p.seconds = time.monotonic() - start
-    return p
 
 
 @pytest.fixture(scope="module")
